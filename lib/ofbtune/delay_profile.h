@@ -1,0 +1,63 @@
+#pragma once
+// Time-varying input delay tau(t) (design.md §4): constant, sinusoid, piecewise-linear table.
+// SI inside: seconds. Each profile gives tau(t), its rate d tau/dt, and the bounds of
+// Assumption 3 over a run: phi1 = max tau, phi2 = max |d tau/dt|.
+#include <string>
+#include <vector>
+
+namespace ofbtune {
+
+class DelayProfile {
+ public:
+  enum class Kind { kConstant, kSinusoid, kTable };
+
+  /// tau(t) = offset_s.
+  static DelayProfile Constant(double offset_s);
+  /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s.
+  static DelayProfile Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s);
+  /// Piecewise-linear through (times_s[i], delays_s[i]); held constant outside the table.
+  /// times_s strictly increasing, at least one sample.
+  static DelayProfile Table(std::vector<double> times_s, std::vector<double> delays_s);
+
+  Kind kind() const { return kind_; }
+  double Value(double t) const;  ///< tau(t), seconds
+  double Rate(double t) const;   ///< d tau / dt (dimensionless); right derivative at table knots
+
+  /// max tau over [0, duration_s]  (phi1 of Assumption 3 for this run).
+  double MaxValue(double duration_s) const;
+  /// min tau over [0, duration_s].
+  double MinValue(double duration_s) const;
+  /// max |d tau/dt| over [0, duration_s]  (phi2 of Assumption 3 for this run).
+  double MaxAbsRate(double duration_s) const;
+
+  /// Throws InputError (naming `where`) if tau < 0 or d tau/dt >= 1 anywhere in [0, duration_s]
+  /// (the input would arrive before it was sent), or a parameter is not finite.
+  void Validate(double duration_s, const std::string& where) const;
+
+  /// Times in (0, duration_s) where d tau/dt is discontinuous (table knots). Empty otherwise.
+  std::vector<double> Kinks(double duration_s) const;
+
+  /// A short human description, e.g. "2 sin(0.1 t) + 10 ms".
+  std::string Describe() const;
+
+  /// Same profile with the sinusoid/constant amplitude and offset scaled (Table II mismatch):
+  /// amplitude * (1 + magnitude_fraction), offset * (1 + offset_fraction). For a table, every
+  /// sample is scaled by (1 + offset_fraction) and its deviation from the mean by the magnitude.
+  DelayProfile Scaled(double magnitude_fraction, double offset_fraction) const;
+
+  double amplitude_s() const { return amplitude_s_; }
+  double frequency_rad_s() const { return frequency_rad_s_; }
+  double offset_s() const { return offset_s_; }
+  const std::vector<double>& table_times_s() const { return times_s_; }
+  const std::vector<double>& table_delays_s() const { return delays_s_; }
+
+ private:
+  Kind kind_ = Kind::kConstant;
+  double amplitude_s_ = 0.0;
+  double frequency_rad_s_ = 0.0;
+  double offset_s_ = 0.0;
+  std::vector<double> times_s_;
+  std::vector<double> delays_s_;
+};
+
+}  // namespace ofbtune
