@@ -1,5 +1,10 @@
 # ofbtune::core — simulation, scenarios, gains, the certificate model. No solver headers.
 file(GLOB OFBTUNE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/*.cc)
+# Developers working on one part may leave out another's files: -DOFBTUNE_CORE_EXCLUDE_REGEX=...
+set(OFBTUNE_CORE_EXCLUDE_REGEX "" CACHE STRING "Regex of core sources to leave out (development only)")
+if(OFBTUNE_CORE_EXCLUDE_REGEX)
+  list(FILTER OFBTUNE_CORE_SOURCES EXCLUDE REGEX "${OFBTUNE_CORE_EXCLUDE_REGEX}")
+endif()
 add_library(ofbtune_core STATIC ${OFBTUNE_CORE_SOURCES})
 add_library(ofbtune::core ALIAS ofbtune_core)
 target_include_directories(ofbtune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -107,7 +107,7 @@ double DelayProfile::MaxValue(double duration_s) const {
     case Kind::kConstant:
       return offset_s_;
     case Kind::kSinusoid: {
-      double lo, hi;
+      double lo = 0.0, hi = 0.0;
       SineExtremes(amplitude_s_, 0.0, std::abs(frequency_rad_s_) * duration_s, &lo, &hi);
       if (frequency_rad_s_ < 0) std::swap(lo, hi), lo = -lo, hi = -hi;
       return offset_s_ + hi;
@@ -125,7 +125,7 @@ double DelayProfile::MinValue(double duration_s) const {
     case Kind::kConstant:
       return offset_s_;
     case Kind::kSinusoid: {
-      double lo, hi;
+      double lo = 0.0, hi = 0.0;
       SineExtremes(amplitude_s_, 0.0, std::abs(frequency_rad_s_) * duration_s, &lo, &hi);
       if (frequency_rad_s_ < 0) std::swap(lo, hi), lo = -lo, hi = -hi;
       return offset_s_ + lo;
@@ -168,7 +168,7 @@ void RateExtremes(const DelayProfile& p, double duration_s, double* lo, double* 
 }  // namespace
 
 double DelayProfile::MaxAbsRate(double duration_s) const {
-  double lo, hi;
+  double lo = 0.0, hi = 0.0;
   RateExtremes(*this, duration_s, &lo, &hi);
   return std::max(std::abs(lo), std::abs(hi));
 }
@@ -181,7 +181,7 @@ void DelayProfile::Validate(double duration_s, const std::string& where) const {
   double lowest = MinValue(duration_s);
   Require(lowest >= 0.0, where + ": the delay goes negative (min tau = " + FormatNumber(lowest * 1e3) +
                              " ms over the run); a delay must stay >= 0");
-  double lo, hi;
+  double lo = 0.0, hi = 0.0;
   RateExtremes(*this, duration_s, &lo, &hi);
   Require(hi < 1.0, where + ": the delay rate reaches d tau/dt = " + FormatNumber(hi) +
                         "; it must stay < 1 (otherwise the input would arrive before it was sent)");

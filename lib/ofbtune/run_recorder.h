@@ -1,0 +1,35 @@
+#pragma once
+// Samples a run at t = 1/rate, 2/rate, ..., duration (design.md §2) and accumulates the RMS and
+// peak figures; optionally keeps the time series.
+#include <vector>
+
+#include "ofbtune/closed_loop.h"
+#include "ofbtune/simulator.h"
+
+namespace ofbtune {
+
+class RunRecorder {
+ public:
+  RunRecorder(const ClosedLoop& loop, const Scenario& scenario, bool record_series);
+  /// True while sample times remain.
+  bool pending() const { return next_ <= count_; }
+  /// The next sample time.
+  double next_time() const { return next_ / rate_; }
+  /// Records the sample at next_time() from the state y there (only the first 7n entries, the
+  /// plant, observer, filter and U, are read) and the history.
+  void Record(const double* y, const InputHistory& history);
+  /// Writes the figures into the summary.
+  void Finish(SimulationSummary* summary);
+
+ private:
+  const ClosedLoop& loop_;
+  double rate_;
+  long count_, next_ = 1;
+  bool record_;
+  int n_;
+  std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_;
+  long taken_ = 0;
+  std::vector<TimeSeriesRow> series_;
+};
+
+}  // namespace ofbtune

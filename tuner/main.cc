@@ -1,0 +1,48 @@
+// ofbtune: simulate the paper's closed loop and tune its gains.
+#include <cstring>
+#include <iostream>
+
+#include "ofbtune/error.h"
+#include "simulate_command.h"
+#if __has_include("tune_command.h")
+#include "tune_command.h"
+#define OFBTUNE_HAS_TUNE 1
+#endif
+
+namespace {
+void Usage(std::ostream& out) {
+  out << "ofbtune " OFBTUNE_VERSION " — output-feedback control with input delay (Dinh et al.)\n\n"
+         "usage: ofbtune <command> [options]     (ofbtune <command> --help for its options)\n\n"
+         "commands:\n"
+         "  simulate   simulate scenario files and print RMS tracking / estimation / torque\n"
+         "  tune       search gains for a delay spec with NLopt (robust, optionally certified)\n"
+         "  version    print the version\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    Usage(std::cout);
+    return argc < 2 ? 2 : 0;
+  }
+  std::string command = argv[1];
+  try {
+    if (command == "simulate") return ofbtune::RunSimulate(argc - 1, argv + 1);
+#ifdef OFBTUNE_HAS_TUNE
+    if (command == "tune") return ofbtune::RunTune(argc - 1, argv + 1);
+#endif
+    if (command == "version" || command == "--version") {
+      std::cout << "ofbtune " OFBTUNE_VERSION "\n";
+      return 0;
+    }
+  } catch (const ofbtune::InputError& e) {
+    std::cerr << "ofbtune " << command << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "ofbtune " << command << ": internal error: " << e.what() << "\n";
+    return 3;
+  }
+  std::cerr << "ofbtune: unknown command '" << command << "'\n\n";
+  Usage(std::cerr);
+  return 2;
+}

@@ -1,0 +1,183 @@
+// `ofbtune simulate SCENARIO.toml... [--gains G.json] [--integrator rk4|cvode] [--step-s S]
+//  [--json] [--csv FILE] [--plot FILE.png] [--threads N]`
+#include "simulate_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ofbtune/atomic_file.h"
+#include "ofbtune/error.h"
+#include "ofbtune/gnuplot.h"
+#include "ofbtune/scenario_file.h"
+#include "ofbtune/simulator.h"
+
+namespace ofbtune {
+namespace {
+
+nlohmann::json OptionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json SummaryJson(const SimulationSummary& s) {
+  return {{"scenario", s.scenario},
+          {"status", ToString(s.status)},
+          {"message", s.message},
+          {"diverged", s.diverged},
+          {"diverged_at_s", OptionalNumber(s.diverged_at_s)},
+          {"rms_tracking_deg", s.rms_tracking_deg},
+          {"rms_estimation_deg_per_s", s.rms_estimation_deg_per_s},
+          {"rms_torque_Nm", s.rms_torque_Nm},
+          {"peak_torque_Nm", s.peak_torque_Nm},
+          {"integrator", s.method},
+          {"step_s", s.step_s},
+          {"steps", s.steps},
+          {"rhs_evaluations", s.rhs_evaluations},
+          {"wall_time_s", s.wall_time_s}};
+}
+
+std::string Cells(const std::vector<double>& v, int width, int precision) {
+  std::string out;
+  char buffer[64];
+  for (double x : v) {
+    std::snprintf(buffer, sizeof buffer, "%*.*f", width, precision, x);
+    out += buffer;
+  }
+  return out;
+}
+
+std::string Table(const std::vector<SimulationSummary>& results) {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-28s %-10s %-19s %-19s %-19s %-19s %8s %9s\n", "scenario", "status",
+                "rms track (deg)", "rms est (deg/s)", "rms torque (N m)", "peak torque (N m)", "steps", "time (ms)");
+  s << line;
+  for (const auto& r : results) {
+    std::snprintf(line, sizeof line, "%-28s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", r.scenario.c_str(),
+                  r.diverged ? (r.status == SimulationStatus::kDiverged ? "DIVERGED" : "FAILED") : "ok",
+                  Cells(r.rms_tracking_deg, 9, 4).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4).c_str(),
+                  Cells(r.rms_torque_Nm, 9, 3).c_str(), Cells(r.peak_torque_Nm, 9, 3).c_str(), r.steps,
+                  r.wall_time_s * 1e3);
+    s << line;
+    if (r.diverged) s << "    " << r.message << "\n";
+  }
+  return s.str();
+}
+
+std::string SeriesCsv(const SimulationSummary& r) {
+  std::ostringstream s;
+  s.precision(10);
+  size_t n = r.rms_tracking_deg.size();
+  s << "t_s";
+  for (const char* name : {"q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u"})
+    for (size_t j = 1; j <= n; ++j) s << "," << name << j;
+  s << ",tau_c_s,tau_p_s\n";
+  for (const auto& row : r.series) {
+    s << row.t;
+    for (const auto* v : {&row.q, &row.x_d, &row.xhat, &row.xhatdot, &row.qdot, &row.u, &row.torque})
+      for (double x : *v) s << "," << x;
+    s << "," << row.tau_c << "," << row.tau_p << "\n";
+  }
+  return s.str();
+}
+
+void Plot(const SimulationSummary& r, const std::string& png) {
+  std::string data = png + ".data.csv";
+  WriteFileAtomically(data, SeriesCsv(r));
+  const size_t n = r.rms_tracking_deg.size();
+  // Columns (1-based): 1 t, q 2.., x_d 2+n.., xhat 2+2n, xhatdot 2+3n, qdot 2+4n, u 2+5n, tau_u 2+6n, tau_c, tau_p.
+  auto col = [&](int block, size_t j) { return std::to_string(2 + block * n + j); };
+  std::ostringstream g;
+  g << "set datafile separator ','\nset multiplot layout 4,1 title '" << r.scenario << "'\nset grid\nset key right top\n";
+  g << "set ylabel 'q - x_d (deg)'\nplot ";
+  for (size_t j = 0; j < n; ++j)
+    g << (j ? ", " : "") << "'" << data << "' every ::1 using 1:(($" << col(0, j) << "-$" << col(1, j)
+      << ")*57.29577951308232) with lines title 'joint " << j + 1 << "'";
+  g << "\nset ylabel 'qdot - xhatdot (deg/s)'\nplot ";
+  for (size_t j = 0; j < n; ++j)
+    g << (j ? ", " : "") << "'" << data << "' every ::1 using 1:(($" << col(4, j) << "-$" << col(3, j)
+      << ")*57.29577951308232) with lines title 'joint " << j + 1 << "'";
+  g << "\nset ylabel 'tau_u (N m)'\nplot ";
+  for (size_t j = 0; j < n; ++j)
+    g << (j ? ", " : "") << "'" << data << "' every ::1 using 1:" << col(6, j) << " with lines title 'joint " << j + 1 << "'";
+  g << "\nset ylabel 'delay (ms)'\nset xlabel 't (s)'\nplot '" << data << "' every ::1 using 1:($" << 2 + 7 * n
+    << "*1e3) with lines title 'tau_c', '" << data << "' every ::1 using 1:($" << 3 + 7 * n
+    << "*1e3) with lines dashtype 2 title 'tau_p'\nunset multiplot\n";
+  try {
+    RunGnuplot(g.str(), png);
+  } catch (...) {
+    std::remove(data.c_str());
+    throw;
+  }
+  std::remove(data.c_str());
+}
+
+}  // namespace
+
+int RunSimulate(int argc, char** argv) {
+  CLI::App app{"Simulate the paper's closed loop (DNN observer, filter, predictor-like PD controller, delayed "
+               "input) for one or more scenario files and print RMS tracking, estimation and torque figures."};
+  app.name("ofbtune simulate");
+  std::vector<std::string> files;
+  std::string gains_path, integrator, csv_path, plot_path;
+  double step_s = 0.0;
+  bool json = false;
+  int threads = 1;
+  app.add_option("scenarios", files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
+  app.add_option("--gains", gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
+  app.add_option("--integrator", integrator, "rk4 (fixed step, default) or cvode (adaptive reference)")
+      ->check(CLI::IsMember({"rk4", "cvode"}));
+  app.add_option("--step-s", step_s, "RK4 step / CVODE max step in seconds (default: automatic)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", json, "Print JSON (one object, or an array for several scenarios)");
+  app.add_option("--csv", csv_path, "Write the time series of the (single) scenario to this CSV file");
+  app.add_option("--plot", plot_path, "Draw tracking error, estimation error, torque and delay to this PNG (gnuplot)");
+  app.add_option("--threads", threads, "Threads for several scenarios (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    Require(csv_path.empty() || files.size() == 1, "--csv needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
+    Require(plot_path.empty() || files.size() == 1, "--plot needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
+    if (!csv_path.empty()) CheckWritable(csv_path);
+    if (!plot_path.empty()) {
+      CheckWritable(plot_path);
+      Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
+    }
+    std::vector<Scenario> scenarios;
+    std::optional<Gains> gains;
+    if (!gains_path.empty()) gains = ReadGainsFile(gains_path);
+    for (const auto& f : files) {
+      Scenario s = LoadScenarioFile(f);
+      if (gains) s.gains = *gains;
+      if (!integrator.empty()) s.integrator.method = integrator;
+      if (step_s > 0.0) s.integrator.step_s = step_s;
+      s.Validate();
+      scenarios.push_back(std::move(s));
+    }
+    SimulationOptions options;
+    options.record_series = !csv_path.empty() || !plot_path.empty();
+    auto results = SimulateBatch(scenarios, threads, options);
+    if (!csv_path.empty()) WriteFileAtomically(csv_path, SeriesCsv(results[0]));
+    if (!plot_path.empty()) Plot(results[0], plot_path);
+    if (json) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& r : results) out.push_back(SummaryJson(r));
+      std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
+    } else {
+      std::cout << Table(results);
+    }
+    for (const auto& r : results)
+      if (r.diverged) return 1;
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "ofbtune simulate: error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace ofbtune
