@@ -1,0 +1,305 @@
+#include "ofbtune/nlopt/tuner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <map>
+#include <nlopt.hpp>
+#include <thread>
+
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+nlopt::algorithm ToNlopt(const std::string& name) {
+  static const std::map<std::string, nlopt::algorithm> table{
+      {"GN_CRS2_LM", nlopt::GN_CRS2_LM},   {"GN_DIRECT_L", nlopt::GN_DIRECT_L},
+      {"GN_DIRECT_L_RAND", nlopt::GN_DIRECT_L_RAND},
+      {"GN_ESCH", nlopt::GN_ESCH},         {"GN_ISRES", nlopt::GN_ISRES},
+      {"LN_COBYLA", nlopt::LN_COBYLA},     {"LN_BOBYQA", nlopt::LN_BOBYQA},
+      {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD}, {"LN_SBPLX", nlopt::LN_SBPLX},
+      {"LN_PRAXIS", nlopt::LN_PRAXIS},
+  };
+  auto it = table.find(name);
+  if (it == table.end()) throw InputError("unknown NLopt algorithm '" + name + "'");
+  return it->second;
+}
+
+/// Why an objective call asked NLopt to stop.
+enum class StopReason { kNone, kBudget, kTime, kInterrupt, kError };
+
+struct SearchState {
+  TuningProblem* problem = nullptr;
+  const TuningOptions* options = nullptr;
+  const TuningCallbacks* callbacks = nullptr;
+  TuningSummary* summary = nullptr;
+  int threads = 1;
+  Clock::time_point start;
+  std::string stage;
+  int stage_limit = 0;  ///< evaluations allowed up to (cumulative)
+  StopReason stop = StopReason::kNone;
+  std::exception_ptr error;
+  std::map<std::vector<double>, double> cache;  ///< x -> cost (NLopt revisits points)
+  bool have_best = false;
+  CandidateEvaluation best;
+
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+  double BestCost() const { return have_best ? best.cost : std::numeric_limits<double>::infinity(); }
+
+  /// Evaluates x (counted against the budget); returns its cost.
+  double Evaluate(const std::vector<double>& x) {
+    CandidateEvaluation e = problem->Evaluate(x, threads);
+    ++summary->evaluations;
+    bool acceptable = !options->certify || e.certifiable;
+    if (acceptable && (!have_best || e.cost < best.cost)) {
+      best = e;
+      have_best = true;
+    }
+    EvaluationRecord r;
+    r.index = summary->evaluations;
+    r.stage = stage;
+    r.elapsed_s = Elapsed();
+    r.x = x;
+    r.gains = e.gains;
+    r.cost = e.cost;
+    r.margin = e.margin;
+    r.certifiable = e.certifiable;
+    r.diverged = e.any_diverged;
+    r.best_cost = BestCost();
+    summary->history.push_back(r);
+    if (callbacks->on_evaluation) callbacks->on_evaluation(r, *summary);
+    cache[x] = e.cost;
+    return e.cost;
+  }
+};
+
+double Objective(unsigned n, const double* x, double* /*grad*/, void* data) {
+  auto* s = static_cast<SearchState*>(data);
+  std::vector<double> xv(x, x + n);
+  auto hit = s->cache.find(xv);
+  if (hit != s->cache.end()) return hit->second;
+  // Once a stop was requested, answer without simulating until NLopt unwinds.
+  if (s->stop != StopReason::kNone) throw nlopt::forced_stop();
+  if (s->callbacks->should_stop && s->callbacks->should_stop()) s->stop = StopReason::kInterrupt;
+  else if (s->summary->evaluations >= s->stage_limit) s->stop = StopReason::kBudget;
+  else if (s->options->max_time_s > 0 && s->Elapsed() >= s->options->max_time_s) s->stop = StopReason::kTime;
+  if (s->stop != StopReason::kNone) throw nlopt::forced_stop();
+  try {
+    return s->Evaluate(xv);
+  } catch (...) {
+    s->error = std::current_exception();
+    s->stop = StopReason::kError;
+    throw nlopt::forced_stop();
+  }
+}
+
+double Constraint(unsigned n, const double* x, double* /*grad*/, void* data) {
+  auto* s = static_cast<SearchState*>(data);
+  return s->problem->CertificateConstraint(std::vector<double>(x, x + n));  // min_margin - margin(21)
+}
+
+/// One NLopt run of `algorithm` (AUGLAG-wrapped when certifying with an algorithm that refuses
+/// constraints). Returns the NLopt result (or FORCED_STOP) and the name as run.
+nlopt::result RunStage(SearchState& s, const std::string& algorithm, bool global, const std::vector<double>& x0,
+                       int stage_evaluations, std::string* name_as_run) {
+  TuningProblem& p = *s.problem;
+  const TuningOptions& o = *s.options;
+  const AlgorithmInfo* info = FindTuningAlgorithm(algorithm);
+  const unsigned n = static_cast<unsigned>(p.dimension());
+  const bool wrap = o.certify && !info->constraints;
+  nlopt::opt inner(ToNlopt(info->name), n);
+  nlopt::opt outer(wrap ? nlopt::AUGLAG : ToNlopt(info->name), n);
+  *name_as_run = wrap ? "AUGLAG(" + info->name + ")" : info->name;
+  auto configure = [&](nlopt::opt& opt) {
+    opt.set_lower_bounds(p.lower());
+    opt.set_upper_bounds(p.upper());
+    // A safety net only: the objective enforces the real budget (cache hits are free).
+    opt.set_maxeval(3 * stage_evaluations + 20);
+    if (global && o.population > 0) opt.set_population(static_cast<unsigned>(o.population));
+    if (!global) {
+      std::vector<double> step(n);
+      for (unsigned i = 0; i < n; ++i) step[i] = o.local_step * (p.upper()[i] - p.lower()[i]);
+      opt.set_initial_step(step);
+      opt.set_xtol_abs(1e-4);  // 1e-4 in ln(gain): a 0.01 % change of any gain
+      opt.set_ftol_rel(1e-7);
+    }
+  };
+  configure(outer);
+  if (wrap) {
+    configure(inner);
+    outer.set_local_optimizer(inner);
+  }
+  outer.set_min_objective(Objective, &s);
+  if (o.certify) outer.add_inequality_constraint(Constraint, &s, 0.0);
+  s.stage_limit = s.summary->evaluations + stage_evaluations;
+  nlopt::srand(o.seed);  // reproducible: the same seed gives the same stochastic stages
+  std::vector<double> x = x0;
+  for (unsigned i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], p.lower()[i]), p.upper()[i]);
+  double f = 0.0;
+  try {
+    return outer.optimize(x, f);
+  } catch (const nlopt::forced_stop&) {
+    return nlopt::FORCED_STOP;
+  } catch (const nlopt::roundoff_limited&) {
+    return nlopt::ROUNDOFF_LIMITED;
+  } catch (const std::exception& e) {
+    if (s.stop == StopReason::kNone) {
+      s.summary->message = std::string("NLopt: ") + e.what();
+      return nlopt::FAILURE;
+    }
+    return nlopt::FORCED_STOP;
+  }
+}
+
+}  // namespace
+
+TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
+  const TuningOptions& o = problem.options();
+  TuningSummary summary;
+  summary.certify = o.certify;
+  summary.budget = o.max_evaluations;
+  summary.seed = o.seed;
+  summary.aggregation = o.aggregation;
+  summary.delay_set = problem.delay_set();
+  summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  summary.start_gains = problem.base_gains();
+  summary.global_algorithm = !o.algorithm.empty() ? FindTuningAlgorithm(o.algorithm)->name
+                                                  : (o.certify ? "GN_ISRES" : "GN_CRS2_LM");
+  std::string local = !o.local_algorithm.empty() ? o.local_algorithm : (o.certify ? "LN_COBYLA" : "LN_BOBYQA");
+  const bool polish = local != "none" && local != "NONE" && local != "None";
+  summary.local_algorithm = polish ? FindTuningAlgorithm(local)->name : "";
+
+  SearchState s;
+  s.problem = &problem;
+  s.options = &o;
+  s.callbacks = &callbacks;
+  s.summary = &summary;
+  s.threads = summary.threads;
+  s.start = Clock::now();
+
+  std::vector<double> x0 = problem.StartPoint();
+  if (o.certify) {
+    // Pre-scan of the certified region (no simulation): nothing certifiable means no search.
+    CertifiableScan scan = problem.ScanCertifiable();
+    summary.scan = scan;
+    if (scan.certifiable == 0) {
+      summary.termination = TuningTermination::kNothingCertifiable;
+      summary.message = "no gains in the bounds satisfy condition (21) with margin >= " + FormatNumber(o.min_margin) +
+                        " over " + (summary.delay_set.kind == DelaySet::Kind::kBox ? "the box" : "the curve") +
+                        " phi1 = " + FormatNumber(summary.delay_set.phi1_s * 1e3) + " ms, phi2 = " +
+                        FormatNumber(summary.delay_set.phi2) + " (best margin " + FormatNumber(scan.best_margin) +
+                        " at alpha " + FormatNumber(scan.best_alpha) + ", k " + FormatNumber(scan.best_k) +
+                        "); nothing exported";
+      summary.wall_time_s = s.Elapsed();
+      return summary;
+    }
+    problem.RestrictTo(scan);
+    x0 = problem.StartPoint();
+    if (problem.CertificateConstraint(x0) > 0.0) x0 = problem.PointAt(scan.start_alpha, scan.start_k, x0);
+  }
+
+  // Start point (counts as one evaluation).
+  s.stage = "start";
+  s.stage_limit = 1;
+  try {
+    summary.start_search_cost = s.Evaluate(x0);
+  } catch (const InputError&) {
+    throw;
+  }
+  const int global_budget = std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1);
+  nlopt::result global_result = nlopt::SUCCESS, local_result = nlopt::SUCCESS;
+  bool local_ran = false;
+  if (o.max_evaluations > 1) {
+    s.stage = "global";
+    std::string name;
+    global_result = RunStage(s, summary.global_algorithm, true, x0, std::min(global_budget, o.max_evaluations - 1), &name);
+    summary.global_algorithm = name;
+  }
+  if (polish && s.stop != StopReason::kInterrupt && s.stop != StopReason::kError && s.stop != StopReason::kTime &&
+      global_result != nlopt::FAILURE && summary.evaluations < o.max_evaluations) {
+    s.stop = StopReason::kNone;
+    s.stage = "local";
+    std::string name;
+    local_result = RunStage(s, summary.local_algorithm, false, s.have_best ? s.best.x : x0,
+                            o.max_evaluations - summary.evaluations, &name);
+    summary.local_algorithm = name;
+    local_ran = true;
+  }
+  if (s.error) std::rethrow_exception(s.error);
+
+  const nlopt::result last = local_ran ? local_result : global_result;
+  if (s.stop == StopReason::kInterrupt) {
+    summary.termination = TuningTermination::kInterrupted;
+    summary.interrupted = true;
+    summary.message = "interrupted after " + std::to_string(summary.evaluations) + " evaluations; best so far reported";
+  } else if (s.stop == StopReason::kTime) {
+    summary.termination = TuningTermination::kMaxTime;
+    summary.message = "max time " + FormatNumber(o.max_time_s) + " s reached";
+  } else if (last == nlopt::FAILURE) {
+    summary.termination = TuningTermination::kFailure;
+  } else if (s.stop == StopReason::kBudget || summary.evaluations >= o.max_evaluations) {
+    summary.termination = TuningTermination::kMaxEvaluations;
+    summary.message = std::to_string(summary.evaluations) + " evaluations used";
+  } else {
+    summary.termination = TuningTermination::kConverged;
+    summary.message = std::string(local_ran ? "local" : "global") + " stage met its tolerance (NLopt result " +
+                      std::to_string(static_cast<int>(last)) + ")";
+  }
+
+  if (!s.have_best) {
+    if (summary.termination != TuningTermination::kFailure) {
+      summary.termination = o.certify ? TuningTermination::kNothingCertifiable : TuningTermination::kFailure;
+      summary.message = o.certify ? "no evaluated candidate satisfied condition (21) with margin >= " +
+                                        FormatNumber(o.min_margin) + "; nothing exported"
+                                  : "no candidate evaluated";
+    }
+    summary.wall_time_s = s.Elapsed();
+    return summary;
+  }
+
+  // The result: best gains re-simulated on the full set, next to the base gains.
+  summary.found = true;
+  summary.best_search_cost = s.best.cost;
+  summary.gains = s.best.gains;
+  CandidateEvaluation before = problem.EvaluateGains(problem.base_gains(), summary.threads);
+  CandidateEvaluation after = problem.EvaluateGains(summary.gains, summary.threads);
+  summary.cost_before = before.cost;
+  summary.cost_after = after.cost;
+  summary.fast_margin = after.margin;
+  summary.any_diverged_after = after.any_diverged;
+  summary.torque_violation_after = after.torque_violation;
+  for (size_t i = 0; i < problem.scenarios().size(); ++i) {
+    ScenarioComparison c;
+    c.name = problem.scenarios()[i].name;
+    c.before = before.runs[i];
+    c.after = after.runs[i];
+    c.cost_before = before.scenario_costs[i];
+    c.cost_after = after.scenario_costs[i];
+    summary.scenarios.push_back(c);
+  }
+  if (callbacks.certifier) {
+    summary.certificate = callbacks.certifier(summary.gains, problem.delay_set());
+    if (summary.certificate.certified) {
+      // Export the certifier's (omega, psi): `ofbverify check` starts from them.
+      summary.gains.omega = summary.certificate.omega;
+      summary.gains.psi = summary.certificate.psi;
+    }
+  }
+  if (o.certify && !(summary.certificate.available && summary.certificate.certified)) {
+    summary.termination = TuningTermination::kCertificateNotConfirmed;
+    summary.message = "the fast evaluator found margin " + FormatNumber(summary.fast_margin) +
+                      " but the Ipopt certifier did not confirm it (" +
+                      (summary.certificate.available ? summary.certificate.verdict + ", " + summary.certificate.reason
+                                                     : std::string("no certifier")) +
+                      "); nothing exported";
+  }
+  summary.wall_time_s = s.Elapsed();
+  return summary;
+}
+
+}  // namespace ofbtune

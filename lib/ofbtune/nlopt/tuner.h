@@ -1,0 +1,31 @@
+#pragma once
+// The NLopt adapter of `ofbtune tune` (issue 4): a global derivative-free stage, then a local
+// polish, on a TuningProblem; in certified mode with the constraint best-margin(21) >= min_margin
+// (ISRES / COBYLA take it directly, other algorithms are wrapped in AUGLAG). No NLopt header
+// here: only the .cc includes <nlopt.hpp>.
+#include <functional>
+
+#include "ofbtune/tuning_problem.h"
+#include "ofbtune/tuning_summary.h"
+
+namespace ofbtune {
+
+struct TuningCallbacks {
+  /// Called after every candidate evaluation (progress line, live history).
+  std::function<void(const EvaluationRecord& record, const TuningSummary& so_far)> on_evaluation;
+  /// Polled before every evaluation; returning true stops the search (SIGINT): the best so far
+  /// is still re-simulated, certified and reported, marked interrupted.
+  std::function<bool()> should_stop;
+  /// Issues the certificate of the final gains (the Ipopt certifier in `ofbtune tune`). Absent:
+  /// no certificate (certified mode then ends in kCertificateNotConfirmed).
+  std::function<CertificateRecord(const Gains& gains, const DelaySet& set)> certifier;
+};
+
+/// Runs the search (start point, global stage, local polish), re-simulates the best gains and
+/// the base gains on the full scenario set and certifies the result. Never throws for an
+/// optimiser failure (that is a termination); throws InputError for invalid input.
+/// Reproducible: the same options (seed, budget) give the same gains for any thread count
+/// (unless max_time_s cuts the search).
+TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks = {});
+
+}  // namespace ofbtune
