@@ -154,6 +154,7 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
     }
     t = t_reached;
     ++result.steps;
+    recorder.Step(y);
     if (!loop.WithinBounds(y)) {
       result.status = SimulationStatus::kDiverged;
       result.diverged_at_s = t;

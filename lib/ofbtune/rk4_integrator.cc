@@ -24,14 +24,20 @@ IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_
     const double t = i * h, t_end = (i + 1) * h;
     loop.ComputeTimeTerms(t + 0.5 * h, history, &t_mid);
     loop.ComputeTimeTerms(t_end, history, &t1);
+    // Stage weights are kept on the projection ball too (a no-op while the weights are inside
+    // it), so that huge adaptation gains cannot throw a stage far outside the bounds of (8).
     for (int j = 0; j < m; ++j) stage[j] = y[j] + 0.5 * h * k1[j];
+    loop.ClampWeights(stage.data());
     loop.Derivative(stage.data(), t_mid, k2.data(), &out);
     for (int j = 0; j < m; ++j) stage[j] = y[j] + 0.5 * h * k2[j];
+    loop.ClampWeights(stage.data());
     loop.Derivative(stage.data(), t_mid, k3.data(), &out);
     for (int j = 0; j < m; ++j) stage[j] = y[j] + h * k3[j];
+    loop.ClampWeights(stage.data());
     loop.Derivative(stage.data(), t1, k4.data(), &out);
     for (int j = 0; j < m; ++j) y_new[j] = y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     loop.ClampWeights(y_new.data());
+    recorder.Step(y_new.data());
     result.rhs_evaluations += 3;
     result.steps = i + 1;
     if (!loop.WithinBounds(y_new.data())) {

@@ -4,9 +4,9 @@
 
 namespace ofbtune {
 
-RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, bool record)
+RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, const SimulationOptions& options)
     : loop_(loop), rate_(s.sample_rate_hz), count_(static_cast<long>(std::floor(s.duration_s * s.sample_rate_hz + 1e-9))),
-      record_(record), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_) {
+      record_(options.record_series || options.record_state), record_state_(options.record_state), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_) {
   if (record_) series_.reserve(count_);
 }
 
@@ -42,12 +42,24 @@ void RunRecorder::Record(const double* y, const InputHistory& history) {
       row.u.push_back(out.u[j]);
       row.torque.push_back(out.torque[j]);
     }
+    if (record_state_) row.state.assign(y, y + loop_.U_at() + n_);
     series_.push_back(std::move(row));
   }
   ++next_;
 }
 
+void RunRecorder::Step(const double* y) {
+  const int at[3] = {loop_.W_at(), loop_.V1_at(), loop_.V2_at()};
+  const int size[3] = {(loop_.hidden() + 1) * n_, n_ * loop_.hidden(), n_ * loop_.hidden()};
+  for (int b = 0; b < 3; ++b) {
+    double norm2 = 0.0;
+    for (int i = 0; i < size[b]; ++i) norm2 += y[at[b] + i] * y[at[b] + i];
+    max_weight_norms_[b] = std::max(max_weight_norms_[b], std::sqrt(norm2));
+  }
+}
+
 void RunRecorder::Finish(SimulationSummary* s) {
+  s->max_weight_norms = max_weight_norms_;
   double inv = taken_ > 0 ? 1.0 / taken_ : 0.0;
   s->rms_tracking_deg.assign(n_, 0.0);
   s->rms_estimation_deg_per_s.assign(n_, 0.0);

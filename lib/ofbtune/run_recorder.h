@@ -10,7 +10,7 @@ namespace ofbtune {
 
 class RunRecorder {
  public:
-  RunRecorder(const ClosedLoop& loop, const Scenario& scenario, bool record_series);
+  RunRecorder(const ClosedLoop& loop, const Scenario& scenario, const SimulationOptions& options);
   /// True while sample times remain.
   bool pending() const { return next_ <= count_; }
   /// The next sample time.
@@ -18,6 +18,8 @@ class RunRecorder {
   /// Records the sample at next_time() from the state y there (only the first 7n entries, the
   /// plant, observer, filter and U, are read) and the history.
   void Record(const double* y, const InputHistory& history);
+  /// Tracks the weight norms at an accepted step (full state y).
+  void Step(const double* y);
   /// Writes the figures into the summary.
   void Finish(SimulationSummary* summary);
 
@@ -25,7 +27,8 @@ class RunRecorder {
   const ClosedLoop& loop_;
   double rate_;
   long count_, next_ = 1;
-  bool record_;
+  bool record_, record_state_;
+  std::vector<double> max_weight_norms_{0.0, 0.0, 0.0};
   int n_;
   std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_;
   long taken_ = 0;

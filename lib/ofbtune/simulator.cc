@@ -97,7 +97,7 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
   ClosedLoop loop(scenario);
   const double T = scenario.duration_s;
   InputHistory history(loop.n(), static_cast<long>(T / std::max(step, 1e-5)) + 16);
-  RunRecorder recorder(loop, scenario, options.record_series);
+  RunRecorder recorder(loop, scenario, options);
   IntegrationResult r = scenario.integrator.method == "cvode"
                             ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder)
                             : IntegrateRk4(loop, T, step, history, recorder);

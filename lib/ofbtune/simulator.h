@@ -15,6 +15,8 @@ struct TimeSeriesRow {
   double t = 0.0;
   std::vector<double> q, x_d, xhat, xhatdot, qdot, u, torque;  ///< torque = tau_u = M(q) u
   double tau_c = 0.0, tau_p = 0.0;  ///< controller and plant delay at t, s
+  /// With SimulationOptions::record_state: q, qd, xhat, xhatdot, p, nu, U (7n entries).
+  std::vector<double> state;
 };
 
 enum class SimulationStatus {
@@ -35,6 +37,9 @@ struct SimulationSummary {
   std::vector<double> rms_estimation_deg_per_s;  ///< qdot - xhatdot
   std::vector<double> rms_torque_Nm;             ///< tau_u
   std::vector<double> peak_torque_Nm;            ///< max |tau_u|
+  /// Largest Frobenius norms of W, V1, V2 seen at the accepted steps (the projection keeps them
+  /// within observer.weight_bound).
+  std::vector<double> max_weight_norms{0.0, 0.0, 0.0};
   long steps = 0;             ///< accepted integrator steps
   long rhs_evaluations = 0;   ///< right-hand side evaluations
   std::string method;         ///< "rk4" or "cvode"
@@ -48,6 +53,7 @@ struct SimulationSummary {
 
 struct SimulationOptions {
   bool record_series = false;  ///< keep every RMS sample as a TimeSeriesRow
+  bool record_state = false;   ///< also keep the plant, observer, filter and U state in each row
 };
 
 /// The step the scenario gets when integrator.step_s = 0: no longer than the smallest delay
