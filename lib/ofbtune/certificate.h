@@ -32,6 +32,12 @@ struct DelaySet {
   /// The curve {(tau(t), tau_dot(t))} of a profile over one period (sinusoid) or [0, duration_s]
   /// (table, constant), sampled at `samples` points; phi1, phi2 are its bounds.
   static DelaySet Curve(const DelayProfile& profile, double duration_s, int samples = 2001);
+
+  /// Throws InputError unless the set is usable: finite, phi1 >= 0, 0 <= phi2 < 1/3
+  /// (Assumption 3); a curve needs >= 1 point, every tau >= 0 and |tau_dot| <= phi2.
+  void Validate() const;
+  /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...".
+  std::string Describe() const;
 };
 
 /// Analysis constants of (21) beyond the gains.
@@ -39,6 +45,26 @@ struct CertificateOptions {
   std::optional<double> omega_fixed;  ///< fix omega (else it is optimised with psi)
   double L1 = 0.0;                    ///< optional additions to zeta1, zeta3 (design.md §3)
   double L3 = 0.0;
+  // --- Added by issue 3 (defaults documented; Validate() names field, value and rule). ---
+  /// Search range of omega (both evaluators use the same range, so they agree). Default
+  /// [1e-9, 1e9]: the sup over omega > 0 is attained inside it for every delay > 0.
+  double omega_min = 1.0e-9;
+  double omega_max = 1.0e9;
+  /// Search range of psi. Default [1e-6, 1e6]. psi only reaches psi_min when T3 = +inf
+  /// (a delay set with tau = 0 only), where the sup of T2 = alpha - psi^2/2 is not attained.
+  double psi_min = 1.0e-6;
+  double psi_max = 1.0e6;
+  /// Ipopt only: start point (default: the fast evaluator's optimum). The gains file's omega,
+  /// psi go here in `ofbverify check`.
+  std::optional<double> omega_start, psi_start;
+  /// Ipopt only: a box is handed to Ipopt as this many tau levels x this many tau_dot levels
+  /// (corners included), so the certifier locates the worst case itself. Default 5, >= 2.
+  int box_grid = 5;
+
+  /// Throws InputError naming the field, its value and the rule: 0 <= L1, L3 finite;
+  /// 0 < omega_min < omega_max finite; 0 < psi_min < psi_max finite; omega_fixed in
+  /// [omega_min, omega_max]; starts > 0; box_grid >= 2.
+  void Validate() const;
 };
 
 /// (21) evaluated at given gains, omega, psi over a delay set.
@@ -49,6 +75,9 @@ struct ConditionTerms {
   double margin = 0.0;                  ///< 1/2 min(T1, T2, T3) - rhs
   int binding_term = 0;                 ///< 1, 2 or 3: the smallest of T1, T2, T3
   DelayPoint worst_T1, worst_T3;        ///< where the infima are attained
+  /// Added by issue 3: bit (i-1) set when Ti is within 1e-6 max(1, |min|) of the smallest term.
+  /// At a free optimum T1 = T2 = T3 (all three bind); binding_term is the strict argmin.
+  int active_mask = 0;
 };
 
 /// Evaluates (21) for fixed omega, psi (design.md §3 formulas, exactly).
@@ -64,5 +93,15 @@ struct BestMargin {
   ConditionTerms terms;    ///< at (omega, psi)
 };
 BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options = {});
+
+/// beta of (28): 1/2 min(T1, T2, T3) at the terms' (omega, psi).
+double Beta(const ConditionTerms& terms);
+/// beta2 after (31): min(beta - rhs, inf_D (1 - tau_dot)/(4 tau), inf_D omega (1 - tau_dot)(k + alpha)).
+double Beta2(const Gains& gains, double omega, const DelaySet& set, const ConditionTerms& terms);
+
+/// "T1", "T2" or "T3".
+std::string TermName(int binding_term);
+/// "T1", "T1 = T2 = T3", ... from ConditionTerms::active_mask.
+std::string ActiveTermsName(int active_mask);
 
 }  // namespace ofbtune

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ofbtune/certificate.h"
+#include "ofbtune/ipopt/ipopt_solve.h"
 
 namespace ofbtune {
 
@@ -13,6 +14,14 @@ namespace ofbtune {
 struct UltimateBoundInputs {
   double W_bar = 0.0, epsilon_bar = 0.0, d_bar = 0.0, xdd_bar = 0.0;
   int hidden_neurons = 5;  ///< sigma_bar = sqrt(N + 1)
+
+  /// Throws InputError naming the field unless every bound is finite and >= 0 and
+  /// hidden_neurons >= 1.
+  void Validate() const;
+  double sigma_bar() const;  ///< sqrt(N + 1): tanh with a bias entry (design.md §3)
+  double zeta2() const;      ///< 2 W_bar sigma_bar + epsilon_bar + d_bar   (12)
+  double zeta4() const;      ///< W_bar sigma_bar + epsilon_bar + d_bar + xdd_bar   (17)
+  double Lambda(double k3) const;  ///< (zeta2^2 + zeta4^2) / (4 k3), after (31)
 };
 
 struct CertificateSummary {
@@ -27,6 +36,14 @@ struct CertificateSummary {
   double beta2 = 0.0;          ///< after (31)
   std::optional<double> lambda;          ///< (zeta2^2 + zeta4^2)/(4 k3), when bounds are given
   std::optional<double> ultimate_bound;  ///< sqrt(2 lambda / beta2), (32)
+  // --- Added by issue 3 ---
+  double fast_margin = 0.0;    ///< ComputeBestMargin's margin (the two must agree, see tests)
+  int iterations = -1;         ///< Ipopt iterations
+  bool omega_fixed = false;
+  std::string delay_set;       ///< DelaySet::Describe()
+  /// Note: terms.worst_T1 / worst_T3 are where the solver placed the worst case (the delay
+  /// point of the smallest T1 / T3 constraint at Ipopt's optimum); the term values are the
+  /// exact infima re-evaluated by EvaluateCondition at Ipopt's (omega, psi).
   bool certified() const { return status == Status::kCertified; }
   std::string BriefReport() const;
   std::string FullReport() const;
@@ -36,5 +53,11 @@ struct CertificateSummary {
 /// An Ipopt failure is kSolverFailed, never kCertified.
 CertificateSummary Certify(const Gains& gains, const DelaySet& set, const CertificateOptions& options = {},
                            const std::optional<UltimateBoundInputs>& bounds = std::nullopt);
+/// Same with explicit Ipopt settings (tests: derivative checker, Hessian approximation).
+CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, const CertificateOptions& options,
+                                       const std::optional<UltimateBoundInputs>& bounds,
+                                       const IpoptSettings& settings);
+/// "certified", "not_certified" or "solver_failed".
+std::string StatusName(CertificateSummary::Status status);
 
 }  // namespace ofbtune

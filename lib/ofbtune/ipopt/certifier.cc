@@ -1,0 +1,166 @@
+#include "ofbtune/ipopt/certifier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ofbtune/error.h"
+#include "ofbtune/ipopt/certifier_problem.h"
+
+namespace ofbtune {
+namespace {
+
+std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
+std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
+
+// The delay point of the smallest constraint of `term` at Ipopt's optimum: where the solver
+// placed that term's worst case.
+bool SolverWorst(const CertifierProblem& problem, const std::vector<double>& g, int term, DelayPoint* worst) {
+  double best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int j = 0; j < problem.num_constraints(); ++j) {
+    const auto& r = problem.rows()[j];
+    if (r.term != term || !(g[j] < best)) continue;
+    best = g[j];
+    *worst = problem.points()[r.point];
+    found = true;
+  }
+  return found;
+}
+
+}  // namespace
+
+void UltimateBoundInputs::Validate() const {
+  for (const auto& [name, v] : {std::pair<const char*, double>{"W_bar", W_bar},
+                                {"epsilon_bar", epsilon_bar},
+                                {"d_bar", d_bar},
+                                {"xdd_bar", xdd_bar}})
+    Require(std::isfinite(v) && v >= 0.0,
+            std::string("ultimate-bound inputs: ") + name + " = " + FormatNumber(v) + " must be finite and >= 0");
+  Require(hidden_neurons >= 1, "ultimate-bound inputs: hidden_neurons = " + std::to_string(hidden_neurons) +
+                                   " must be >= 1");
+}
+double UltimateBoundInputs::sigma_bar() const { return std::sqrt(hidden_neurons + 1.0); }
+double UltimateBoundInputs::zeta2() const { return 2.0 * W_bar * sigma_bar() + epsilon_bar + d_bar; }
+double UltimateBoundInputs::zeta4() const { return W_bar * sigma_bar() + epsilon_bar + d_bar + xdd_bar; }
+double UltimateBoundInputs::Lambda(double k3) const {
+  return (zeta2() * zeta2() + zeta4() * zeta4()) / (4.0 * k3);  // lambda after (31)
+}
+
+std::string StatusName(CertificateSummary::Status status) {
+  switch (status) {
+    case CertificateSummary::Status::kCertified: return "certified";
+    case CertificateSummary::Status::kNotCertified: return "not_certified";
+    case CertificateSummary::Status::kSolverFailed: return "solver_failed";
+  }
+  return "solver_failed";
+}
+
+CertificateSummary Certify(const Gains& gains, const DelaySet& set, const CertificateOptions& options,
+                           const std::optional<UltimateBoundInputs>& bounds) {
+  return CertifyWithSettings(gains, set, options, bounds, IpoptSettings{});
+}
+
+CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, const CertificateOptions& options,
+                                       const std::optional<UltimateBoundInputs>& bounds,
+                                       const IpoptSettings& settings) {
+  gains.Validate("gains");
+  set.Validate();
+  options.Validate();
+  if (bounds) bounds->Validate();
+
+  CertificateSummary out;
+  out.omega_fixed = options.omega_fixed.has_value();
+  out.delay_set = set.Describe();
+  const BestMargin fast = ComputeBestMargin(gains, set, options);
+  out.fast_margin = fast.margin;
+
+  const CertifierProblem problem(gains, set, options);
+  std::vector<double> x0(problem.num_variables());
+  problem.StartPoint(options.omega_start.value_or(fast.omega), options.psi_start.value_or(fast.psi), x0.data());
+  const IpoptSolveResult solve = SolveWithIpopt(problem, x0, settings);
+  out.solver_status = solve.status;
+  out.iterations = solve.iterations;
+
+  if (!solve.solved) {
+    out.status = CertificateSummary::Status::kSolverFailed;
+    out.reason = "Ipopt did not solve the certificate NLP (" + solve.status +
+                 "); no certificate is issued (the fast evaluator's margin is " + FormatNumber(fast.margin) + ")";
+    out.omega = fast.omega;
+    out.psi = fast.psi;
+    out.terms = fast.terms;
+    out.margin = fast.margin;
+    return out;
+  }
+
+  // Re-evaluate (21) exactly at Ipopt's (omega, psi): the verdict rests on this evaluation.
+  out.omega = problem.omega_at(solve.x.data());
+  out.psi = problem.psi_at(solve.x.data());
+  out.terms = EvaluateCondition(gains, out.omega, out.psi, set, options);
+  out.margin = out.terms.margin;
+  SolverWorst(problem, solve.g, 1, &out.terms.worst_T1);
+  SolverWorst(problem, solve.g, 3, &out.terms.worst_T3);
+  out.beta = Beta(out.terms);                                 // (28)
+  out.beta2 = Beta2(gains, out.omega, set, out.terms);        // after (31)
+  if (bounds) {
+    out.lambda = bounds->Lambda(gains.k3);                    // after (31)
+    if (out.beta2 > 0.0) out.ultimate_bound = std::sqrt(2.0 * *out.lambda / out.beta2);  // (32) with U1 = |y|^2/2
+  }
+  const std::string where = TermName(out.terms.binding_term);
+  if (out.margin > 0.0) {
+    out.status = CertificateSummary::Status::kCertified;
+    out.reason = "condition (21) holds over the delay set with margin " + FormatNumber(out.margin) +
+                 " at omega = " + FormatNumber(out.omega) + ", psi = " + FormatNumber(out.psi) +
+                 "; the binding term is " + where;
+  } else {
+    out.status = CertificateSummary::Status::kNotCertified;
+    out.reason = "condition (21) fails for every (omega, psi)" + std::string(out.omega_fixed ? " (omega fixed)" : "") +
+                 ": the best margin is " + FormatNumber(out.margin) + " <= 0; the binding term is " + where;
+  }
+  return out;
+}
+
+std::string CertificateSummary::BriefReport() const {
+  std::ostringstream s;
+  s << (status == Status::kCertified ? "CERTIFIED" : status == Status::kNotCertified ? "NOT CERTIFIED" : "SOLVER FAILED")
+    << ": margin " << FormatNumber(margin) << ", binding " << TermName(terms.binding_term);
+  const DelayPoint* w = terms.binding_term == 1 ? &terms.worst_T1 : terms.binding_term == 3 ? &terms.worst_T3 : nullptr;
+  if (w) s << " at tau = " << Ms(w->tau_s) << ", tau_dot = " << FormatNumber(w->rate);
+  s << " (Ipopt " << solver_status << ")";
+  return s.str();
+}
+
+std::string CertificateSummary::FullReport() const {
+  std::ostringstream s;
+  auto row = [&](const std::string& name, const std::string& value, const std::string& note = "") {
+    s << "  " << name << std::string(name.size() < 18 ? 18 - name.size() : 1, ' ') << value;
+    if (!note.empty()) s << "   " << note;
+    s << "\n";
+  };
+  s << "Theorem 1, condition (21): " << BriefReport() << "\n";
+  row("verdict", StatusName(status), reason);
+  row("delay set", delay_set);
+  row("margin", FormatNumber(margin), "1/2 min(T1, T2, T3) - rhs");
+  row("T1", Num(terms.T1), "worst at tau = " + Ms(terms.worst_T1.tau_s) + ", tau_dot = " + FormatNumber(terms.worst_T1.rate));
+  row("T2", Num(terms.T2), "alpha - psi^2/2 (no delay)");
+  row("T3", Num(terms.T3),
+      std::isfinite(terms.T3) ? "worst at tau = " + Ms(terms.worst_T3.tau_s) + ", tau_dot = " + FormatNumber(terms.worst_T3.rate)
+                              : "+inf: no delay > 0 in the set");
+  row("binding term", TermName(terms.binding_term),
+      (terms.active_mask & (terms.active_mask - 1)) ? "active: " + ActiveTermsName(terms.active_mask) + " (equal at the optimum)" : "");
+  row("rhs", FormatNumber(terms.rhs), "(zeta1^2 + zeta3^2)/(4 k2)");
+  row("zeta1, zeta3", FormatNumber(terms.zeta1) + ", " + FormatNumber(terms.zeta3));
+  row("omega*", FormatNumber(omega), omega_fixed ? "fixed" : "optimised");
+  row("psi*", FormatNumber(psi), "optimised");
+  row("beta (28)", FormatNumber(beta));
+  row("beta2 (31)", FormatNumber(beta2));
+  if (lambda) row("lambda", FormatNumber(*lambda), "(zeta2^2 + zeta4^2)/(4 k3)");
+  if (ultimate_bound) row("ultimate bound", FormatNumber(*ultimate_bound), "|y| <= sqrt(2 lambda/beta2) as t -> inf (32)");
+  else if (lambda) row("ultimate bound", "none", "beta2 <= 0: (32) gives no bound");
+  row("solver", "Ipopt " + solver_status + ", " + std::to_string(iterations) + " iterations",
+      "fast evaluator margin " + FormatNumber(fast_margin));
+  return s.str();
+}
+
+}  // namespace ofbtune

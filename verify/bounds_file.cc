@@ -1,0 +1,48 @@
+#include "bounds_file.h"
+
+#include <nlohmann/json.hpp>
+
+#include "ofbtune/atomic_file.h"
+#include "ofbtune/error.h"
+
+namespace ofbverify {
+
+using ofbtune::InputError;
+using ofbtune::Require;
+
+ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path) {
+  const std::string text = ofbtune::ReadFile(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  Require(j.is_object(), path + ": a bounds file must hold one JSON object");
+  for (const auto& item : j.items())
+    Require(item.key() == "W_bar" || item.key() == "epsilon_bar" || item.key() == "d_bar" ||
+                item.key() == "xdd_bar" || item.key() == "hidden_neurons",
+            path + ": unknown key '" + item.key() + "' (allowed: W_bar, epsilon_bar, d_bar, xdd_bar, hidden_neurons)");
+  ofbtune::UltimateBoundInputs b;
+  auto number = [&](const char* key) {
+    Require(j.contains(key), path + ": missing key '" + std::string(key) + "'");
+    Require(j.at(key).is_number(), path + ": '" + std::string(key) + "' must be a number");
+    return j.at(key).get<double>();
+  };
+  b.W_bar = number("W_bar");
+  b.epsilon_bar = number("epsilon_bar");
+  b.d_bar = number("d_bar");
+  b.xdd_bar = number("xdd_bar");
+  if (j.contains("hidden_neurons")) {
+    Require(j.at("hidden_neurons").is_number_integer(), path + ": 'hidden_neurons' must be a whole number");
+    b.hidden_neurons = j.at("hidden_neurons").get<int>();
+  }
+  try {
+    b.Validate();
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  return b;
+}
+
+}  // namespace ofbverify

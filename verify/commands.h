@@ -1,0 +1,48 @@
+#pragma once
+// The three subcommands of ofbverify. Each returns the process exit status:
+// 0 certified, 1 not certified, 2 bad input or solver failure (kExit*).
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace ofbverify {
+
+constexpr int kExitCertified = 0;
+constexpr int kExitNotCertified = 1;
+constexpr int kExitError = 2;  ///< bad input or solver failure
+
+struct CheckArgs {
+  std::string gains_file;
+  std::string scenario_file;            ///< --scenario (else the two delay flags)
+  std::optional<double> delay_max_ms;   ///< --delay-max-ms
+  std::optional<double> delay_rate_max; ///< --delay-rate-max
+  bool profile = false;                 ///< --profile: the scenario's curve instead of its box
+  bool omega_fixed = false;             ///< --omega-fixed: omega of the gains file is fixed
+  std::string bounds_file;              ///< --bounds
+  bool json = false;
+};
+int RunCheck(const CheckArgs& args);
+
+struct MarginArgs {
+  std::string gains_file;
+  double delay_rate_max = 0.0;
+  bool json = false;
+};
+int RunMargin(const MarginArgs& args);
+
+struct RegionArgs {
+  double delay_max_ms = 0.0;
+  double delay_rate_max = 0.0;
+  std::string alpha = "0.25:10:40";
+  std::string k = "10:400:40";
+  std::string csv_file;
+  std::string plot_file;
+  bool json = false;
+};
+int RunRegion(const RegionArgs& args);
+
+/// A double for JSON: +-inf and nan become null (JSON has no infinity).
+nlohmann::json JsonNumber(double value);
+
+}  // namespace ofbverify

@@ -1,0 +1,101 @@
+// ofbverify margin: the delay margin phi1* of a gain set at a given rate bound phi2.
+#include <cmath>
+#include <iostream>
+
+#include "commands.h"
+#include "ofbtune/certificate_delay_margin.h"
+#include "ofbtune/error.h"
+#include "ofbtune/gains.h"
+#include "ofbtune/ipopt/certifier.h"
+
+namespace ofbverify {
+
+using ofbtune::FormatNumber;
+using ofbtune::Require;
+
+namespace {
+
+// How far beyond the bisection bracket the Ipopt certifier confirms it (relative).
+constexpr double kConfirmOffset = 1e-6;
+
+struct Confirmation {
+  double phi1_s = 0.0;
+  ofbtune::CertificateSummary summary;
+};
+
+nlohmann::json ConfirmationJson(const Confirmation& c) {
+  return {{"phi1_ms", c.phi1_s * 1e3},
+          {"status", ofbtune::StatusName(c.summary.status)},
+          {"margin", JsonNumber(c.summary.margin)},
+          {"solver_status", c.summary.solver_status}};
+}
+
+}  // namespace
+
+int RunMargin(const MarginArgs& a) {
+  const ofbtune::Gains gains = ofbtune::ReadGainsFile(a.gains_file);
+  Require(std::isfinite(a.delay_rate_max) && a.delay_rate_max >= 0.0,
+          "--delay-rate-max = " + FormatNumber(a.delay_rate_max) + " is not allowed: phi2 must be >= 0");
+  ofbtune::DelayMarginOptions options;
+  options.phi2 = a.delay_rate_max;
+  options.Validate();
+  const ofbtune::DelayMarginResult r = ofbtune::ComputeDelayMargin(gains, options);
+
+  // Confirm the bracket with the Ipopt certifier: certified just below phi1*, not just above.
+  auto certify = [&](double phi1) {
+    return Confirmation{phi1, ofbtune::Certify(gains, ofbtune::DelaySet::Box(phi1, a.delay_rate_max))};
+  };
+  std::optional<Confirmation> below, above;
+  if (r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) below = certify(r.phi1_certified_s * (1.0 - kConfirmOffset));
+  if (r.status == ofbtune::DelayMarginResult::Status::kFound) above = certify(r.phi1_rejected_s * (1.0 + kConfirmOffset));
+  if (r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) above = certify(0.0);
+  std::string failure;
+  for (const auto* c : {below ? &*below : nullptr, above ? &*above : nullptr}) {
+    if (c && c->summary.status == ofbtune::CertificateSummary::Status::kSolverFailed)
+      failure = "Ipopt failed at phi1 = " + FormatNumber(c->phi1_s * 1e3) + " ms (" + c->summary.solver_status + ")";
+  }
+  if (failure.empty() && below && !below->summary.certified())
+    failure = "the Ipopt certifier does not certify just below phi1* (" + FormatNumber(below->phi1_s * 1e3) + " ms)";
+  if (failure.empty() && above && above->summary.certified())
+    failure = "the Ipopt certifier certifies just above the bracket (" + FormatNumber(above->phi1_s * 1e3) + " ms)";
+
+  const char* status = r.status == ofbtune::DelayMarginResult::Status::kFound           ? "found"
+                       : r.status == ofbtune::DelayMarginResult::Status::kAboveCap      ? "above_cap"
+                                                                                        : "none_at_zero_delay";
+  if (a.json) {
+    nlohmann::json j = {{"status", failure.empty() ? status : "solver_failed"},
+                        {"certifiable", r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay},
+                        {"phi1_star_ms", r.phi1_star_s * 1e3},
+                        {"phi1_rejected_ms", r.phi1_rejected_s * 1e3},
+                        {"delay_rate_max", a.delay_rate_max},
+                        {"margin_at_zero_delay", JsonNumber(r.margin_at_zero)},
+                        {"evaluations", r.evaluations},
+                        {"method", "bisection on phi1 with the fast evaluator; Ipopt certifier confirms the bracket"},
+                        {"reason", failure.empty() ? r.reason : failure},
+                        {"gains_file", a.gains_file}};
+    j["confirm_below"] = below ? ConfirmationJson(*below) : nlohmann::json();
+    j["confirm_above"] = above ? ConfirmationJson(*above) : nlohmann::json();
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << r.BriefReport() << "\n";
+    std::cout << "  delay rate bound   |tau_dot| <= " << FormatNumber(a.delay_rate_max) << "\n";
+    std::cout << "  margin at 0 delay  " << FormatNumber(r.margin_at_zero) << "\n";
+    if (r.status == ofbtune::DelayMarginResult::Status::kFound)
+      std::cout << "  bracket            certified at " << FormatNumber(r.phi1_certified_s * 1e3) << " ms, not at "
+                << FormatNumber(r.phi1_rejected_s * 1e3) << " ms\n";
+    for (const auto& [name, c] : {std::pair<const char*, const std::optional<Confirmation>*>{"Ipopt below", &below},
+                                  {"Ipopt above", &above}})
+      if (*c)
+        std::cout << "  " << name << "        " << ofbtune::StatusName((*c)->summary.status) << " at "
+                  << FormatNumber((*c)->phi1_s * 1e3) << " ms (margin " << FormatNumber((*c)->summary.margin) << ", "
+                  << (*c)->summary.solver_status << ")\n";
+    if (!failure.empty()) std::cout << "  ERROR: " << failure << "\n";
+  }
+  if (!failure.empty()) {
+    std::cerr << "ofbverify margin: " << failure << "\n";
+    return kExitError;
+  }
+  return r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay ? kExitNotCertified : kExitCertified;
+}
+
+}  // namespace ofbverify

@@ -1,0 +1,90 @@
+// ofbverify region: the map of (alpha, k) the theorem can certify for a delay box.
+#include <cmath>
+#include <iostream>
+
+#include "commands.h"
+#include "ofbtune/atomic_file.h"
+#include "ofbtune/certificate_region.h"
+#include "ofbtune/error.h"
+#include "ofbtune/gnuplot.h"
+#include "region_plot.h"
+
+namespace ofbverify {
+
+using ofbtune::FormatNumber;
+using ofbtune::Require;
+
+namespace {
+
+nlohmann::json PointJson(const ofbtune::RegionPoint& p) {
+  return {{"alpha", p.alpha}, {"k", p.k},         {"k1", p.k1},   {"k2", p.k2},
+          {"k3", p.k3},       {"margin", JsonNumber(p.margin)}, {"certified", p.certified},
+          {"omega", p.omega}, {"psi", p.psi},     {"binding_term", ofbtune::TermName(p.binding_term)}};
+}
+
+// '#' certifiable, '.' not; k grows upwards, alpha to the right.
+void PrintMap(const ofbtune::RegionResult& r, std::ostream& out) {
+  out << "  map ('#' certifiable, '.' not; alpha -> right, k ^ up):\n";
+  for (int i = r.k_n - 1; i >= 0; --i) {
+    const double k = r.points[i * r.alpha_n].k;
+    std::string label = FormatNumber(k);
+    out << "  " << std::string(label.size() < 9 ? 9 - label.size() : 0, ' ') << label << " |";
+    for (int j = 0; j < r.alpha_n; ++j) out << (r.points[i * r.alpha_n + j].certified ? '#' : '.');
+    out << "\n";
+  }
+  out << "            alpha " << FormatNumber(r.points.front().alpha) << " .. " << FormatNumber(r.points.back().alpha)
+      << "\n";
+}
+
+}  // namespace
+
+int RunRegion(const RegionArgs& a) {
+  Require(std::isfinite(a.delay_max_ms) && a.delay_max_ms >= 0.0,
+          "--delay-max-ms = " + FormatNumber(a.delay_max_ms) + " is not allowed: phi1 must be >= 0 ms");
+  Require(std::isfinite(a.delay_rate_max) && a.delay_rate_max >= 0.0,
+          "--delay-rate-max = " + FormatNumber(a.delay_rate_max) + " is not allowed: phi2 must be >= 0");
+  ofbtune::RegionOptions options;
+  options.alpha = ofbtune::GridAxis::Parse(a.alpha, "--alpha");
+  options.k = ofbtune::GridAxis::Parse(a.k, "--k");
+  options.phi1_s = a.delay_max_ms * 1e-3;
+  options.phi2 = a.delay_rate_max;
+  options.Validate();
+  // Check outputs before the work starts.
+  if (!a.csv_file.empty()) ofbtune::CheckWritable(a.csv_file);
+  if (!a.plot_file.empty()) {
+    Require(options.alpha.n >= 2 && options.k.n >= 2, "--plot needs a grid of at least 2 x 2 points");
+    Require(ofbtune::GnuplotAvailable(), "--plot needs gnuplot, which is not installed (sudo apt-get install gnuplot-nox)");
+    ofbtune::CheckWritable(a.plot_file);
+  }
+  const ofbtune::RegionResult r = ofbtune::ComputeRegion(options);
+  if (!a.csv_file.empty()) ofbtune::WriteFileAtomically(a.csv_file, r.Csv());
+  const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
+                            " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);
+  if (!a.plot_file.empty()) WriteRegionPlot(r, title, a.plot_file);
+
+  if (a.json) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& p : r.points) points.push_back(PointJson(p));
+    nlohmann::json j = {{"delay_max_ms", a.delay_max_ms},
+                        {"delay_rate_max", a.delay_rate_max},
+                        {"alpha", {{"lo", options.alpha.lo}, {"hi", options.alpha.hi}, {"n", options.alpha.n}}},
+                        {"k", {{"lo", options.k.lo}, {"hi", options.k.hi}, {"n", options.k.n}}},
+                        {"k3_fraction", options.k3_fraction},
+                        {"certified_count", r.certified_count},
+                        {"point_count", r.points.size()},
+                        {"best", PointJson(r.best)},
+                        {"points", points}};
+    if (!a.csv_file.empty()) j["csv"] = a.csv_file;
+    if (!a.plot_file.empty()) j["plot"] = a.plot_file;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << title << "\n  " << r.BriefReport() << "\n"
+              << "  split: k3 = " << FormatNumber(options.k3_fraction) << " k, k1 : k2 chosen for the best margin\n";
+    if (r.alpha_n <= 100 && r.k_n <= 100) PrintMap(r, std::cout);
+    if (!a.csv_file.empty()) std::cout << "  wrote " << a.csv_file << "\n";
+    if (!a.plot_file.empty()) std::cout << "  wrote " << a.plot_file << "\n";
+  }
+  return r.certified_count > 0 ? kExitCertified : kExitNotCertified;
+}
+
+}  // namespace ofbverify

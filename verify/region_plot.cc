@@ -1,0 +1,59 @@
+#include "region_plot.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "ofbtune/error.h"
+#include "ofbtune/gnuplot.h"
+
+namespace ofbverify {
+
+namespace {
+// Colour scale: sign(m) log10(1 + |m|), so margins from -1e6 to +100 share one readable map.
+double SymLog(double m) { return std::copysign(std::log10(1.0 + std::abs(m)), m); }
+}  // namespace
+
+std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::string& title) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "$grid << EOD\n";
+  for (int i = 0; i < region.k_n; ++i) {
+    for (int j = 0; j < region.alpha_n; ++j) {
+      const auto& p = region.points[i * region.alpha_n + j];
+      s << p.alpha << " " << p.k << " " << SymLog(p.margin) << "\n";
+    }
+    s << "\n";
+  }
+  s << "EOD\n$certified << EOD\n";
+  for (const auto& p : region.points)
+    if (p.certified) s << p.alpha << " " << p.k << "\n";
+  if (region.certified_count == 0) s << "NaN NaN\n";
+  s << "EOD\n";
+  s << "set view map\nunset surface\nset contour base\n"
+       "set cntrparam levels discrete -4,-3,-2,-1,1,2\n"
+       "set table $levels\nsplot $grid using 1:2:3 with lines notitle\nunset table\n"
+       "set cntrparam levels discrete 0\n"
+       "set table $zero\nsplot $grid using 1:2:3 with lines notitle\nunset table\n"
+       "unset contour\nset surface\n";
+  s << "set title \"" << title << "\"\n"
+    << "set xlabel 'alpha'\nset ylabel 'k = k1 + k2 + k3 (best split at each point)'\n"
+       "set cblabel 'sign(margin) log10(1 + |margin|)'\n"
+       "set palette defined (-6 '#3b0f70', -2 '#8c2981', 0 '#f7f7f7', 1 '#7fbf7b', 2 '#1b7837')\n"
+       "set cbrange [-6:2]\nset key outside bottom center horizontal\n"
+       "set xrange [" << region.points.front().alpha << ":" << region.points.back().alpha << "]\n"
+    << "set yrange [" << region.points.front().k << ":" << region.points.back().k << "]\n"
+    << "plot $grid using 1:2:3 with image notitle, "
+       "$levels using 1:2 with lines lc rgb '#404040' lw 1 title 'margin contours (colour-scale units -4..2)', "
+       "$certified using 1:2 with points pt 7 ps 0.4 lc rgb '#00441b' title 'certifiable (margin > 0)', "
+       "$zero using 1:2 with lines lc rgb '#d7301f' lw 3 title 'margin = 0'\n";
+  return s.str();
+}
+
+void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& title, const std::string& png) {
+  ofbtune::Require(region.alpha_n >= 2 && region.k_n >= 2,
+                   "--plot needs a grid of at least 2 x 2 points (got " + std::to_string(region.alpha_n) + " x " +
+                       std::to_string(region.k_n) + ")");
+  ofbtune::RunGnuplot(RegionPlotScript(region, title), png);
+}
+
+}  // namespace ofbverify

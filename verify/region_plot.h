@@ -1,0 +1,16 @@
+#pragma once
+// The --plot of `ofbverify region`: margin contours in (alpha, k) over a colour map, with the
+// certifiable part (margin > 0) marked and its border (margin = 0) drawn thick. Drawn by gnuplot.
+#include <string>
+
+#include "ofbtune/certificate_region.h"
+
+namespace ofbverify {
+
+/// The gnuplot script (data inline) for `region`; `title` goes on top. Needs >= 2 x 2 points.
+std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::string& title);
+/// Writes the PNG (atomically, via ofbtune::RunGnuplot). Throws InputError if gnuplot is missing
+/// (naming the package gnuplot-nox) or fails, or the grid is smaller than 2 x 2.
+void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& title, const std::string& png);
+
+}  // namespace ofbverify
