@@ -172,8 +172,8 @@ int RunTune(int argc, char** argv) {
   app.add_option("--search-duration", search_duration, "Duration during the search only, s (final runs: full)");
   app.add_flag("--allow-plant-variants", o.allow_plant_variants,
                "Allow scenario files with different plant parameters (same model and trajectory)");
-  app.add_option("--alpha", alpha_bounds, "Bounds of alpha, LO:HI (default 0.5:60)");
-  app.add_option("--k", k_bounds, "Bounds of k = k1 + k2 + k3, LO:HI (default 5:1500)");
+  app.add_option("--alpha", alpha_bounds, "Bounds of alpha, LO:HI (default 0.5:200)");
+  app.add_option("--k", k_bounds, "Bounds of k = k1 + k2 + k3, LO:HI (default 5:2000)");
   app.add_flag("--tune-adaptation", o.tune_adaptation, "Also search Gamma_w, Gamma_v1, Gamma_v2 (log space)");
   app.add_option("--gamma-w", gamma_w_bounds, "Bounds of Gamma_w, LO:HI (default 1:1e5)");
   app.add_option("--gamma-v", gamma_v_bounds, "Bounds of Gamma_v1 and Gamma_v2, LO:HI (default 1:1e4)");

@@ -54,11 +54,11 @@ struct TuningOptions {
   // they are set to the split / (omega, psi) that maximise the margin of (21) (see
   // tuning_problem.h). A candidate (alpha, k) is therefore certifiable iff some split is.
   // ---------------------------------------------------------------------------------------
-  /// alpha of (4), (6), (14). Default [0.5, 60]: contains the certified optima (alpha <~ 3,
-  /// design.md §3) and the uncertified RMS optima (alpha ~ 10-20).
-  ParameterBounds alpha{0.5, 60.0};
-  /// k = k1 + k2 + k3 of (6). Default [5, 1500].
-  ParameterBounds k{5.0, 1500.0};
+  /// alpha of (4), (6), (14). Default [0.5, 200]: contains the certified optima (alpha ~ 1-3,
+  /// design.md §3) and the uncertified RMS optima (measured: alpha ~ 70 on Table I row 2).
+  ParameterBounds alpha{0.5, 200.0};
+  /// k = k1 + k2 + k3 of (6). Default [5, 2000] (measured optima: k ~ 100-500).
+  ParameterBounds k{5.0, 2000.0};
   /// Also search the adaptation gains Gamma_w, Gamma_v1, Gamma_v2 of (8) (scalars). Default off:
   /// the scenario's own adaptation gains are kept.
   bool tune_adaptation = false;

@@ -174,7 +174,7 @@ nlohmann::json TuningSummary::GainsFileJson() const {
     cert["margin"] = certificate.margin;
     cert["omega"] = certificate.omega;
     cert["psi"] = certificate.psi;
-    cert["binding_term"] = certificate.terms.binding_term;
+    cert["binding_term"] = TermName(certificate.terms.binding_term);
     cert["terms"] = {certificate.terms.T1, certificate.terms.T2, certificate.terms.T3};
     cert["rhs"] = certificate.terms.rhs;
     cert["worst_delay_s"] = certificate.terms.worst_T1.tau_s;

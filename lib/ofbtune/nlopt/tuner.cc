@@ -30,6 +30,18 @@ nlopt::algorithm ToNlopt(const std::string& name) {
   return it->second;
 }
 
+std::string ResultName(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "stopval reached";
+    case nlopt::FTOL_REACHED: return "ftol reached";
+    case nlopt::XTOL_REACHED: return "xtol reached";
+    case nlopt::MAXEVAL_REACHED: return "maxeval reached";
+    case nlopt::MAXTIME_REACHED: return "maxtime reached";
+    default: return "NLopt result " + std::to_string(static_cast<int>(r));
+  }
+}
+
 /// Why an objective call asked NLopt to stop.
 enum class StopReason { kNone, kBudget, kTime, kInterrupt, kError };
 
@@ -206,11 +218,14 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   // Start point (counts as one evaluation).
   s.stage = "start";
   s.stage_limit = 1;
-  try {
-    summary.start_search_cost = s.Evaluate(x0);
-  } catch (const InputError&) {
-    throw;
+  if (callbacks.should_stop && callbacks.should_stop()) {
+    summary.termination = TuningTermination::kInterrupted;
+    summary.interrupted = true;
+    summary.message = "interrupted before the first evaluation; nothing to report";
+    summary.wall_time_s = s.Elapsed();
+    return summary;
   }
+  summary.start_search_cost = s.Evaluate(x0);
   const int global_budget = std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1);
   nlopt::result global_result = nlopt::SUCCESS, local_result = nlopt::SUCCESS;
   bool local_ran = false;
@@ -247,8 +262,7 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
     summary.message = std::to_string(summary.evaluations) + " evaluations used";
   } else {
     summary.termination = TuningTermination::kConverged;
-    summary.message = std::string(local_ran ? "local" : "global") + " stage met its tolerance (NLopt result " +
-                      std::to_string(static_cast<int>(last)) + ")";
+    summary.message = std::string(local_ran ? "local" : "global") + " stage met its tolerance (" + ResultName(last) + ")";
   }
 
   if (!s.have_best) {

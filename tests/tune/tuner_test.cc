@@ -1,0 +1,171 @@
+// The NLopt adapter on the tuning problem (issue 4): improvement, reproducibility across thread
+// counts, certified mode confirmed by Ipopt, impossible specs, interruption.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/nlopt/tuner.h"
+#include "ofbtune/scenario_file.h"
+
+using namespace ofbtune;
+
+namespace {
+
+Scenario Row(int row) {
+  return LoadScenarioFile(std::string(OFBTUNE_SOURCE_DIR) + "/scenarios/paper/table1-row" + std::to_string(row) + ".toml");
+}
+
+TuningOptions Small(int evaluations, int threads) {
+  TuningOptions o;
+  o.magnitude_variants = {-0.3, 0.3};
+  o.offset_variants = {0.3};
+  o.duration_s = 5.0;
+  o.max_evaluations = evaluations;
+  o.threads = threads;
+  o.seed = 7;
+  return o;
+}
+
+CertificateRecord IpoptCertifier(const Gains& g, const DelaySet& set) {
+  CertificateOptions co;
+  co.omega_start = g.omega;
+  if (g.psi) co.psi_start = *g.psi;
+  CertificateSummary c = Certify(g, set, co);
+  CertificateRecord r;
+  r.available = true;
+  r.certified = c.certified();
+  r.verdict = c.certified() ? "certified" : "not certified";
+  r.solver_status = c.solver_status;
+  r.margin = c.margin;
+  r.omega = c.omega;
+  r.psi = c.psi;
+  r.terms = c.terms;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("tune: a tiny budget improves the cost, bit-for-bit the same on 1 and 2 threads", "[tune][nlopt]") {
+  TuningSummary one, two;
+  {
+    TuningProblem p({Row(2)}, Small(16, 1));
+    one = Tune(p);
+  }
+  {
+    TuningProblem p({Row(2)}, Small(16, 2));
+    two = Tune(p);
+  }
+  REQUIRE(one.found);
+  CHECK(one.evaluations == 16);
+  CHECK(one.history.size() == 16);
+  CHECK(one.best_search_cost < one.start_search_cost);  // the search improved on the start point
+  CHECK(one.cost_after < one.cost_before);              // and so did the final re-simulation
+  CHECK_FALSE(one.any_diverged_after);
+  // Reproducible: identical gains, costs and history whatever the thread count.
+  CHECK(one.gains.alpha == two.gains.alpha);
+  CHECK(one.gains.k1 == two.gains.k1);
+  CHECK(one.gains.k2 == two.gains.k2);
+  CHECK(one.gains.k3 == two.gains.k3);
+  CHECK(one.cost_after == two.cost_after);
+  REQUIRE(one.history.size() == two.history.size());
+  for (size_t i = 0; i < one.history.size(); ++i) CHECK(one.history[i].cost == two.history[i].cost);
+  // A different seed explores differently (the seed really reaches NLopt).
+  TuningOptions other = Small(16, 2);
+  other.seed = 8;
+  TuningProblem p({Row(2)}, other);
+  TuningSummary three = Tune(p);
+  bool same_history = true;
+  for (size_t i = 1; i < std::min(three.history.size(), one.history.size()); ++i)
+    same_history = same_history && three.history[i].x == one.history[i].x;
+  CHECK_FALSE(same_history);
+}
+
+TEST_CASE("tune: certified mode returns gains the Ipopt certifier confirms", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(30, 2);
+  o.certify = true;
+  TuningProblem p({Row(2)}, o);
+  TuningCallbacks cb;
+  cb.certifier = IpoptCertifier;
+  TuningSummary s = Tune(p, cb);
+  REQUIRE(s.found);
+  REQUIRE(s.scan);
+  CHECK(s.scan->certifiable > 0);
+  CHECK(s.exportable());
+  CHECK(s.ExitStatus() == 0);
+  CHECK(s.fast_margin >= o.min_margin);
+  // Confirm independently: a fresh Ipopt certificate of the exported gains over the run's box
+  // (5 s of 2 sin(t/10) + 10 ms: phi1 = 2 sin(0.5) + 10 ms, phi2 = 0.2 ms/s).
+  CHECK(s.delay_set.phi1_s == Approx(2e-3 * std::sin(0.5) + 10e-3));
+  CHECK(s.delay_set.phi2 == Approx(2e-4));
+  CertificateSummary c = Certify(s.gains, DelaySet::Box(2e-3 * std::sin(0.5) + 10e-3, 2e-4));
+  CHECK(c.certified());
+  CHECK(c.margin == Approx(s.certificate.margin).epsilon(1e-6));
+  // Every history entry accepted as best was certifiable.
+  for (const auto& r : s.history)
+    if (r.cost == s.best_search_cost) CHECK(r.certifiable);
+}
+
+TEST_CASE("tune: an impossible spec reports nothing certifiable and exports nothing", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(20, 1);
+  o.certify = true;
+  o.phi1_s = 0.5;  // phi1 = 0.5 s: T1 <= k1 - (k + alpha)/2 - ... cannot beat the right-hand side
+  TuningProblem p({Row(2)}, o);
+  TuningCallbacks cb;
+  cb.certifier = IpoptCertifier;
+  TuningSummary s = Tune(p, cb);
+  CHECK(s.termination == TuningTermination::kNothingCertifiable);
+  CHECK_FALSE(s.found);
+  CHECK_FALSE(s.exportable());
+  CHECK(s.ExitStatus() == 1);
+  CHECK(s.evaluations == 0);  // decided by the pre-scan, without a single simulation
+  REQUIRE(s.scan);
+  CHECK(s.scan->certifiable == 0);
+  CHECK(s.scan->best_margin < 0.0);
+  CHECK(s.message.find("nothing exported") != std::string::npos);
+}
+
+TEST_CASE("tune: certified mode without a certifier never exports", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(6, 1);
+  o.certify = true;
+  TuningProblem p({Row(2)}, o);
+  TuningSummary s = Tune(p);
+  CHECK(s.termination == TuningTermination::kCertificateNotConfirmed);
+  CHECK_FALSE(s.exportable());
+  CHECK(s.ExitStatus() == 3);
+}
+
+TEST_CASE("tune: a stop request ends the search with the best so far, marked interrupted", "[tune][nlopt]") {
+  TuningProblem p({Row(2)}, Small(100, 1));
+  int calls = 0;
+  TuningCallbacks cb;
+  cb.should_stop = [&] { return ++calls > 5; };
+  TuningSummary s = Tune(p, cb);
+  CHECK(s.termination == TuningTermination::kInterrupted);
+  CHECK(s.interrupted);
+  CHECK(s.evaluations == 5);
+  CHECK(s.found);
+  CHECK(s.exportable());
+  CHECK(s.ExitStatus() == 130);
+  CHECK(s.GainsFileJson()["metadata"]["interrupted"] == true);
+}
+
+TEST_CASE("tune: every algorithm runs; constraint-refusing ones are AUGLAG-wrapped when certifying",
+          "[tune][nlopt]") {
+  for (const auto& a : TuningAlgorithms()) {
+    TuningOptions o = Small(8, 2);
+    o.duration_s = 2.0;
+    o.magnitude_variants.clear();
+    o.offset_variants.clear();
+    if (a.global) o.algorithm = a.name; else o.local_algorithm = a.name;
+    o.certify = true;
+    TuningProblem p({Row(2)}, o);
+    TuningSummary s = Tune(p);
+    INFO(a.name << ": " << s.message);
+    CHECK(s.termination != TuningTermination::kFailure);
+    const std::string& run = a.global ? s.global_algorithm : s.local_algorithm;
+    if (!run.empty()) CHECK(run == (a.constraints ? a.name : "AUGLAG(" + a.name + ")"));
+  }
+}
