@@ -1,5 +1,6 @@
 // ofbverify region: the map of (alpha, k) the theorem can certify for a delay box.
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "commands.h"
@@ -27,12 +28,14 @@ void PrintMap(const ofbtune::RegionResult& r, std::ostream& out) {
   out << "  map ('#' certifiable, '.' not; alpha -> right, k ^ up):\n";
   for (int i = r.k_n - 1; i >= 0; --i) {
     const double k = r.points[i * r.alpha_n].k;
-    std::string label = FormatNumber(k);
-    out << "  " << std::string(label.size() < 9 ? 9 - label.size() : 0, ' ') << label << " |";
+    char label_buffer[32];
+    std::snprintf(label_buffer, sizeof label_buffer, "%.4g", k);
+    const std::string label = label_buffer;
+    out << "  " << std::string(label.size() < 10 ? 10 - label.size() : 0, ' ') << label << " |";
     for (int j = 0; j < r.alpha_n; ++j) out << (r.points[i * r.alpha_n + j].certified ? '#' : '.');
     out << "\n";
   }
-  out << "            alpha " << FormatNumber(r.points.front().alpha) << " .. " << FormatNumber(r.points.back().alpha)
+  out << "              alpha " << FormatNumber(r.points.front().alpha) << " .. " << FormatNumber(r.points.back().alpha)
       << "\n";
 }
 

@@ -1,6 +1,9 @@
 #include "region_plot.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 #include <sstream>
 
 #include "ofbtune/error.h"
@@ -29,8 +32,24 @@ std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::str
     if (p.certified) s << p.alpha << " " << p.k << "\n";
   if (region.certified_count == 0) s << "NaN NaN\n";
   s << "EOD\n";
+  // Contour levels in margin units: fractions of the best margin inside the certifiable part,
+  // and -0.1, -0.3, -1, -3, ... down to the worst margin on the grid outside it.
+  double worst = 0.0;
+  for (const auto& p : region.points) worst = std::min(worst, p.margin);
+  std::vector<double> levels;
+  if (region.best.margin > 0.0)
+    for (double f : {0.25, 0.5, 0.75}) levels.push_back(f * region.best.margin);
+  for (double m = 0.1; m <= -worst && levels.size() < 14; m *= std::sqrt(10.0)) levels.push_back(-m);
+  std::string level_list, label_list;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3g", levels[i]);
+    level_list += (i ? "," : "") + std::to_string(SymLog(levels[i]));
+    label_list += (i ? ", " : "") + std::string(buffer);
+  }
+  if (levels.empty()) level_list = "-100", label_list = "none";
   s << "set view map\nunset surface\nset contour base\n"
-       "set cntrparam levels discrete -4,-3,-2,-1,1,2\n"
+       "set cntrparam levels discrete " << level_list << "\n"
        "set table $levels\nsplot $grid using 1:2:3 with lines notitle\nunset table\n"
        "set cntrparam levels discrete 0\n"
        "set table $zero\nsplot $grid using 1:2:3 with lines notitle\nunset table\n"
@@ -38,12 +57,16 @@ std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::str
   s << "set title \"" << title << "\"\n"
     << "set xlabel 'alpha'\nset ylabel 'k = k1 + k2 + k3 (best split at each point)'\n"
        "set cblabel 'sign(margin) log10(1 + |margin|)'\n"
-       "set palette defined (-6 '#3b0f70', -2 '#8c2981', 0 '#f7f7f7', 1 '#7fbf7b', 2 '#1b7837')\n"
-       "set cbrange [-6:2]\nset key outside bottom center horizontal\n"
+       "set key outside bottom center horizontal\n";
+  // White at margin 0, purple below, green above, over the grid's own range.
+  const double lo = std::min(SymLog(worst), -0.5), hi = std::max(SymLog(region.best.margin), 0.5);
+  s << "set cbrange [" << lo << ":" << hi << "]\n"
+    << "set palette defined (" << lo << " '#3b0f70', " << lo / 3 << " '#8c2981', 0 '#f7f7f7', " << hi / 2
+    << " '#7fbf7b', " << hi << " '#1b7837')\n"
        "set xrange [" << region.points.front().alpha << ":" << region.points.back().alpha << "]\n"
     << "set yrange [" << region.points.front().k << ":" << region.points.back().k << "]\n"
     << "plot $grid using 1:2:3 with image notitle, "
-       "$levels using 1:2 with lines lc rgb '#404040' lw 1 title 'margin contours (colour-scale units -4..2)', "
+       "$levels using 1:2 with lines lc rgb '#404040' lw 1 title 'margin contours at " << label_list << "', "
        "$certified using 1:2 with points pt 7 ps 0.4 lc rgb '#00441b' title 'certifiable (margin > 0)', "
        "$zero using 1:2 with lines lc rgb '#d7301f' lw 3 title 'margin = 0'\n";
   return s.str();

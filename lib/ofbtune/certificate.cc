@@ -18,6 +18,7 @@ constexpr double kAssumption3Rate = 1.0 / 3.0;  // Assumption 3: |tau_dot| <= ph
 std::string Ms(double seconds) { return FormatNumber(seconds * 1e3) + " ms"; }
 
 void RequirePhi(double phi1_s, double phi2, const std::string& what) {
+  if (std::isfinite(phi1_s) && std::isfinite(phi2) && phi1_s >= 0.0 && phi2 >= 0.0 && phi2 < kAssumption3Rate) return;
   Require(std::isfinite(phi1_s), what + ": phi1 (max delay) = " + FormatNumber(phi1_s) + " s must be finite");
   Require(std::isfinite(phi2), what + ": phi2 (max |d tau/dt|) = " + FormatNumber(phi2) + " must be finite");
   Require(phi1_s >= 0.0, what + ": phi1 (max delay) = " + Ms(phi1_s) + " is negative; a delay bound must be >= 0");
@@ -89,6 +90,43 @@ ReducedSet Reduce(const Gains& g, const DelaySet& set) {
     r.lines.push_back({K * rate / 2.0, 2.0 * K * K * tau});
   }
   return r;
+}
+
+// Box, omega and psi free, phi1 > 0: the optimum has T1 = T2 = T3 = m (all three bind) unless a
+// range bound is hit. With A = k1 - K(1 + phi2)/2, B = 2 K^2 phi1, c = (1 - phi2)/(2 phi1):
+//   T1 = A - B omega = m,  T2 = alpha - s/2 = m,  T3 = c omega - 1/(2 s) = m
+// => omega = (A - m)/B, s = 2(alpha - m), and (c(A - m) - B m) 4(alpha - m) = B, i.e.
+//   4(c+B) m^2 - 4(cA + (c+B) alpha) m + 4 c A alpha - B = 0,
+// whose smaller root is the one with omega > 0, s > 0 (the left side falls from +inf to 0 on
+// m < min(alpha, cA/(c+B))). Discriminant/16 = (cA - (c+B) alpha)^2 + (c+B) B > 0. Computed
+// without cancellation. Returns false if omega or s leave their ranges (then bisection decides).
+bool BoxClosedForm(const Gains& g, const DelaySet& set, const CertificateOptions& o, double* omega, double* s) {
+  const double K = model::KPlusAlpha(g), alpha = g.alpha;
+  const double A = g.k1 - K * (1.0 + set.phi2) / 2.0;
+  const double B = 2.0 * K * K * set.phi1_s;
+  const double c = (1.0 - set.phi2) / (2.0 * set.phi1_s);
+  const double cb = c + B;
+  const double P = c * A + cb * alpha;
+  const double diff = c * A - cb * alpha;
+  const double root = std::sqrt(diff * diff + cb * B);
+  const double m = P > 0.0 ? (4.0 * c * A * alpha - B) / (2.0 * (P + root)) : (P - root) / (2.0 * cb);
+  double w = (A - m) / B;
+  // Newton polish of D(omega) = T1(omega) - g(omega), g = max_s min(T2, T3) = (alpha + c omega)/2
+  // - sqrt((c omega - alpha)^2 + 1)/2: omega from the closed form carries eps |A| / B, which T3
+  // would amplify by c; two Newton steps on D bring omega to the accuracy of D itself.
+  for (int i = 0; i < 2; ++i) {
+    const double d = c * w - alpha, r = std::sqrt(d * d + 1.0);
+    const double D = A - B * w - ((alpha + c * w) / 2.0 - r / 2.0);
+    const double dD = -B - (c / 2.0 - c * d / (2.0 * r));
+    const double next = w - D / dD;
+    if (!(next > 0.0)) break;
+    w = next;
+  }
+  *omega = w;
+  const double d = c * w - alpha, r = std::sqrt(d * d + 1.0);
+  *s = d > 0.0 ? 1.0 / (d + r) : r - d;  // the best s at this omega (see BestPsi)
+  return std::isfinite(*omega) && std::isfinite(*s) && *omega >= o.omega_min && *omega <= o.omega_max &&
+         *s >= o.psi_min * o.psi_min && *s <= o.psi_max * o.psi_max;
 }
 
 // inf_D T1 at omega (see ReducedSet).
@@ -211,8 +249,11 @@ void CertificateOptions::Validate() const {
 ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, const DelaySet& set,
                                  const CertificateOptions& options) {
   RequireConditionGains(gains);
-  Require(std::isfinite(omega) && omega > 0.0, "condition (21): omega = " + FormatNumber(omega) + " must be > 0");
-  Require(std::isfinite(psi) && psi > 0.0, "condition (21): psi = " + FormatNumber(psi) + " must be > 0");
+  // (Messages are built only on failure: this runs inside the fast evaluator.)
+  if (!(std::isfinite(omega) && omega > 0.0))
+    throw InputError("condition (21): omega = " + FormatNumber(omega) + " must be finite and > 0");
+  if (!(std::isfinite(psi) && psi > 0.0))
+    throw InputError("condition (21): psi = " + FormatNumber(psi) + " must be finite and > 0");
   ConditionTerms t;
   t.zeta1 = model::Zeta1(gains.alpha, options.L1);  // (21) zeta1
   t.zeta3 = model::Zeta3(gains.alpha, options.L3);  // (21) zeta3
@@ -244,6 +285,18 @@ ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, c
 
 BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options) {
   RequireConditionGains(gains);
+  if (!options.omega_fixed && set.kind == DelaySet::Kind::kBox && set.phi1_s > 0.0) {
+    double omega, s;
+    if (BoxClosedForm(gains, set, options, &omega, &s)) {
+      BestMargin best;
+      best.omega = omega;
+      best.psi = std::sqrt(s);
+      best.terms = EvaluateCondition(gains, best.omega, best.psi, set, options);
+      best.margin = best.terms.margin;
+      best.certified = best.margin > 0.0;  // (21) holds strictly
+      return best;
+    }
+  }
   const ReducedSet r = Reduce(gains, set);
   const double s_min = options.psi_min * options.psi_min, s_max = options.psi_max * options.psi_max;
   auto h_parts = [&](double omega, double* t1, PsiChoice* c) {

@@ -231,3 +231,23 @@ TEST_CASE("options validation names the field") {
   bad.k2 = 0.0;
   CHECK_THROWS_WITH(ComputeBestMargin(bad, kHandBox), Catch::Contains("k2"));
 }
+
+TEST_CASE("fast evaluator: the box closed form equals the general bisection path") {
+  // A curve holding only the corner (phi1, phi2) has the box's infima but takes the bisection path.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 300; ++trial) {
+    const double k = 5.0 * std::pow(400.0, u(rng)), f1 = 0.05 + 0.9 * u(rng);
+    const Gains g = MakeGains(0.2 * std::pow(100.0, u(rng)), f1 * 0.99 * k, (1 - f1) * 0.99 * k, 0.01 * k);
+    const double phi1 = 1e-4 * std::pow(500.0, u(rng)), phi2 = 0.33 * u(rng);
+    DelaySet corner;
+    corner.kind = DelaySet::Kind::kCurve;
+    corner.phi1_s = phi1;
+    corner.phi2 = phi2;
+    corner.points = {{phi1, phi2}};
+    const BestMargin closed = ComputeBestMargin(g, DelaySet::Box(phi1, phi2));
+    const BestMargin bisect = ComputeBestMargin(g, corner);
+    INFO("trial " << trial << ": " << closed.margin << " vs " << bisect.margin);
+    CHECK(closed.margin == Approx(bisect.margin).epsilon(1e-10).margin(1e-12));
+  }
+}
