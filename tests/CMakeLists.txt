@@ -15,6 +15,7 @@ function(ofbtune_add_test name dir)
 endfunction()
 
 ofbtune_add_test(core_tests core ofbtune::core)
+add_dependencies(core_tests ofbtune)  # the CLI tests run build/bin/ofbtune
 if(TARGET ofbtune_ipopt)
   ofbtune_add_test(verify_tests verify ofbtune::core ofbtune::ipopt)
 endif()

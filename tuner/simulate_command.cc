@@ -3,6 +3,7 @@
 #include "simulate_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -48,12 +49,14 @@ std::string Cells(const std::vector<double>& v, int width, int precision) {
 
 std::string Table(const std::vector<SimulationSummary>& results) {
   std::ostringstream s;
-  char line[512];
-  std::snprintf(line, sizeof line, "%-28s %-10s %-19s %-19s %-19s %-19s %8s %9s\n", "scenario", "status",
+  char line[768];
+  int w = 8;
+  for (const auto& r : results) w = std::max<int>(w, static_cast<int>(r.scenario.size()));
+  std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8s %9s\n", w, "scenario", "status",
                 "rms track (deg)", "rms est (deg/s)", "rms torque (N m)", "peak torque (N m)", "steps", "time (ms)");
   s << line;
   for (const auto& r : results) {
-    std::snprintf(line, sizeof line, "%-28s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", r.scenario.c_str(),
+    std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", w, r.scenario.c_str(),
                   r.diverged ? (r.status == SimulationStatus::kDiverged ? "DIVERGED" : "FAILED") : "ok",
                   Cells(r.rms_tracking_deg, 9, 4).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4).c_str(),
                   Cells(r.rms_torque_Nm, 9, 3).c_str(), Cells(r.peak_torque_Nm, 9, 3).c_str(), r.steps,

@@ -48,6 +48,8 @@ const char* ToString(SimulationStatus status) {
 
 double DefaultStep(const Scenario& s) {
   double h = std::min(kMaxDefaultStep, kStepRateProduct / FastestRate(s));
+  // Sensor noise is held over each sensor sample: no step spans more than one.
+  if (!s.sensor.noise_std_rad.empty() || s.sensor.quantization_rad > 0.0) h = std::min(h, 1.0 / s.sensor.rate_hz);
   double smallest = SmallestDelay(s);
   if (smallest > 0.0) h = std::min(h, smallest);
   return h;
