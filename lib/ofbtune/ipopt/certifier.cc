@@ -5,11 +5,15 @@
 #include <limits>
 #include <sstream>
 
+#include "ofbtune/certificate_model.h"
 #include "ofbtune/error.h"
 #include "ofbtune/ipopt/certifier_problem.h"
 
 namespace ofbtune {
 namespace {
+
+// Curves with more T1 candidates than this are solved by the exchange method (see Certify).
+constexpr size_t kExchangeThreshold = 64;
 
 std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
 std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
@@ -76,12 +80,57 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   const BestMargin fast = ComputeBestMargin(gains, set, options);
   out.fast_margin = fast.margin;
 
-  const CertifierProblem problem(gains, set, options);
+  CertifierProblem problem(gains, set, options);
   std::vector<double> x0(problem.num_variables());
   problem.StartPoint(options.omega_start.value_or(fast.omega), options.psi_start.value_or(fast.psi), x0.data());
-  const IpoptSolveResult solve = SolveWithIpopt(problem, x0, settings);
+  IpoptSolveResult solve;
+  const std::vector<int> candidates = problem.t1_candidates();
+  if (candidates.size() <= kExchangeThreshold) {
+    solve = SolveWithIpopt(problem, x0, settings);
+    out.iterations = solve.iterations;
+  } else {
+    // Exchange method for a long curve (semi-infinite programming): solve with a working set of
+    // T1 points (an even subsample plus the fast evaluator's worst point), then add the points
+    // whose T1 constraint the solution violates, until it satisfies every candidate. The working
+    // problem is a relaxation, so a solution feasible for all points is optimal for the full NLP.
+    std::vector<char> in(set.points.size(), 0);
+    std::vector<int> working;
+    auto add = [&](int p) {
+      if (!in[p]) in[p] = 1, working.push_back(p);
+    };
+    for (size_t i = 0; i < candidates.size(); i += candidates.size() / 32 + 1) add(candidates[i]);
+    add(candidates.back());
+    for (int p : candidates)
+      if (set.points[p].tau_s == fast.terms.worst_T1.tau_s && set.points[p].rate == fast.terms.worst_T1.rate) add(p);
+    out.iterations = 0;
+    for (int round = 0;; ++round) {
+      problem.RestrictT1(working);
+      solve = SolveWithIpopt(problem, x0, settings);
+      out.iterations += std::max(solve.iterations, 0);
+      if (!solve.solved) break;
+      const double omega = problem.omega_at(solve.x.data()), m = solve.x[problem.m_index()];
+      const double tol = settings.constr_viol_tol * std::max(1.0, std::abs(m));
+      std::vector<std::pair<double, int>> violated;
+      for (int p : candidates)
+        if (!in[p]) {
+          const double slack = model::T1(gains, omega, set.points[p]) - m;  // (21) T1 at p
+          if (slack < -tol) violated.push_back({slack, p});
+        }
+      if (violated.empty()) break;
+      if (round == 20) {  // should not happen; fall back to every candidate
+        problem.RestrictT1(candidates);
+        solve = SolveWithIpopt(problem, x0, settings);
+        out.iterations += std::max(solve.iterations, 0);
+        break;
+      }
+      std::sort(violated.begin(), violated.end());
+      for (size_t i = 0; i < violated.size() && i < 8; ++i) add(violated[i].second);
+      // Warm start from the relaxation's optimum, m just inside the enlarged working set.
+      problem.RestrictT1(working);
+      problem.StartPoint(omega, problem.psi_at(solve.x.data()), x0.data());
+    }
+  }
   out.solver_status = solve.status;
-  out.iterations = solve.iterations;
 
   if (!solve.solved) {
     out.status = CertificateSummary::Status::kSolverFailed;

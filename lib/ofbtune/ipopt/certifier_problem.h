@@ -8,8 +8,10 @@
 //               m <= T3(omega, psi; tau_p, tau_dot_p) for every point with tau_p > 0  (21) T3
 //
 // so that the optimum m* = max min(inf T1, T2, inf T3) and margin = m*/2 - rhs. Ipopt minimises
-// f = -m. Delay points: a curve's points, or a box_grid x box_grid grid of a box (corners
-// included), so the solver places the worst case itself.
+// f = -m. Delay points: a box_grid x box_grid grid of a box (corners included), so the solver
+// places the worst case itself; or a curve's points, keeping only the constraints no other one
+// implies for every (omega, psi) (T1: the Pareto front of (tau, |tau_dot|); T3: the point of the
+// smallest (1 - tau_dot)/(2 tau)) -- the same optimum as the full problem, fewer rows.
 #include <vector>
 
 #include "ofbtune/certificate.h"
@@ -34,6 +36,13 @@ class CertifierProblem {
 
   const std::vector<DelayPoint>& points() const { return points_; }
   const std::vector<Row>& rows() const { return rows_; }
+
+  /// Curve only: indices of the points whose T1 constraint no other implies (the Pareto front of
+  /// (tau, |tau_dot|), by decreasing tau). Empty for a box.
+  const std::vector<int>& t1_candidates() const { return t1_candidates_; }
+  /// Curve only: keep the T1 rows of these points only (a relaxation; the exchange method of
+  /// Certify adds violated points until the solution satisfies every candidate).
+  void RestrictT1(const std::vector<int>& t1_points);
 
   /// Variable bounds (m unbounded: +-infinity as given) and constraint bounds g in [0, +inf).
   void Bounds(double infinity, double* x_lower, double* x_upper, double* g_lower, double* g_upper) const;
@@ -65,7 +74,10 @@ class CertifierProblem {
   double log_omega_min_, log_omega_max_, log_psi_min_, log_psi_max_;
   std::vector<DelayPoint> points_;
   std::vector<Row> rows_;
+  std::vector<int> t1_candidates_;
+  int t3_point_ = -1;
   int jacobian_nonzeros_ = 0;
+  void CountNonzeros();
 };
 
 }  // namespace ofbtune
