@@ -1,0 +1,62 @@
+// Regression per Table I row (issue 4): `ofbtune tune` on a short budget must reach a cost no
+// worse than the golden value (tests/tune/golden_costs.json, written by
+// tests/tune/make_golden.sh with the same command line) times (1 + rel_tol). A change that
+// worsens the tuner fails here; one that improves it by more than the tolerance is reported so
+// that the golden values can be regenerated.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json RunJson(const std::string& command, int* status) {
+  std::string out = "/tmp/ofbtune-regression-" + std::to_string(::getpid()) + ".json";
+  int raw = std::system((command + " > " + out + " 2> /dev/null").c_str());
+  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::string text = Slurp(out);
+  std::remove(out.c_str());
+  return nlohmann::json::parse(text);
+}
+
+}  // namespace
+
+TEST_CASE("tune regression: each Table I row reaches its golden cost on a short budget", "[tune][regression]") {
+  const std::string source = OFBTUNE_SOURCE_DIR;
+  const nlohmann::json golden = nlohmann::json::parse(Slurp(source + "/tests/tune/golden_costs.json"));
+  const std::string args = golden["args"];
+  const double tol = golden["rel_tol"];
+  for (const char* mode : {"uncertified", "certified"}) {
+    for (int row = 1; row <= 4; ++row) {
+      const double expected = golden[mode][std::to_string(row)];
+      std::string command = std::string(OFBTUNE_BINARY_DIR) + "/bin/ofbtune tune " + source +
+                            "/scenarios/paper/table1-row" + std::to_string(row) + ".toml " + args +
+                            (std::string(mode) == "certified" ? " --certify" : "");
+      int status = -1;
+      nlohmann::json j = RunJson(command, &status);
+      INFO(mode << " row " << row << ": " << command);
+      REQUIRE(status == 0);
+      const double cost = j["gains_file"]["metadata"]["cost"];
+      INFO("cost " << cost << ", golden " << expected);
+      CHECK(cost <= expected * (1.0 + tol));
+      if (cost < expected * (1.0 - tol))
+        WARN(mode << " row " << row << " improved beyond the tolerance (" << cost << " < " << expected
+                  << "): regenerate with tests/tune/make_golden.sh");
+      // The tuned gains never diverge on any variant of the set.
+      for (const auto& s : j["gains_file"]["metadata"]["scenarios"]) CHECK(s["diverged"] == false);
+      if (std::string(mode) == "certified") CHECK(j["gains_file"]["metadata"]["certificate"]["certified"] == true);
+    }
+  }
+}
