@@ -100,13 +100,13 @@ int main(int argc, char** argv) {
          }), 10e-6, "us");
   Report("fast evaluator, sinusoid curve (2001+ points)", Time(repeats, 50, [&] {
            sink = sink + ofbtune::ComputeBestMargin(g, curve).margin;
-         }), 1.0, "us");
+         }), 1e-3, "us");
   Report("Ipopt certifier Certify, box (in process)", Time(repeats, 1, [&] {
            sink = sink + ofbtune::Certify(g, box).margin;
          }), 50e-3, "ms");
   Report("Ipopt certifier Certify, sinusoid curve (in process)", Time(repeats, 1, [&] {
            sink = sink + ofbtune::Certify(g, curve).margin;
-         }), 1.0, "ms");
+         }), 50e-3, "ms");
   ofbtune::RegionOptions region;
   region.phi1_s = 0.012;
   region.phi2 = 2e-4;
@@ -132,6 +132,14 @@ int main(int argc, char** argv) {
   Report("`ofbverify check ... --json`", Time(repeats, 1, [&] {
            status = RunProcess({bin, "check", gains, "--delay-max-ms", "12", "--delay-rate-max", "2e-4", "--json"});
          }), 50e-3, "ms");
+  const std::string scenario = "/tmp/verify_bench_scenario_" + std::to_string(getpid()) + ".toml";
+  std::ofstream(scenario) << "[scenario]\nname = \"bench\"\nduration_s = 20.0\n[delay.controller]\n"
+                             "kind = \"sinusoid\"\namplitude_ms = 2.0\nfrequency = 0.1\noffset_ms = 10.0\n";
+  Report("`ofbverify check GAINS --scenario S.toml --profile`", Time(repeats, 1, [&] {
+           status = RunProcess({bin, "check", gains, "--scenario", scenario, "--profile"});
+         }), 50e-3, "ms");
+  if (status != 0) std::printf("    (unexpected exit status %d)\n", status);
+  std::remove(scenario.c_str());
   Report("`ofbverify margin GAINS --delay-rate-max 2e-4`", Time(repeats, 1, [&] {
            status = RunProcess({bin, "margin", gains, "--delay-rate-max", "2e-4"});
          }), 1.0, "ms");

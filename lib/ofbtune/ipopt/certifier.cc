@@ -173,9 +173,13 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
 std::string CertificateSummary::BriefReport() const {
   std::ostringstream s;
   s << (status == Status::kCertified ? "CERTIFIED" : status == Status::kNotCertified ? "NOT CERTIFIED" : "SOLVER FAILED")
-    << ": margin " << FormatNumber(margin) << ", binding " << TermName(terms.binding_term);
-  const DelayPoint* w = terms.binding_term == 1 ? &terms.worst_T1 : terms.binding_term == 3 ? &terms.worst_T3 : nullptr;
-  if (w) s << " at tau = " << Ms(w->tau_s) << ", tau_dot = " << FormatNumber(w->rate);
+    << ": margin " << FormatNumber(margin) << ", binding "
+    << ((terms.active_mask & (terms.active_mask - 1)) ? ActiveTermsName(terms.active_mask) : TermName(terms.binding_term));
+  // The worst-case delay of the binding delay term (T1 first; T2 has none).
+  const bool t1 = terms.binding_term == 1 || (terms.active_mask & 1);
+  const bool t3 = terms.binding_term == 3 || (terms.active_mask & 4);
+  const DelayPoint* w = t1 ? &terms.worst_T1 : t3 ? &terms.worst_T3 : nullptr;
+  if (w) s << ", worst case tau = " << Ms(w->tau_s) << ", tau_dot = " << FormatNumber(w->rate);
   s << " (Ipopt " << solver_status << ")";
   return s.str();
 }
