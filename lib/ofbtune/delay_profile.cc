@@ -102,40 +102,41 @@ std::vector<double> TableCandidates(const DelayProfile& p, double duration_s) {
 }
 }  // namespace
 
-double DelayProfile::MaxValue(double duration_s) const {
-  switch (kind_) {
-    case Kind::kConstant:
-      return offset_s_;
-    case Kind::kSinusoid: {
-      double lo = 0.0, hi = 0.0;
-      SineExtremes(amplitude_s_, 0.0, std::abs(frequency_rad_s_) * duration_s, &lo, &hi);
-      if (frequency_rad_s_ < 0) std::swap(lo, hi), lo = -lo, hi = -hi;
-      return offset_s_ + hi;
+namespace {
+// min and max of tau over [0, duration].
+void ValueExtremes(const DelayProfile& p, double duration_s, double* lo, double* hi) {
+  switch (p.kind()) {
+    case DelayProfile::Kind::kConstant:
+      *lo = *hi = p.offset_s();
+      return;
+    case DelayProfile::Kind::kSinusoid: {
+      // a sin(w t) = (sign(w) a) sin(|w| t)
+      double a = p.frequency_rad_s() < 0 ? -p.amplitude_s() : p.amplitude_s();
+      SineExtremes(a, 0.0, std::abs(p.frequency_rad_s()) * duration_s, lo, hi);
+      *lo += p.offset_s();
+      *hi += p.offset_s();
+      return;
     }
-    case Kind::kTable: {
-      auto v = TableCandidates(*this, duration_s);
-      return *std::max_element(v.begin(), v.end());
+    case DelayProfile::Kind::kTable: {
+      auto v = TableCandidates(p, duration_s);
+      *lo = *std::min_element(v.begin(), v.end());
+      *hi = *std::max_element(v.begin(), v.end());
+      return;
     }
   }
-  return 0.0;
+}
+}  // namespace
+
+double DelayProfile::MaxValue(double duration_s) const {
+  double lo = 0.0, hi = 0.0;
+  ValueExtremes(*this, duration_s, &lo, &hi);
+  return hi;
 }
 
 double DelayProfile::MinValue(double duration_s) const {
-  switch (kind_) {
-    case Kind::kConstant:
-      return offset_s_;
-    case Kind::kSinusoid: {
-      double lo = 0.0, hi = 0.0;
-      SineExtremes(amplitude_s_, 0.0, std::abs(frequency_rad_s_) * duration_s, &lo, &hi);
-      if (frequency_rad_s_ < 0) std::swap(lo, hi), lo = -lo, hi = -hi;
-      return offset_s_ + lo;
-    }
-    case Kind::kTable: {
-      auto v = TableCandidates(*this, duration_s);
-      return *std::min_element(v.begin(), v.end());
-    }
-  }
-  return 0.0;
+  double lo = 0.0, hi = 0.0;
+  ValueExtremes(*this, duration_s, &lo, &hi);
+  return lo;
 }
 
 namespace {
