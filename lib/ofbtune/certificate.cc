@@ -58,38 +58,57 @@ PsiChoice BestPsi(double alpha, double c3, double omega, double s_min, double s_
 }
 
 // The delay set reduced to what the fast evaluator needs:
-//   inf_D T1(omega) = k1 - K/2 - max_p (a_p + b_p omega), a_p = K|tau_dot_p|/2, b_p = 2K^2 tau_p
+//   inf_D T1(omega) = k1 - K/2 - (K/2) max_p (|tau_dot_p| + tau_p x),  x = 4 K omega
 //   inf_D T3 = c3 omega - 1/(2 psi^2), c3 = min_p (1 - tau_dot_p)/(2 tau_p) over tau_p > 0.
+// The max over p is the upper envelope of lines (T1EnvelopeIndices): rates[i] + taus[i] x on
+// [breaks[i-1], breaks[i]].
 struct ReducedSet {
-  std::vector<std::pair<double, double>> lines;  // (a_p, b_p) on the Pareto front
+  std::vector<double> rates, taus, breaks;
   double c3 = kInf;
 };
 
-ReducedSet Reduce(const Gains& g, const DelaySet& set) {
-  const double K = model::KPlusAlpha(g);
+// Where lines A and B (slope tau_a < tau_b) cross.
+double Crossing(double rate_a, double tau_a, double rate_b, double tau_b) { return (rate_a - rate_b) / (tau_b - tau_a); }
+
+ReducedSet Reduce(const DelaySet& set) {
   ReducedSet r;
   if (set.kind == DelaySet::Kind::kBox) {
-    r.lines.push_back({K * set.phi2 / 2.0, 2.0 * K * K * set.phi1_s});  // corner (phi1, phi2)
+    r.rates.push_back(set.phi2);  // corner (phi1, phi2)
+    r.taus.push_back(set.phi1_s);
     if (set.phi1_s > 0.0) r.c3 = (1.0 - set.phi2) / (2.0 * set.phi1_s);
     return r;
   }
-  // Pareto front of (tau, |tau_dot|): only points not dominated in both can be the max.
-  std::vector<std::pair<double, double>> pts;  // (tau, |rate|)
-  pts.reserve(set.points.size());
-  for (const auto& p : set.points) {
-    pts.push_back({p.tau_s, std::abs(p.rate)});
-    if (p.tau_s > 0.0) r.c3 = std::min(r.c3, (1.0 - p.rate) / (2.0 * p.tau_s));
+  std::vector<int> envelope;
+  int t3 = -1;
+  if (!set.candidates.empty()) {
+    for (int i : set.candidates) {
+      const auto& p = set.points[i];
+      if (p.tau_s > 0.0 && (t3 < 0 || (1.0 - p.rate) / (2.0 * p.tau_s) <
+                                          (1.0 - set.points[t3].rate) / (2.0 * set.points[t3].tau_s)))
+        t3 = i;
+    }
+    std::vector<DelayPoint> subset;
+    for (int i : set.candidates) subset.push_back(set.points[i]);
+    for (int i : T1EnvelopeIndices(subset)) envelope.push_back(set.candidates[i]);
+  } else {
+    t3 = T3WorstIndex(set.points);
+    envelope = T1EnvelopeIndices(set.points);
   }
-  std::sort(pts.begin(), pts.end(), [](const auto& x, const auto& y) {
-    return x.first != y.first ? x.first > y.first : x.second > y.second;
-  });
-  double best_rate = -1.0;
-  for (const auto& [tau, rate] : pts) {
-    if (rate <= best_rate) continue;
-    best_rate = rate;
-    r.lines.push_back({K * rate / 2.0, 2.0 * K * K * tau});
+  if (t3 >= 0) r.c3 = (1.0 - set.points[t3].rate) / (2.0 * set.points[t3].tau_s);
+  for (int i : envelope) {
+    r.rates.push_back(std::abs(set.points[i].rate));
+    r.taus.push_back(set.points[i].tau_s);
   }
+  for (size_t i = 1; i < r.rates.size(); ++i)
+    r.breaks.push_back(Crossing(r.rates[i - 1], r.taus[i - 1], r.rates[i], r.taus[i]));
   return r;
+}
+
+// inf_D T1 at omega (see ReducedSet).
+double InfT1(const Gains& g, const ReducedSet& r, double omega) {
+  const double K = model::KPlusAlpha(g), x = 4.0 * K * omega;
+  const size_t i = std::upper_bound(r.breaks.begin(), r.breaks.end(), x) - r.breaks.begin();
+  return g.k1 - K / 2.0 - (K / 2.0) * (r.rates[i] + r.taus[i] * x);  // (21) inf T1
 }
 
 // Box, omega and psi free, phi1 > 0: the optimum has T1 = T2 = T3 = m (all three bind) unless a
@@ -129,15 +148,53 @@ bool BoxClosedForm(const Gains& g, const DelaySet& set, const CertificateOptions
          *s >= o.psi_min * o.psi_min && *s <= o.psi_max * o.psi_max;
 }
 
-// inf_D T1 at omega (see ReducedSet).
-double InfT1(const Gains& g, const ReducedSet& r, double omega) {
-  const double K = model::KPlusAlpha(g);
-  double worst = -kInf;
-  for (const auto& [a, b] : r.lines) worst = std::max(worst, a + b * omega);
-  return g.k1 - K / 2.0 - worst;  // (21) inf T1
+}  // namespace
+
+std::vector<int> T1EnvelopeIndices(const std::vector<DelayPoint>& points) {
+  // Lines x -> |rate_p| + tau_p x, by increasing slope tau (equal tau: keep the largest rate).
+  std::vector<int> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  const auto by_slope = [&](int a, int b) {
+    const double ra = std::abs(points[a].rate), rb = std::abs(points[b].rate);
+    return points[a].tau_s != points[b].tau_s ? points[a].tau_s < points[b].tau_s : ra > rb;
+  };
+  if (!std::is_sorted(order.begin(), order.end(), by_slope)) std::sort(order.begin(), order.end(), by_slope);
+  std::vector<int> hull;
+  auto rate = [&](int i) { return std::abs(points[i].rate); };
+  auto tau = [&](int i) { return points[i].tau_s; };
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int l = order[k];
+    if (k > 0 && tau(order[k - 1]) == tau(l)) continue;  // same slope, smaller rate
+    while (!hull.empty()) {
+      const int top = hull.back();
+      if (rate(l) >= rate(top)) {  // steeper and not lower at x = 0: top never on top for x >= 0
+        hull.pop_back();
+        continue;
+      }
+      if (hull.size() >= 2) {
+        const int below = hull[hull.size() - 2];
+        if (Crossing(rate(below), tau(below), rate(l), tau(l)) <= Crossing(rate(below), tau(below), rate(top), tau(top))) {
+          hull.pop_back();  // l overtakes `below` before top does: top is never the max
+          continue;
+        }
+      }
+      break;
+    }
+    hull.push_back(l);
+  }
+  return hull;
 }
 
-}  // namespace
+int T3WorstIndex(const std::vector<DelayPoint>& points) {
+  int worst = -1;
+  double c_worst = kInf;
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    if (!(points[i].tau_s > 0.0)) continue;
+    const double c = (1.0 - points[i].rate) / (2.0 * points[i].tau_s);  // T3 = omega c - 1/(2 psi^2)
+    if (c < c_worst) c_worst = c, worst = i;
+  }
+  return worst;
+}
 
 DelaySet DelaySet::Box(double phi1_s, double phi2) {
   RequirePhi(phi1_s, phi2, "delay box");
@@ -199,6 +256,15 @@ DelaySet DelaySet::Curve(const DelayProfile& profile, double duration_s, int sam
     set.phi2 = std::max(set.phi2, std::abs(p.rate));
   }
   RequirePhi(set.phi1_s, set.phi2, "delay curve (" + profile.Describe() + ")");
+  set.candidates = T1EnvelopeIndices(set.points);
+  const int t3 = T3WorstIndex(set.points);
+  if (t3 >= 0 && std::find(set.candidates.begin(), set.candidates.end(), t3) == set.candidates.end())
+    set.candidates.push_back(t3);
+  // In envelope order (tau up, |tau_dot| down), so evaluators rebuild the envelope without sorting.
+  std::sort(set.candidates.begin(), set.candidates.end(), [&](int a, int b) {
+    const double ra = std::abs(set.points[a].rate), rb = std::abs(set.points[b].rate);
+    return set.points[a].tau_s != set.points[b].tau_s ? set.points[a].tau_s < set.points[b].tau_s : ra > rb;
+  });
   return set;
 }
 
@@ -206,6 +272,10 @@ void DelaySet::Validate() const {
   RequirePhi(phi1_s, phi2, "delay set");
   if (kind == Kind::kBox) return;
   Require(!points.empty(), "delay set: a curve needs at least one (tau, tau_dot) point");
+  for (int i : candidates)
+    Require(i >= 0 && i < static_cast<int>(points.size()),
+            "delay set: candidate index " + std::to_string(i) + " is outside the " + std::to_string(points.size()) +
+                " points (clear `candidates` after editing `points`)");
   for (const auto& p : points) {
     Require(std::isfinite(p.tau_s) && std::isfinite(p.rate) && p.tau_s >= 0.0 && p.tau_s <= phi1_s &&
                 std::abs(p.rate) <= phi2,
@@ -272,6 +342,8 @@ ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, c
   if (set.kind == DelaySet::Kind::kBox) {
     visit({set.phi1_s, set.phi2});  // both infima sit at the corner (phi1, +phi2)
     if (!(set.phi1_s > 0.0)) t.worst_T3 = {set.phi1_s, set.phi2};
+  } else if (!set.candidates.empty()) {
+    for (int i : set.candidates) visit(set.points[i]);  // the only possible worst cases
   } else {
     for (const auto& p : set.points) visit(p);
   }
@@ -297,7 +369,7 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
       return best;
     }
   }
-  const ReducedSet r = Reduce(gains, set);
+  const ReducedSet r = Reduce(set);
   const double s_min = options.psi_min * options.psi_min, s_max = options.psi_max * options.psi_max;
   auto h_parts = [&](double omega, double* t1, PsiChoice* c) {
     *t1 = InfT1(gains, r, omega);
@@ -308,7 +380,7 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
     omega = *options.omega_fixed;
   } else {
     bool depends_on_omega = std::isfinite(r.c3);
-    for (const auto& line : r.lines) depends_on_omega = depends_on_omega || line.second > 0.0;
+    for (double tau : r.taus) depends_on_omega = depends_on_omega || tau > 0.0;
     if (!depends_on_omega) {
       omega = std::clamp(gains.omega, options.omega_min, options.omega_max);  // no term depends on omega
     } else {

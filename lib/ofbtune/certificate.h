@@ -25,6 +25,10 @@ struct DelaySet {
   double phi1_s = 0.0;  ///< max tau (box: 0 <= tau <= phi1)
   double phi2 = 0.0;    ///< max |tau_dot| (box: |tau_dot| <= phi2 < 1/3, Assumption 3)
   std::vector<DelayPoint> points;  ///< curve: the reachable pairs (tau(t), tau_dot(t))
+  /// Added by issue 3. Curve: indices into `points` of the only points that can be a worst case
+  /// of (21) for any gains and (omega, psi): T1EnvelopeIndices plus T3WorstIndex. Filled by
+  /// Curve(); empty = use every point. Clear it (or refill it) if you edit `points`.
+  std::vector<int> candidates;
 
   /// {0 <= tau <= phi1, |tau_dot| <= phi2}; throws InputError if phi1 < 0, phi2 < 0 or
   /// phi2 >= 1/3 (Assumption 3), or either is not finite.
@@ -39,6 +43,14 @@ struct DelaySet {
   /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...".
   std::string Describe() const;
 };
+
+/// Indices of the points that can attain inf T1 for SOME gains and omega > 0. T1 at p is
+/// k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x) with x = 4 K omega >= 0, so only the upper envelope
+/// of the lines x -> |tau_dot_p| + tau_p x on [0, inf) matters; ordered by increasing tau.
+std::vector<int> T1EnvelopeIndices(const std::vector<DelayPoint>& points);
+/// Index of the point with the smallest (1 - tau_dot)/(2 tau) over tau > 0: inf T3 sits there for
+/// every (omega, psi). -1 if no point has tau > 0 (then T3 = +inf).
+int T3WorstIndex(const std::vector<DelayPoint>& points);
 
 /// Analysis constants of (21) beyond the gains.
 struct CertificateOptions {

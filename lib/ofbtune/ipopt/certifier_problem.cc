@@ -28,28 +28,14 @@ CertifierProblem::CertifierProblem(const Gains& gains, const DelaySet& set, cons
     for (int p = 0; p < static_cast<int>(points_.size()); ++p)
       if (points_[p].tau_s > 0.0) rows_.push_back({3, p});
   } else {
-    // A curve: drop only constraints that another one implies for EVERY (omega, psi), so the NLP
-    // is exactly the full epigraph problem. T1 falls in tau and |tau_dot|, so a point dominated in
-    // both by another point has the larger T1: keep the Pareto front of (tau, |tau_dot|). T3 =
-    // omega c_p - 1/(2 psi^2) with c_p = (1 - tau_dot)/(2 tau): only the smallest c_p can bind.
+    // A curve: drop only constraints that another one implies for EVERY gain set and (omega,
+    // psi), so the NLP has the optimum of the full epigraph problem. T1 at p is
+    // k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x), x = 4 K omega: only points on the upper envelope of
+    // those lines can bind (T1EnvelopeIndices). T3 = omega c_p - 1/(2 psi^2) with
+    // c_p = (1 - tau_dot_p)/(2 tau_p): only the smallest c_p can bind (T3WorstIndex).
     points_ = set.points;
-    std::vector<int> order(points_.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      const double ra = std::abs(points_[a].rate), rb = std::abs(points_[b].rate);
-      return points_[a].tau_s != points_[b].tau_s ? points_[a].tau_s > points_[b].tau_s : ra > rb;
-    });
-    double best_rate = -1.0;
-    for (int p : order) {
-      if (std::abs(points_[p].rate) <= best_rate) continue;  // dominated (or a duplicate)
-      best_rate = std::abs(points_[p].rate);
-      t1_candidates_.push_back(p);
-    }
-    for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
-      if (!(points_[p].tau_s > 0.0)) continue;
-      const double c = (1.0 - points_[p].rate) / (2.0 * points_[p].tau_s);
-      if (t3_point_ < 0 || c < (1.0 - points_[t3_point_].rate) / (2.0 * points_[t3_point_].tau_s)) t3_point_ = p;
-    }
+    t1_candidates_ = T1EnvelopeIndices(points_);
+    t3_point_ = T3WorstIndex(points_);
     RestrictT1(t1_candidates_);
     return;
   }

@@ -10,8 +10,8 @@
 // so that the optimum m* = max min(inf T1, T2, inf T3) and margin = m*/2 - rhs. Ipopt minimises
 // f = -m. Delay points: a box_grid x box_grid grid of a box (corners included), so the solver
 // places the worst case itself; or a curve's points, keeping only the constraints no other one
-// implies for every (omega, psi) (T1: the Pareto front of (tau, |tau_dot|); T3: the point of the
-// smallest (1 - tau_dot)/(2 tau)) -- the same optimum as the full problem, fewer rows.
+// implies for every (omega, psi) (T1: T1EnvelopeIndices; T3: T3WorstIndex) -- the same optimum
+// as the full problem, fewer rows.
 #include <vector>
 
 #include "ofbtune/certificate.h"
@@ -37,8 +37,8 @@ class CertifierProblem {
   const std::vector<DelayPoint>& points() const { return points_; }
   const std::vector<Row>& rows() const { return rows_; }
 
-  /// Curve only: indices of the points whose T1 constraint no other implies (the Pareto front of
-  /// (tau, |tau_dot|), by decreasing tau). Empty for a box.
+  /// Curve only: indices of the points whose T1 constraint no other implies (T1EnvelopeIndices,
+  /// by increasing tau). Empty for a box.
   const std::vector<int>& t1_candidates() const { return t1_candidates_; }
   /// Curve only: keep the T1 rows of these points only (a relaxation; the exchange method of
   /// Certify adds violated points until the solution satisfies every candidate).
