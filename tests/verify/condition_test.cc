@@ -251,3 +251,37 @@ TEST_CASE("fast evaluator: the box closed form equals the general bisection path
     CHECK(closed.margin == Approx(bisect.margin).epsilon(1e-10).margin(1e-12));
   }
 }
+
+TEST_CASE("T1 envelope and T3 worst point: same infima as every point, for any omega") {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<DelayPoint> pts;
+    const int n = 1 + static_cast<int>(200 * u(rng));
+    for (int i = 0; i < n; ++i) pts.push_back({0.02 * u(rng) * (i % 7 ? 1.0 : 0.0), 0.3 * (2 * u(rng) - 1)});
+    const std::vector<int> env = T1EnvelopeIndices(pts);
+    REQUIRE(!env.empty());
+    for (double x : {0.0, 1e-3, 0.1, 1.0, 10.0, 1e3, 1e6}) {
+      double all = -1e300, hull = -1e300;
+      for (const auto& p : pts) all = std::max(all, std::abs(p.rate) + p.tau_s * x);
+      for (int i : env) hull = std::max(hull, std::abs(pts[i].rate) + pts[i].tau_s * x);
+      CHECK(hull == all);
+    }
+    const int t3 = T3WorstIndex(pts);
+    for (const auto& p : pts)
+      if (p.tau_s > 0.0) CHECK((1 - pts[t3].rate) / (2 * pts[t3].tau_s) <= (1 - p.rate) / (2 * p.tau_s));
+  }
+  // A curve's candidates give exactly the terms of all its points.
+  const DelaySet curve = DelaySet::Curve(DelayProfile::Sinusoid(0.003, 0.7, 0.008), 30.0);
+  DelaySet all = curve;
+  all.candidates.clear();
+  for (double omega : {0.001, 0.03, 1.0}) {
+    const ConditionTerms a = EvaluateCondition(kHand, omega, 0.9, curve), b = EvaluateCondition(kHand, omega, 0.9, all);
+    CHECK(a.T1 == b.T1);
+    CHECK(a.T3 == b.T3);
+  }
+  CHECK(ComputeBestMargin(kHand, curve).margin == Approx(ComputeBestMargin(kHand, all).margin).epsilon(1e-12));
+  DelaySet stale = curve;
+  stale.points.resize(3);
+  CHECK_THROWS_WITH(stale.Validate(), Catch::Contains("candidates"));
+}
