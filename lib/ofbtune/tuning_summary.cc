@@ -133,6 +133,9 @@ std::string TuningSummary::FullReport() const {
   }
   s << "cost (" << ToString(aggregation) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
     << ", after " << Fixed(cost_after) << (any_diverged_after ? "  (SOME RUNS DIVERGED)" : "") << "\n";
+  if (has_torque_limit)
+    s << "peak torque / limit: " << Fixed(1.0 + torque_violation_after, 3)
+      << (torque_violation_after > 0 ? "  (LIMIT EXCEEDED)" : " (within the limit)") << "\n";
   std::string box = delay_set.kind == DelaySet::Kind::kBox
                         ? "box 0 <= tau <= " + FormatNumber(delay_set.phi1_s * 1e3) + " ms, |tau_dot| <= " +
                               FormatNumber(delay_set.phi2)
@@ -188,6 +191,7 @@ nlohmann::json TuningSummary::GainsFileJson() const {
                    {"aggregation", ToString(aggregation)},
                    {"cost", cost_after},
                    {"cost_before", cost_before},
+                   {"peak_torque_over_limit", has_torque_limit ? nlohmann::json(1.0 + torque_violation_after) : nlohmann::json(nullptr)},
                    {"certificate", cert},
                    {"algorithm", {{"global", global_algorithm}, {"local", local_algorithm}}},
                    {"evaluations", evaluations},

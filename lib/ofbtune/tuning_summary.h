@@ -86,7 +86,8 @@ struct TuningSummary {
   double fast_margin = 0.0;    ///< best margin of (21) at the tuned gains (fast evaluator)
   std::vector<ScenarioComparison> scenarios;
   bool any_diverged_after = false;
-  double torque_violation_after = 0.0;
+  bool has_torque_limit = false;       ///< a peak-torque constraint applied (--max-torque or the scenario's)
+  double torque_violation_after = 0.0; ///< max_j peak_j / limit_j - 1 over the set (<= 0: satisfied)
   CertificateRecord certificate;
 
   /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.

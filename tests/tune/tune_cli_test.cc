@@ -222,3 +222,16 @@ TEST_CASE("tune CLI: SIGINT stops the search and still writes the best gains, ma
   CHECK(j["metadata"]["evaluations"].get<int>() > 1);
   CHECK(j["metadata"]["evaluations"].get<int>() < 100000);
 }
+
+TEST_CASE("tune CLI: the option files in scenarios/tune parse and run", "[tune][cli]") {
+  const std::string scenario = ShortRow2(2.0);
+  for (const char* name : {"table1-row2-certified.toml", "table1-row2-robust.toml"}) {
+    INFO(name);
+    Result r = Run(kBin + "ofbtune tune " + scenario + " -q --json --evaluations 4 --config " +
+                   std::string(OFBTUNE_SOURCE_DIR) + "/scenarios/tune/" + name);
+    REQUIRE(r.status == 0);
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    CHECK(j["evaluations"] == 4);  // the flag overrides the file
+    CHECK(j["gains_file"]["metadata"]["scenarios"].size() >= 4);
+  }
+}

@@ -169,3 +169,51 @@ TEST_CASE("tune: every algorithm runs; constraint-refusing ones are AUGLAG-wrapp
     if (!run.empty()) CHECK(run == (a.constraints ? a.name : "AUGLAG(" + a.name + ")"));
   }
 }
+
+TEST_CASE("tune: the wall-time budget stops the search", "[tune][nlopt]") {
+  TuningOptions o = Small(1000000, 2);
+  o.max_time_s = 1.0;
+  TuningProblem p({Row(2)}, o);
+  TuningSummary s = Tune(p);
+  CHECK(s.termination == TuningTermination::kMaxTime);
+  CHECK(s.found);
+  CHECK(s.evaluations < 1000000);
+  CHECK(s.wall_time_s < 10.0);
+}
+
+TEST_CASE("tune: a peak-torque limit is respected by the tuned gains", "[tune][nlopt]") {
+  TuningOptions o = Small(25, 2);
+  // An initial tracking error of 3 deg: the peak torque then grows with the gains.
+  Scenario start_off = Row(2);
+  start_off.plant.initial_position = {0.05, 0.05};
+  TuningProblem free_problem({start_off}, o);
+  TuningSummary free_run = Tune(free_problem);
+  double free_peak = 0.0, base_peak = 0.0;
+  for (const auto& c : free_run.scenarios) {
+    free_peak = std::max(free_peak, c.after.peak_torque_Nm[0]);
+    base_peak = std::max(base_peak, c.before.peak_torque_Nm[0]);
+  }
+  // A limit between the base gains' peak and the unconstrained optimum's peak binds on one of them.
+  REQUIRE(std::abs(free_peak - base_peak) > 0.01 * base_peak);
+  o.max_torque_Nm = 0.5 * (free_peak + base_peak);
+  TuningProblem p({start_off}, o);
+  TuningSummary s = Tune(p);
+  REQUIRE(s.found);
+  CHECK(s.has_torque_limit);
+  CHECK(s.torque_violation_after <= 0.0);
+  for (const auto& c : s.scenarios)
+    for (double peak : c.after.peak_torque_Nm) CHECK(peak <= *o.max_torque_Nm);
+  CHECK(s.FullReport().find("within the limit") != std::string::npos);
+}
+
+TEST_CASE("tune: adaptation gains are searched in log space when asked", "[tune][nlopt]") {
+  TuningOptions o = Small(12, 2);
+  o.tune_adaptation = true;
+  TuningProblem p({Row(2)}, o);
+  TuningSummary s = Tune(p);
+  REQUIRE(s.found);
+  bool moved = false;
+  for (const auto& r : s.history) moved = moved || r.gains.gamma_w.front() != p.base_gains().gamma_w.front();
+  CHECK(moved);
+  CHECK(s.HistoryCsv(p.parameter_names()).find("gamma_w,gamma_v1,gamma_v2") != std::string::npos);
+}

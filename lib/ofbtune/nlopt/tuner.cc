@@ -287,6 +287,8 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   summary.fast_margin = after.margin;
   summary.any_diverged_after = after.any_diverged;
   summary.torque_violation_after = after.torque_violation;
+  summary.has_torque_limit = o.max_torque_Nm.has_value();
+  for (const auto& sc : problem.scenarios()) summary.has_torque_limit = summary.has_torque_limit || !sc.plant.torque_limit.empty();
   for (size_t i = 0; i < problem.scenarios().size(); ++i) {
     ScenarioComparison c;
     c.name = problem.scenarios()[i].name;
