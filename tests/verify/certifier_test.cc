@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 #include <unistd.h>
 
 #include "ofbtune/certificate.h"
@@ -236,4 +237,39 @@ TEST_CASE("an Ipopt failure is never a certificate") {
   CHECK_FALSE(c.certified());
   CHECK(c.solver_status == "Maximum_Iterations_Exceeded");
   CHECK(c.reason.find("no certificate") != std::string::npos);
+}
+
+TEST_CASE("thread safety: concurrent fast evaluations and certificates give the serial results") {
+  std::vector<Gains> gains;
+  for (int i = 0; i < 8; ++i) gains.push_back(MakeGains(1.0 + 0.3 * i, 80.0 + 10 * i, 30.0, 1.0));
+  const DelaySet set = DelaySet::Box(0.012, 0.01);
+  std::vector<double> serial_fast, serial_ipopt;
+  for (const auto& g : gains) {
+    serial_fast.push_back(ComputeBestMargin(g, set).margin);
+    serial_ipopt.push_back(Certify(g, set).margin);
+  }
+  std::vector<double> fast(gains.size()), ipopt(gains.size());
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (size_t i = t; i < gains.size(); i += 4) {
+        for (int r = 0; r < 1000; ++r) fast[i] = ComputeBestMargin(gains[i], set).margin;
+        ipopt[i] = Certify(gains[i], set).margin;
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (size_t i = 0; i < gains.size(); ++i) {
+    CHECK(fast[i] == serial_fast[i]);
+    CHECK(ipopt[i] == Approx(serial_ipopt[i]).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("Ipopt settings validation names the field") {
+  IpoptSettings s;
+  s.hessian_approximation = "bfgs";
+  CHECK_THROWS_WITH(CertifyWithSettings(kGood, DelaySet::Box(0.01, 0.0), {}, std::nullopt, s),
+                    Catch::Contains("hessian_approximation"));
+  s = {};
+  s.tol = 0.0;
+  CHECK_THROWS_WITH(s.Validate(), Catch::Contains("tol"));
 }

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <mutex>
 
+#include "ofbtune/error.h"
+
 namespace ofbtune {
 namespace {
 
@@ -110,8 +112,27 @@ class CertifierTnlp : public Ipopt::TNLP {
 
 }  // namespace
 
+void IpoptSettings::Validate() const {
+  auto field = [](const char* name, const std::string& value) {
+    return std::string("Ipopt settings: ") + name + " = " + value;
+  };
+  Require(tol > 0.0, field("tol", FormatNumber(tol)) + " must be > 0");
+  Require(constr_viol_tol > 0.0, field("constr_viol_tol", FormatNumber(constr_viol_tol)) + " must be > 0");
+  Require(max_iter >= 0, field("max_iter", std::to_string(max_iter)) + " must be >= 0");
+  Require(hessian_approximation == "exact" || hessian_approximation == "limited-memory",
+          field("hessian_approximation", "'" + hessian_approximation + "'") + " must be 'exact' or 'limited-memory'");
+  Require(derivative_test.empty() || derivative_test == "first-order" || derivative_test == "second-order",
+          field("derivative_test", "'" + derivative_test + "'") + " must be '', 'first-order' or 'second-order'");
+  Require(derivative_test_tol > 0.0, field("derivative_test_tol", FormatNumber(derivative_test_tol)) + " must be > 0");
+  Require(point_perturbation_radius >= 0.0,
+          field("point_perturbation_radius", FormatNumber(point_perturbation_radius)) + " must be >= 0");
+  Require(file_print_level >= 0 && file_print_level <= 12,
+          field("file_print_level", std::to_string(file_print_level)) + " must be in [0, 12]");
+}
+
 IpoptSolveResult SolveWithIpopt(const CertifierProblem& problem, const std::vector<double>& x0,
                                 const IpoptSettings& settings) {
+  settings.Validate();
   std::lock_guard<std::mutex> lock(IpoptMutex());
   IpoptSolveResult result;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();

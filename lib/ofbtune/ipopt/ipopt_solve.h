@@ -25,6 +25,11 @@ struct IpoptSettings {
   /// Ipopt's log, e.g. for the derivative checker's report ("" = none, the default).
   std::string output_file;
   int file_print_level = 5;           ///< print level of output_file (default 5)
+
+  /// Throws InputError naming the field, its value and the rule: tolerances > 0, max_iter >= 0,
+  /// hessian_approximation "exact" | "limited-memory", derivative_test "" | "first-order" |
+  /// "second-order", point_perturbation_radius >= 0, file_print_level in [0, 12].
+  void Validate() const;
 };
 
 struct IpoptSolveResult {
