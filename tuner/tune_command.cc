@@ -64,7 +64,8 @@ std::vector<double> ParseList(const std::string& text, const std::string& flag) 
 
 class Progress {
  public:
-  explicit Progress(bool quiet) : quiet_(quiet), tty_(::isatty(::fileno(stderr)) == 1), start_(Clock::now()) {}
+  Progress(bool quiet, double max_time_s)
+      : quiet_(quiet), tty_(::isatty(::fileno(stderr)) == 1), max_time_s_(max_time_s), start_(Clock::now()) {}
 
   void Update(const EvaluationRecord& r, const TuningSummary& s) {
     if (quiet_) return;
@@ -77,6 +78,7 @@ class Progress {
       last_print_ = elapsed;
     }
     double eta = r.index > 0 ? elapsed / r.index * (s.budget - r.index) : 0.0;
+    if (max_time_s_ > 0.0) eta = std::min(eta, std::max(0.0, max_time_s_ - elapsed));
     char line[256];
     std::snprintf(line, sizeof line, "tune: %d/%d evaluations (%s), best cost %s, elapsed %.1f s, ETA %.0f s",
                   r.index, s.budget, r.stage.c_str(),
@@ -103,6 +105,7 @@ class Progress {
   using Clock = std::chrono::steady_clock;
   static double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
   bool quiet_, tty_;
+  double max_time_s_;
   Clock::time_point start_;
   double last_print_ = -1e9;
   bool dirty_ = false;
@@ -259,7 +262,7 @@ int RunTune(int argc, char** argv) {
     Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
 
   // ---- The search. ----
-  Progress progress(quiet);
+  Progress progress(quiet, o.max_time_s);
   progress.Note(std::to_string(problem.scenarios().size()) + " scenario(s), " + std::to_string(problem.dimension()) +
                 "-dimensional search, budget " + std::to_string(o.max_evaluations) + " evaluations" +
                 (o.certify ? ", certified mode" : ""));
