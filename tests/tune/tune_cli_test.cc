@@ -200,17 +200,22 @@ TEST_CASE("tune CLI: SIGINT stops the search and still writes the best gains, ma
   const std::string scenario = ShortRow2(4.0);
   const std::string gains = TempDir() + "/interrupted.json";
   std::remove(gains.c_str());
+  const std::string progress = TempDir() + "/interrupted.progress";
+  std::remove(progress.c_str());
   pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     std::string bin = kBin + "ofbtune";
     std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    std::freopen(progress.c_str(), "w", stderr);
     ::execl(bin.c_str(), bin.c_str(), "tune", scenario.c_str(), "--evaluations", "100000", "--threads", "1", "-o",
             gains.c_str(), static_cast<char*>(nullptr));
     ::_exit(99);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Wait until the search runs (a few progress lines), however loaded the machine is.
+  for (int i = 0; i < 600 && Slurp(progress).find("evaluations (start)") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   int raw = 0;
   ::waitpid(pid, &raw, 0);
