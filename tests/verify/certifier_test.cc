@@ -74,7 +74,7 @@ TEST_CASE("certifier: the worst-case delay of a box is its corner (phi1, phi2)")
   }
 }
 
-TEST_CASE("certifier agrees with the fast evaluator on 240 random gain sets and delay boxes") {
+TEST_CASE("certifier agrees with the fast evaluator on 240 random gain sets and delay boxes, from any start") {
   std::mt19937 rng(20261212);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto log_uniform = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
@@ -91,6 +91,10 @@ TEST_CASE("certifier agrees with the fast evaluator on 240 random gain sets and 
     const DelaySet set = DelaySet::Box(phi1, phi2);
     CertificateOptions options;
     if (trial % 4 == 3) options.omega_fixed = g.omega;
+    if (trial % 3 == 1) {  // start Ipopt far from the optimum, as a hand-written gains file may
+      options.omega_start = log_uniform(1e-5, 1e3);
+      options.psi_start = log_uniform(1e-3, 1e2);
+    }
     const BestMargin fast = ComputeBestMargin(g, set, options);
     const CertificateSummary c = Certify(g, set, options);
     INFO("trial " << trial << " alpha " << alpha << " k " << k << " phi1 " << phi1 << " phi2 " << phi2 << " fast "
@@ -272,4 +276,38 @@ TEST_CASE("Ipopt settings validation names the field") {
   s = {};
   s.tol = 0.0;
   CHECK_THROWS_WITH(s.Validate(), Catch::Contains("tol"));
+}
+
+TEST_CASE("certifier vs fast evaluator over extreme ranges: boxes, curves, fixed omega, wild starts") {
+  // alpha 0.05..100, k 1..5000, k3 fraction 1e-4..0.5, phi1 0..200 ms, curves of sinusoids; the
+  // certifier retries from the fast evaluator's optimum if the given start fails.
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto lu = [&](double a, double b) { return a * std::pow(b / a, u(rng)); };
+  int checked = 0;
+  for (int t = 0; t < 400; ++t) {
+    const double k = lu(1, 5000), f1 = u(rng), f3 = lu(1e-4, 0.5);
+    const Gains g = MakeGains(lu(0.05, 100), f1 * (1 - f3) * k + 1e-3, (1 - f1) * (1 - f3) * k + 1e-3, f3 * k);
+    CertificateOptions o;
+    if (t % 3 == 0) o.omega_start = lu(1e-7, 1e5), o.psi_start = lu(1e-4, 1e3);
+    if (t % 5 == 0) o.omega_fixed = lu(1e-6, 1e3);
+    DelaySet set;
+    if (t % 4 == 0) {
+      const double offset = lu(1e-4, 0.05), amplitude = offset * u(rng);
+      double w = lu(0.01, 5);
+      if (amplitude * w > 0.33) w = 0.3 / amplitude;
+      set = DelaySet::Curve(DelayProfile::Sinusoid(amplitude, w, offset), lu(1, 100), 201);
+    } else {
+      set = DelaySet::Box(t % 7 == 0 ? 0.0 : lu(1e-5, 0.2), t % 6 == 0 ? 0.0 : 0.3333 * u(rng));
+    }
+    const BestMargin fast = ComputeBestMargin(g, set, o);
+    const CertificateSummary c = Certify(g, set, o);
+    INFO("trial " << t << ": fast " << fast.margin << ", Ipopt " << c.margin << " (" << c.solver_status
+                  << c.attempts_note << ")");
+    REQUIRE(c.status != CertificateSummary::Status::kSolverFailed);
+    CHECK(c.certified() == fast.certified);
+    CHECK(MarginsAgree(c.margin, fast.margin));
+    ++checked;
+  }
+  CHECK(checked == 400);
 }

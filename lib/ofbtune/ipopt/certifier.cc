@@ -33,6 +33,60 @@ bool SolverWorst(const CertifierProblem& problem, const std::vector<double>& g, 
   return found;
 }
 
+// One certifier solve from x0; a long curve goes through the exchange method.
+IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, const BestMargin& fast,
+                                   const IpoptSettings& settings, CertifierProblem* problem, std::vector<double> x0,
+                                   int* iterations) {
+  IpoptSolveResult solve;
+  const std::vector<int> candidates = problem->t1_candidates();
+  if (candidates.size() <= kExchangeThreshold) {
+    solve = SolveWithIpopt(*problem, x0, settings);
+    *iterations = solve.iterations;
+  } else {
+    // Exchange method for a long curve (semi-infinite programming): solve with a working set of
+    // T1 points (an even subsample plus the fast evaluator's worst point), then add the points
+    // whose T1 constraint the solution violates, until it satisfies every candidate. The working
+    // problem is a relaxation, so a solution feasible for all points is optimal for the full NLP.
+    std::vector<char> in(set.points.size(), 0);
+    std::vector<int> working;
+    auto add = [&](int p) {
+      if (!in[p]) in[p] = 1, working.push_back(p);
+    };
+    for (size_t i = 0; i < candidates.size(); i += candidates.size() / 32 + 1) add(candidates[i]);
+    add(candidates.back());
+    for (int p : candidates)
+      if (set.points[p].tau_s == fast.terms.worst_T1.tau_s && set.points[p].rate == fast.terms.worst_T1.rate) add(p);
+    *iterations = 0;
+    for (int round = 0;; ++round) {
+      problem->RestrictT1(working);
+      solve = SolveWithIpopt(*problem, x0, settings);
+      *iterations += std::max(solve.iterations, 0);
+      if (!solve.solved) break;
+      const double omega = problem->omega_at(solve.x.data()), m = problem->m_at(solve.x.data());
+      const double tol = settings.constr_viol_tol * std::max(1.0, std::abs(m));
+      std::vector<std::pair<double, int>> violated;
+      for (int p : candidates)
+        if (!in[p]) {
+          const double slack = model::T1(gains, omega, set.points[p]) - m;  // (21) T1 at p
+          if (slack < -tol) violated.push_back({slack, p});
+        }
+      if (violated.empty()) break;
+      if (round == 20) {  // should not happen; fall back to every candidate
+        problem->RestrictT1(candidates);
+        solve = SolveWithIpopt(*problem, x0, settings);
+        *iterations += std::max(solve.iterations, 0);
+        break;
+      }
+      std::sort(violated.begin(), violated.end());
+      for (size_t i = 0; i < violated.size() && i < 8; ++i) add(violated[i].second);
+      // Warm start from the relaxation's optimum, m just inside the enlarged working set.
+      problem->RestrictT1(working);
+      problem->StartPoint(omega, problem->psi_at(solve.x.data()), x0.data());
+    }
+  }
+  return solve;
+}
+
 }  // namespace
 
 void UltimateBoundInputs::Validate() const {
@@ -81,60 +135,38 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   out.fast_margin = fast.margin;
 
   CertifierProblem problem(gains, set, options);
+  problem.set_scale(std::max(1.0, std::abs(2.0 * (fast.margin + fast.terms.rhs))));  // |min(T1, T2, T3)|
   std::vector<double> x0(problem.num_variables());
-  problem.StartPoint(options.omega_start.value_or(fast.omega), options.psi_start.value_or(fast.psi), x0.data());
+  // Attempts: from the given start (the gains file's omega, psi in ofbverify), then from the
+  // fast evaluator's optimum, then with Ipopt's monotone barrier strategy. Each is a full solve;
+  // the verdict below rests only on the re-evaluation of (21) at the final point.
+  std::vector<std::pair<std::string, IpoptSettings>> attempts;
+  const bool given_start = options.omega_start.has_value() || options.psi_start.has_value();
+  attempts.push_back({given_start ? "the given start" : "the fast evaluator's optimum", settings});
+  if (given_start) attempts.push_back({"the fast evaluator's optimum", settings});
+  IpoptSettings monotone = settings;
+  monotone.mu_strategy = "monotone";
+  attempts.push_back({"the fast evaluator's optimum, monotone barrier", monotone});
   IpoptSolveResult solve;
-  const std::vector<int> candidates = problem.t1_candidates();
-  if (candidates.size() <= kExchangeThreshold) {
-    solve = SolveWithIpopt(problem, x0, settings);
-    out.iterations = solve.iterations;
-  } else {
-    // Exchange method for a long curve (semi-infinite programming): solve with a working set of
-    // T1 points (an even subsample plus the fast evaluator's worst point), then add the points
-    // whose T1 constraint the solution violates, until it satisfies every candidate. The working
-    // problem is a relaxation, so a solution feasible for all points is optimal for the full NLP.
-    std::vector<char> in(set.points.size(), 0);
-    std::vector<int> working;
-    auto add = [&](int p) {
-      if (!in[p]) in[p] = 1, working.push_back(p);
-    };
-    for (size_t i = 0; i < candidates.size(); i += candidates.size() / 32 + 1) add(candidates[i]);
-    add(candidates.back());
-    for (int p : candidates)
-      if (set.points[p].tau_s == fast.terms.worst_T1.tau_s && set.points[p].rate == fast.terms.worst_T1.rate) add(p);
-    out.iterations = 0;
-    for (int round = 0;; ++round) {
-      problem.RestrictT1(working);
-      solve = SolveWithIpopt(problem, x0, settings);
-      out.iterations += std::max(solve.iterations, 0);
-      if (!solve.solved) break;
-      const double omega = problem.omega_at(solve.x.data()), m = solve.x[problem.m_index()];
-      const double tol = settings.constr_viol_tol * std::max(1.0, std::abs(m));
-      std::vector<std::pair<double, int>> violated;
-      for (int p : candidates)
-        if (!in[p]) {
-          const double slack = model::T1(gains, omega, set.points[p]) - m;  // (21) T1 at p
-          if (slack < -tol) violated.push_back({slack, p});
-        }
-      if (violated.empty()) break;
-      if (round == 20) {  // should not happen; fall back to every candidate
-        problem.RestrictT1(candidates);
-        solve = SolveWithIpopt(problem, x0, settings);
-        out.iterations += std::max(solve.iterations, 0);
-        break;
-      }
-      std::sort(violated.begin(), violated.end());
-      for (size_t i = 0; i < violated.size() && i < 8; ++i) add(violated[i].second);
-      // Warm start from the relaxation's optimum, m just inside the enlarged working set.
-      problem.RestrictT1(working);
-      problem.StartPoint(omega, problem.psi_at(solve.x.data()), x0.data());
+  std::string history;
+  out.iterations = 0;
+  for (size_t a = 0; a < attempts.size(); ++a) {
+    const bool own_start = a == 0 && given_start;
+    problem.StartPoint(own_start ? options.omega_start.value_or(fast.omega) : fast.omega,
+                       own_start ? options.psi_start.value_or(fast.psi) : fast.psi, x0.data());
+    solve = SolveCertifierNlp(gains, set, fast, attempts[a].second, &problem, x0, &out.iterations);
+    if (solve.solved) {
+      if (a > 0) history = " (after " + history + ")";
+      break;
     }
+    history += (history.empty() ? "" : "; ") + solve.status + " from " + attempts[a].first;
   }
+  out.attempts_note = history;
   out.solver_status = solve.status;
 
   if (!solve.solved) {
     out.status = CertificateSummary::Status::kSolverFailed;
-    out.reason = "Ipopt did not solve the certificate NLP (" + solve.status +
+    out.reason = "Ipopt did not solve the certificate NLP (" + history +
                  "); no certificate is issued (the fast evaluator's margin is " + FormatNumber(fast.margin) + ")";
     out.omega = fast.omega;
     out.psi = fast.psi;
@@ -211,7 +243,7 @@ std::string CertificateSummary::FullReport() const {
   if (lambda) row("lambda", FormatNumber(*lambda), "(zeta2^2 + zeta4^2)/(4 k3)");
   if (ultimate_bound) row("ultimate bound", FormatNumber(*ultimate_bound), "|y| <= sqrt(2 lambda/beta2) as t -> inf (32)");
   else if (lambda) row("ultimate bound", "none", "beta2 <= 0: (32) gives no bound");
-  row("solver", "Ipopt " + solver_status + ", " + std::to_string(iterations) + " iterations",
+  row("solver", "Ipopt " + solver_status + attempts_note + ", " + std::to_string(iterations) + " iterations",
       "fast evaluator margin " + FormatNumber(fast_margin));
   return s.str();
 }

@@ -38,7 +38,10 @@ struct CertificateSummary {
   std::optional<double> ultimate_bound;  ///< sqrt(2 lambda / beta2), (32)
   // --- Added by issue 3 ---
   double fast_margin = 0.0;    ///< ComputeBestMargin's margin (the two must agree, see tests)
-  int iterations = -1;         ///< Ipopt iterations
+  int iterations = -1;         ///< Ipopt iterations (all attempts)
+  /// Empty when the first Ipopt attempt succeeded; else which attempts failed and how (Certify
+  /// retries from the fast evaluator's optimum, then with a monotone barrier).
+  std::string attempts_note;
   bool omega_fixed = false;
   std::string delay_set;       ///< DelaySet::Describe()
   /// Note: terms.worst_T1 / worst_T3 are where the solver placed the worst case (the delay

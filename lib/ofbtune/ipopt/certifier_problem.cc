@@ -99,7 +99,7 @@ void CertifierProblem::Constraints(const double* x, double* g) const {
     if (r.term == 1) term = model::T1(gains_, omega, points_[r.point]);       // (21) T1
     if (r.term == 2) term = model::T2(gains_, psi);                           // (21) T2
     if (r.term == 3) term = model::T3(omega, psi, points_[r.point]);          // (21) T3
-    g[j] = term - m;
+    g[j] = term / scale_ - m;  // m is the scaled epigraph variable
   }
 }
 
@@ -122,8 +122,8 @@ void CertifierProblem::JacobianValues(const double* x, double* values) const {
     if (r.term == 1) d = model::T1Derivatives(gains_, lo, points_[r.point]);
     if (r.term == 2) d = model::T2Derivatives(gains_, lp);
     if (r.term == 3) d = model::T3Derivatives(lo, lp, points_[r.point]);
-    if (r.term != 2 && !omega_fixed_) values[k++] = d.gradient[0];
-    if (r.term != 1) values[k++] = d.gradient[1];
+    if (r.term != 2 && !omega_fixed_) values[k++] = d.gradient[0] / scale_;
+    if (r.term != 1) values[k++] = d.gradient[1] / scale_;
     values[k++] = -1.0;  // d(-m)/dm
   }
 }
@@ -143,8 +143,8 @@ void CertifierProblem::HessianValues(const double* x, const double* lambda, doub
     if (r.term == 1) d = model::T1Derivatives(gains_, lo, points_[r.point]);
     if (r.term == 2) d = model::T2Derivatives(gains_, lp);
     if (r.term == 3) d = model::T3Derivatives(lo, lp, points_[r.point]);
-    h_omega += lambda[j] * d.hessian_diagonal[0];
-    h_psi += lambda[j] * d.hessian_diagonal[1];
+    h_omega += lambda[j] * d.hessian_diagonal[0] / scale_;
+    h_psi += lambda[j] * d.hessian_diagonal[1] / scale_;
   }
   int k = 0;
   if (!omega_fixed_) values[k++] = h_omega;

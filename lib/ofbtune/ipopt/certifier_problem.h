@@ -63,6 +63,12 @@ class CertifierProblem {
   void HessianStructure(int* rows, int* cols) const;
   void HessianValues(const double* x, const double* lambda, double* values) const;
 
+  /// Scale of the terms (default 1): the NLP uses term / scale and m / scale, so that a certifier
+  /// solve sees O(1) numbers whatever the size of the gains. Certify sets it to max(1, |m*|) of
+  /// the fast evaluator.
+  void set_scale(double scale) { scale_ = scale; }
+  double m_at(const double* x) const { return x[m_index()] * scale_; }  ///< unscaled epigraph m
+
   double omega_at(const double* x) const;
   double psi_at(const double* x) const;
 
@@ -76,6 +82,7 @@ class CertifierProblem {
   std::vector<Row> rows_;
   std::vector<int> t1_candidates_;
   int t3_point_ = -1;
+  double scale_ = 1.0;
   int jacobian_nonzeros_ = 0;
   void CountNonzeros();
 };

@@ -118,9 +118,12 @@ void IpoptSettings::Validate() const {
   };
   Require(tol > 0.0, field("tol", FormatNumber(tol)) + " must be > 0");
   Require(constr_viol_tol > 0.0, field("constr_viol_tol", FormatNumber(constr_viol_tol)) + " must be > 0");
+  Require(acceptable_tol > 0.0, field("acceptable_tol", FormatNumber(acceptable_tol)) + " must be > 0");
   Require(max_iter >= 0, field("max_iter", std::to_string(max_iter)) + " must be >= 0");
   Require(hessian_approximation == "exact" || hessian_approximation == "limited-memory",
           field("hessian_approximation", "'" + hessian_approximation + "'") + " must be 'exact' or 'limited-memory'");
+  Require(mu_strategy == "adaptive" || mu_strategy == "monotone",
+          field("mu_strategy", "'" + mu_strategy + "'") + " must be 'adaptive' or 'monotone'");
   Require(derivative_test.empty() || derivative_test == "first-order" || derivative_test == "second-order",
           field("derivative_test", "'" + derivative_test + "'") + " must be '', 'first-order' or 'second-order'");
   Require(derivative_test_tol > 0.0, field("derivative_test_tol", FormatNumber(derivative_test_tol)) + " must be > 0");
@@ -141,9 +144,10 @@ IpoptSolveResult SolveWithIpopt(const CertifierProblem& problem, const std::vect
   options->SetStringValue("sb", "yes");  // no banner
   options->SetNumericValue("tol", settings.tol);
   options->SetNumericValue("constr_viol_tol", settings.constr_viol_tol);
+  options->SetNumericValue("acceptable_tol", settings.acceptable_tol);
   options->SetIntegerValue("max_iter", settings.max_iter);
   options->SetStringValue("hessian_approximation", settings.hessian_approximation);
-  options->SetStringValue("mu_strategy", "adaptive");
+  options->SetStringValue("mu_strategy", settings.mu_strategy);
   if (!settings.derivative_test.empty()) {
     options->SetStringValue("derivative_test", settings.derivative_test);
     options->SetNumericValue("derivative_test_tol", settings.derivative_test_tol);

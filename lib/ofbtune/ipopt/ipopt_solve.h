@@ -12,9 +12,14 @@ namespace ofbtune {
 struct IpoptSettings {
   double tol = 1e-10;                ///< Ipopt "tol" (default 1e-10)
   double constr_viol_tol = 1e-10;    ///< Ipopt "constr_viol_tol" (default 1e-10)
+  /// Ipopt "acceptable_tol" (default 1e-9, Ipopt's own is 1e-6): Solved_To_Acceptable_Level is
+  /// accepted as solved, so it must be tight enough for the 1e-6 agreement with the evaluator.
+  double acceptable_tol = 1e-9;
   int max_iter = 500;                ///< Ipopt "max_iter" (default 500)
   /// "exact" (hand-derived diagonal Hessian, default) or "limited-memory".
   std::string hessian_approximation = "exact";
+  /// Ipopt "mu_strategy": "adaptive" (default) or "monotone" (Certify's last retry).
+  std::string mu_strategy = "adaptive";
   /// "" (default: none), "first-order" or "second-order": Ipopt's derivative checker.
   std::string derivative_test;
   double derivative_test_tol = 1e-4;  ///< Ipopt "derivative_test_tol" (default 1e-4)
