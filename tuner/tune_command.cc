@@ -173,6 +173,8 @@ int RunTune(int argc, char** argv) {
   app.add_option("--offset-variants", offset_variants, "Plant-delay offset fractions, e.g. 0.3");
   app.add_option("--duration", duration, "Override every scenario's duration, s");
   app.add_option("--search-duration", search_duration, "Duration during the search only, s (final runs: full)");
+  app.add_option("--long-run-factor", o.long_run_factor,
+                 "Also run the tuned gains F x the duration to catch slow instabilities (default 2; 0 = off)");
   app.add_flag("--allow-plant-variants", o.allow_plant_variants,
                "Allow scenario files with different plant parameters (same model and trajectory)");
   app.add_option("--alpha", alpha_bounds, "Bounds of alpha, LO:HI (default 0.5:200)");
@@ -306,6 +308,9 @@ int RunTune(int argc, char** argv) {
     std::cerr << "tune: note: the tuned gains are NOT certified by Theorem 1 over the delay set (Ipopt margin "
               << FormatNumber(summary.certificate.margin) << "); use --certify for certified gains\n";
   }
+  if (summary.long_run_diverged)
+    std::cerr << "tune: WARNING: the tuned gains diverge in the long-run check (" << summary.long_run_first_divergence
+              << "); they sit too close to the stability edge of the mismatch set\n";
   if (summary.interrupted) std::cerr << "tune: interrupted; the best gains so far were reported"
                                      << (summary.exportable() && !output.empty() ? " and written (metadata.interrupted = true)" : "")
                                      << "\n";

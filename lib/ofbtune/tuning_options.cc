@@ -92,6 +92,9 @@ void TuningOptions::Validate() const {
                                                ": each fraction must be finite and > -1");
   if (duration_s) CheckPositive(*duration_s, "duration_s");
   if (search_duration_s) CheckPositive(*search_duration_s, "search_duration_s");
+  CheckNonNegative(long_run_factor, "long_run_factor");
+  Require(long_run_factor == 0.0 || long_run_factor >= 1.0,
+          "tuning option 'long_run_factor' = " + FormatNumber(long_run_factor) + ": must be 0 (off) or >= 1");
   CheckNonNegative(weight_estimation, "weight_estimation");
   CheckNonNegative(weight_torque, "weight_torque");
   CheckPositive(divergence_penalty, "divergence_penalty");

@@ -82,6 +82,10 @@ struct TuningOptions {
   /// Duration used during the search only (the final gains are re-simulated at full length).
   /// Default: the full duration.
   std::optional<double> search_duration_s;
+  /// After the search, the tuned gains are also run for long_run_factor x the duration on the
+  /// whole set, to catch a slowly growing instability the search runs were too short to see
+  /// (reported, and warned about; it does not change the gains). 0 = off. Default 2, >= 0.
+  double long_run_factor = 2.0;
   /// Allow base scenario files whose plant parameters differ (same model and trajectory still
   /// required): robust tuning over a plant family. Default false: the files must agree.
   bool allow_plant_variants = false;

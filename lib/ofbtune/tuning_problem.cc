@@ -360,7 +360,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
   return Aggregate(std::move(e), set);
 }
 
-CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads) const {
+CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads, double duration_factor) const {
   CandidateEvaluation e;
   e.gains = gains;
   CertificateOptions co;
@@ -370,9 +370,12 @@ CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads
   e.margin = SafeMargin(bm);
   e.certifiable = e.margin >= options_.min_margin;
   std::vector<Scenario> runs = scenarios_;
-  for (auto& s : runs) s.gains = gains;
+  for (auto& s : runs) {
+    s.gains = gains;
+    s.duration_s *= duration_factor;
+  }
   e.runs = SimulateBatch(runs, threads);
-  return Aggregate(std::move(e), scenarios_);
+  return Aggregate(std::move(e), runs);
 }
 
 CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const {

@@ -119,7 +119,8 @@ class TuningProblem {
   /// aggregates. The result does not depend on `threads`.
   CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false) const;
   /// Simulates `gains` as they are on the full set (for the before / after table).
-  CandidateEvaluation EvaluateGains(const Gains& gains, int threads) const;
+  /// `duration_factor` stretches every run (the long-run stability check of the final gains).
+  CandidateEvaluation EvaluateGains(const Gains& gains, int threads, double duration_factor = 1.0) const;
 
  private:
   CandidateEvaluation Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const;

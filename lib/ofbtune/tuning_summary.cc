@@ -133,6 +133,12 @@ std::string TuningSummary::FullReport() const {
   }
   s << "cost (" << ToString(aggregation) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
     << ", after " << Fixed(cost_after) << (any_diverged_after ? "  (SOME RUNS DIVERGED)" : "") << "\n";
+  if (long_run_factor > 0.0)
+    s << "long-run check (" << FormatNumber(long_run_factor) << " x duration, every scenario): "
+      << (long_run_diverged ? "DIVERGED: " + long_run_first_divergence +
+                                  " (the gains are too close to the stability edge; widen the mismatch set)"
+                            : std::string("stable"))
+      << "\n";
   if (has_torque_limit)
     s << "peak torque / limit: " << Fixed(1.0 + torque_violation_after, 3)
       << (torque_violation_after > 0 ? "  (LIMIT EXCEEDED)" : " (within the limit)") << "\n";
@@ -191,6 +197,10 @@ nlohmann::json TuningSummary::GainsFileJson() const {
                    {"aggregation", ToString(aggregation)},
                    {"cost", cost_after},
                    {"cost_before", cost_before},
+                   {"long_run_check", long_run_factor > 0.0 ? nlohmann::json{{"duration_factor", long_run_factor},
+                                                                            {"diverged", long_run_diverged},
+                                                                            {"first_divergence", long_run_first_divergence}}
+                                                             : nlohmann::json(nullptr)},
                    {"peak_torque_over_limit", has_torque_limit ? nlohmann::json(1.0 + torque_violation_after) : nlohmann::json(nullptr)},
                    {"certificate", cert},
                    {"algorithm", {{"global", global_algorithm}, {"local", local_algorithm}}},

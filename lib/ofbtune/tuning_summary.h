@@ -86,6 +86,10 @@ struct TuningSummary {
   double fast_margin = 0.0;    ///< best margin of (21) at the tuned gains (fast evaluator)
   std::vector<ScenarioComparison> scenarios;
   bool any_diverged_after = false;
+  /// Long-run check (TuningOptions::long_run_factor): the tuned gains over factor x duration.
+  double long_run_factor = 0.0;     ///< 0 = not run
+  bool long_run_diverged = false;   ///< some scenario diverged in the long run
+  std::string long_run_first_divergence;  ///< "scenario at t = ... s" when it did
   bool has_torque_limit = false;       ///< a peak-torque constraint applied (--max-torque or the scenario's)
   double torque_violation_after = 0.0; ///< max_j peak_j / limit_j - 1 over the set (<= 0: satisfied)
   CertificateRecord certificate;

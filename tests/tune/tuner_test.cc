@@ -217,3 +217,27 @@ TEST_CASE("tune: adaptation gains are searched in log space when asked", "[tune]
   CHECK(moved);
   CHECK(s.HistoryCsv(p.parameter_names()).find("gamma_w,gamma_v1,gamma_v2") != std::string::npos);
 }
+
+TEST_CASE("tune: the long-run check catches gains that diverge only after the search's run length",
+          "[tune][nlopt]") {
+  // alpha = 60, k = 364 on row 2 with the plant's delay offset +30 %: fine for 10 s, diverges at
+  // t ~ 17 s (the growing instability that delay mismatch causes at high gains, design.md §3).
+  TuningOptions o;
+  o.offset_variants = {0.3};
+  o.duration_s = 10.0;
+  o.alpha = {59.9, 60.1};
+  o.k = {363.0, 365.0};
+  o.max_evaluations = 4;
+  o.long_run_factor = 2.0;
+  TuningProblem p({Row(2)}, o);
+  TuningSummary s = Tune(p);
+  REQUIRE(s.found);
+  CHECK_FALSE(s.any_diverged_after);  // at the search's 10 s every run is fine ...
+  CHECK(s.long_run_diverged);         // ... at 20 s the offset variant diverges
+  CHECK(s.long_run_first_divergence.find("offset +30%") != std::string::npos);
+  CHECK(s.FullReport().find("long-run check (2 x duration, every scenario): DIVERGED") != std::string::npos);
+  // Off on request.
+  o.long_run_factor = 0.0;
+  TuningProblem q({Row(2)}, o);
+  CHECK_FALSE(Tune(q).long_run_diverged);
+}

@@ -298,6 +298,16 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
     c.cost_after = after.scenario_costs[i];
     summary.scenarios.push_back(c);
   }
+  if (o.long_run_factor > 0.0) {
+    // Long-run check: a slowly growing instability can hide inside the search's run length.
+    CandidateEvaluation long_run = problem.EvaluateGains(summary.gains, summary.threads, o.long_run_factor);
+    summary.long_run_factor = o.long_run_factor;
+    summary.long_run_diverged = long_run.any_diverged;
+    for (const auto& run : long_run.runs)
+      if (run.status != SimulationStatus::kCompleted && summary.long_run_first_divergence.empty())
+        summary.long_run_first_divergence =
+            "'" + run.scenario + "' at t = " + FormatNumber(run.diverged_at_s.value_or(0.0)) + " s";
+  }
   if (callbacks.certifier) {
     summary.certificate = callbacks.certifier(summary.gains, problem.delay_set());
     if (summary.certificate.certified) {
