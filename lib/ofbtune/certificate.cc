@@ -357,6 +357,9 @@ ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, c
 
 BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options) {
   RequireConditionGains(gains);
+  if (!(options.omega_min > 0.0 && options.omega_max > options.omega_min && options.psi_min > 0.0 &&
+        options.psi_max > options.psi_min && std::isfinite(options.omega_max) && std::isfinite(options.psi_max)))
+    options.Validate();  // throws, naming the field
   if (!options.omega_fixed && set.kind == DelaySet::Kind::kBox && set.phi1_s > 0.0) {
     double omega, s;
     if (BoxClosedForm(gains, set, options, &omega, &s)) {

@@ -35,6 +35,10 @@ struct DelaySet {
   static DelaySet Box(double phi1_s, double phi2);
   /// The curve {(tau(t), tau_dot(t))} of a profile over one period (sinusoid) or [0, duration_s]
   /// (table, constant), sampled at `samples` points; phi1, phi2 are its bounds.
+  /// (Issue 3 details: a sinusoid covers min(one period, duration_s), `samples` equally spaced
+  /// points plus the exact extremes of tau and tau_dot inside; a table gives the exact end points
+  /// of each linear piece, a constant one point. Throws InputError if the profile is invalid over
+  /// the run or its phi2 >= 1/3, Assumption 3.)
   static DelaySet Curve(const DelayProfile& profile, double duration_s, int samples = 2001);
 
   /// Throws InputError unless the set is usable: finite, phi1 >= 0, 0 <= phi2 < 1/3
