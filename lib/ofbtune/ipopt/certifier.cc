@@ -41,7 +41,7 @@ IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, cons
   const std::vector<int> candidates = problem->t1_candidates();
   if (candidates.size() <= kExchangeThreshold) {
     solve = SolveWithIpopt(*problem, x0, settings);
-    *iterations = solve.iterations;
+    *iterations += std::max(solve.iterations, 0);
   } else {
     // Exchange method for a long curve (semi-infinite programming): solve with a working set of
     // T1 points (an even subsample plus the fast evaluator's worst point), then add the points
@@ -56,7 +56,6 @@ IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, cons
     add(candidates.back());
     for (int p : candidates)
       if (set.points[p].tau_s == fast.terms.worst_T1.tau_s && set.points[p].rate == fast.terms.worst_T1.rate) add(p);
-    *iterations = 0;
     for (int round = 0;; ++round) {
       problem->RestrictT1(working);
       solve = SolveWithIpopt(*problem, x0, settings);
