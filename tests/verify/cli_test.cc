@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -37,6 +38,10 @@ const std::string& Dir() {
   static const std::string dir = [] {
     std::string d = "/tmp/ofbverify_cli_test_" + std::to_string(::getpid());
     ::mkdir(d.c_str(), 0755);
+    std::atexit([] {  // remove the scratch directory when the test process ends
+      const std::string command = "rm -rf /tmp/ofbverify_cli_test_" + std::to_string(::getpid());
+      if (std::system(command.c_str()) != 0) std::fprintf(stderr, "could not remove the CLI test directory\n");
+    });
     return d;
   }();
   return dir;
@@ -49,7 +54,8 @@ std::string Write(const std::string& name, const std::string& text) {
 }
 
 Run Ofbverify(const std::string& args, const std::string& env = "") {
-  REQUIRE(::access(kBinary.c_str(), X_OK) == 0);  // build the target: cmake --build build --target ofbverify
+  INFO("the CLI tests run " << kBinary << ": build it first (cmake --build build --target ofbverify)");
+  REQUIRE(::access(kBinary.c_str(), X_OK) == 0);
   Run r;
   const std::string err_file = Dir() + "/stderr.txt";
   const std::string command = env + " " + kBinary + " " + args + " 2>" + err_file;
