@@ -98,9 +98,9 @@ int main(int argc, char** argv) {
   Report("fast evaluator, box, omega fixed", Time(repeats, 20000, [&] {
            sink = sink + ofbtune::ComputeBestMargin(g, box, fixed).margin;
          }), 10e-6, "us");
-  Report("fast evaluator, sinusoid curve (2001+ points)", Time(repeats, 50, [&] {
+  Report("fast evaluator, sinusoid curve (2001+ points)", Time(repeats, 2000, [&] {
            sink = sink + ofbtune::ComputeBestMargin(g, curve).margin;
-         }), 1e-3, "us");
+         }), 10e-6, "us");
   Report("Ipopt certifier Certify, box (in process)", Time(repeats, 1, [&] {
            sink = sink + ofbtune::Certify(g, box).margin;
          }), 50e-3, "ms");

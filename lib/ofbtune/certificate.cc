@@ -60,55 +60,70 @@ PsiChoice BestPsi(double alpha, double c3, double omega, double s_min, double s_
 // The delay set reduced to what the fast evaluator needs:
 //   inf_D T1(omega) = k1 - K/2 - (K/2) max_p (|tau_dot_p| + tau_p x),  x = 4 K omega
 //   inf_D T3 = c3 omega - 1/(2 psi^2), c3 = min_p (1 - tau_dot_p)/(2 tau_p) over tau_p > 0.
-// The max over p is the upper envelope of lines (T1EnvelopeIndices): rates[i] + taus[i] x on
-// [breaks[i-1], breaks[i]].
+// The max over p is the upper envelope of the lines (T1EnvelopeIndices): line i on
+// [breaks[i-1], breaks[i]]. A box is the single line of its corner (phi1, phi2).
 struct ReducedSet {
-  std::vector<double> rates, taus, breaks;
+  const DelaySet* set = nullptr;
+  const DelaySet::WorstCaseIndex* index = nullptr;  // the set's own, or `own`
+  DelaySet::WorstCaseIndex own;
   double c3 = kInf;
 };
 
 // Where lines A and B (slope tau_a < tau_b) cross.
 double Crossing(double rate_a, double tau_a, double rate_b, double tau_b) { return (rate_a - rate_b) / (tau_b - tau_a); }
 
+DelaySet::WorstCaseIndex BuildIndex(const std::vector<DelayPoint>& points) {
+  DelaySet::WorstCaseIndex index;
+  index.t1_envelope = T1EnvelopeIndices(points);
+  for (size_t i = 1; i < index.t1_envelope.size(); ++i) {
+    const DelayPoint& a = points[index.t1_envelope[i - 1]];
+    const DelayPoint& b = points[index.t1_envelope[i]];
+    index.t1_breaks.push_back(Crossing(std::abs(a.rate), a.tau_s, std::abs(b.rate), b.tau_s));
+  }
+  index.t3_worst = T3WorstIndex(points);
+  return index;
+}
+
 ReducedSet Reduce(const DelaySet& set) {
   ReducedSet r;
+  r.set = &set;
   if (set.kind == DelaySet::Kind::kBox) {
-    r.rates.push_back(set.phi2);  // corner (phi1, phi2)
-    r.taus.push_back(set.phi1_s);
     if (set.phi1_s > 0.0) r.c3 = (1.0 - set.phi2) / (2.0 * set.phi1_s);
     return r;
   }
-  std::vector<int> envelope;
-  int t3 = -1;
-  if (!set.candidates.empty()) {
-    for (int i : set.candidates) {
-      const auto& p = set.points[i];
-      if (p.tau_s > 0.0 && (t3 < 0 || (1.0 - p.rate) / (2.0 * p.tau_s) <
-                                          (1.0 - set.points[t3].rate) / (2.0 * set.points[t3].tau_s)))
-        t3 = i;
-    }
-    std::vector<DelayPoint> subset;
-    for (int i : set.candidates) subset.push_back(set.points[i]);
-    for (int i : T1EnvelopeIndices(subset)) envelope.push_back(set.candidates[i]);
+  if (set.worst_case.empty()) {
+    r.own = BuildIndex(set.points);
+    r.index = &r.own;
   } else {
-    t3 = T3WorstIndex(set.points);
-    envelope = T1EnvelopeIndices(set.points);
+    r.index = &set.worst_case;
   }
-  if (t3 >= 0) r.c3 = (1.0 - set.points[t3].rate) / (2.0 * set.points[t3].tau_s);
-  for (int i : envelope) {
-    r.rates.push_back(std::abs(set.points[i].rate));
-    r.taus.push_back(set.points[i].tau_s);
+  if (r.index->t3_worst >= 0) {
+    const DelayPoint& p = set.points[r.index->t3_worst];
+    r.c3 = (1.0 - p.rate) / (2.0 * p.tau_s);
   }
-  for (size_t i = 1; i < r.rates.size(); ++i)
-    r.breaks.push_back(Crossing(r.rates[i - 1], r.taus[i - 1], r.rates[i], r.taus[i]));
   return r;
+}
+
+// The point of the envelope that is the max at x = 4 K omega (curve), or the box corner.
+DelayPoint WorstT1Point(const DelaySet& set, const DelaySet::WorstCaseIndex& index, double x) {
+  if (set.kind == DelaySet::Kind::kBox) return {set.phi1_s, set.phi2};
+  const size_t i = std::upper_bound(index.t1_breaks.begin(), index.t1_breaks.end(), x) - index.t1_breaks.begin();
+  return set.points[index.t1_envelope[i]];
 }
 
 // inf_D T1 at omega (see ReducedSet).
 double InfT1(const Gains& g, const ReducedSet& r, double omega) {
-  const double K = model::KPlusAlpha(g), x = 4.0 * K * omega;
-  const size_t i = std::upper_bound(r.breaks.begin(), r.breaks.end(), x) - r.breaks.begin();
-  return g.k1 - K / 2.0 - (K / 2.0) * (r.rates[i] + r.taus[i] * x);  // (21) inf T1
+  const double K = model::KPlusAlpha(g);
+  const DelayPoint p = r.index ? WorstT1Point(*r.set, *r.index, 4.0 * K * omega) : DelayPoint{r.set->phi1_s, r.set->phi2};
+  return model::T1(g, omega, p);  // (21) inf T1
+}
+
+bool DependsOnOmega(const ReducedSet& r) {
+  if (std::isfinite(r.c3)) return true;
+  if (!r.index) return r.set->phi1_s > 0.0;
+  for (int i : r.index->t1_envelope)
+    if (r.set->points[i].tau_s > 0.0) return true;
+  return false;
 }
 
 // Box, omega and psi free, phi1 > 0: the optimum has T1 = T2 = T3 = m (all three bind) unless a
@@ -256,26 +271,25 @@ DelaySet DelaySet::Curve(const DelayProfile& profile, double duration_s, int sam
     set.phi2 = std::max(set.phi2, std::abs(p.rate));
   }
   RequirePhi(set.phi1_s, set.phi2, "delay curve (" + profile.Describe() + ")");
-  set.candidates = T1EnvelopeIndices(set.points);
-  const int t3 = T3WorstIndex(set.points);
-  if (t3 >= 0 && std::find(set.candidates.begin(), set.candidates.end(), t3) == set.candidates.end())
-    set.candidates.push_back(t3);
-  // In envelope order (tau up, |tau_dot| down), so evaluators rebuild the envelope without sorting.
-  std::sort(set.candidates.begin(), set.candidates.end(), [&](int a, int b) {
-    const double ra = std::abs(set.points[a].rate), rb = std::abs(set.points[b].rate);
-    return set.points[a].tau_s != set.points[b].tau_s ? set.points[a].tau_s < set.points[b].tau_s : ra > rb;
-  });
+  set.IndexWorstCases();
   return set;
+}
+
+void DelaySet::IndexWorstCases() {
+  worst_case = kind == Kind::kCurve ? BuildIndex(points) : WorstCaseIndex{};
 }
 
 void DelaySet::Validate() const {
   RequirePhi(phi1_s, phi2, "delay set");
   if (kind == Kind::kBox) return;
   Require(!points.empty(), "delay set: a curve needs at least one (tau, tau_dot) point");
-  for (int i : candidates)
-    Require(i >= 0 && i < static_cast<int>(points.size()),
-            "delay set: candidate index " + std::to_string(i) + " is outside the " + std::to_string(points.size()) +
-                " points (clear `candidates` after editing `points`)");
+  if (!worst_case.empty()) {
+    bool ok = worst_case.t1_breaks.size() + 1 == worst_case.t1_envelope.size() &&
+              worst_case.t3_worst < static_cast<int>(points.size());
+    for (int i : worst_case.t1_envelope) ok = ok && i >= 0 && i < static_cast<int>(points.size());
+    Require(ok, "delay set: its worst_case index does not match its " + std::to_string(points.size()) +
+                    " points (reset `worst_case` or call IndexWorstCases() after editing `points`)");
+  }
   for (const auto& p : points) {
     Require(std::isfinite(p.tau_s) && std::isfinite(p.rate) && p.tau_s >= 0.0 && p.tau_s <= phi1_s &&
                 std::abs(p.rate) <= phi2,
@@ -342,8 +356,11 @@ ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, c
   if (set.kind == DelaySet::Kind::kBox) {
     visit({set.phi1_s, set.phi2});  // both infima sit at the corner (phi1, +phi2)
     if (!(set.phi1_s > 0.0)) t.worst_T3 = {set.phi1_s, set.phi2};
-  } else if (!set.candidates.empty()) {
-    for (int i : set.candidates) visit(set.points[i]);  // the only possible worst cases
+  } else if (!set.worst_case.empty()) {
+    // The index gives both worst cases directly: the envelope line on top at x = 4 K omega, and
+    // the point of the smallest (1 - tau_dot)/(2 tau).
+    visit(WorstT1Point(set, set.worst_case, 4.0 * model::KPlusAlpha(gains) * omega));
+    if (set.worst_case.t3_worst >= 0) visit(set.points[set.worst_case.t3_worst]);
   } else {
     for (const auto& p : set.points) visit(p);
   }
@@ -382,9 +399,7 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
   if (options.omega_fixed) {
     omega = *options.omega_fixed;
   } else {
-    bool depends_on_omega = std::isfinite(r.c3);
-    for (double tau : r.taus) depends_on_omega = depends_on_omega || tau > 0.0;
-    if (!depends_on_omega) {
+    if (!DependsOnOmega(r)) {
       omega = std::clamp(gains.omega, options.omega_min, options.omega_max);  // no term depends on omega
     } else {
       // h(omega) = min(inf T1(omega), max_psi min(T2, inf T3)): the first is non-increasing, the

@@ -25,10 +25,19 @@ struct DelaySet {
   double phi1_s = 0.0;  ///< max tau (box: 0 <= tau <= phi1)
   double phi2 = 0.0;    ///< max |tau_dot| (box: |tau_dot| <= phi2 < 1/3, Assumption 3)
   std::vector<DelayPoint> points;  ///< curve: the reachable pairs (tau(t), tau_dot(t))
-  /// Added by issue 3. Curve: indices into `points` of the only points that can be a worst case
-  /// of (21) for any gains and (omega, psi): T1EnvelopeIndices plus T3WorstIndex. Filled by
-  /// Curve(); empty = use every point. Clear it (or refill it) if you edit `points`.
-  std::vector<int> candidates;
+  /// Added by issue 3. Curve: where the worst cases of (21) can sit, for any gains and (omega,
+  /// psi); gain-independent, so Curve() fills it once and every evaluation of the curve is
+  /// O(log n). Empty (the default) = search every point. Reset it (`worst_case = {}`) or call
+  /// IndexWorstCases() after editing `points`.
+  struct WorstCaseIndex {
+    std::vector<int> t1_envelope;  ///< T1EnvelopeIndices(points), by increasing tau
+    std::vector<double> t1_breaks;  ///< x where envelope line i+1 overtakes line i (x = 4 K omega)
+    int t3_worst = -1;              ///< T3WorstIndex(points)
+    bool empty() const { return t1_envelope.empty(); }
+  };
+  WorstCaseIndex worst_case;
+  /// Fills worst_case from points (curve only).
+  void IndexWorstCases();
 
   /// {0 <= tau <= phi1, |tau_dot| <= phi2}; throws InputError if phi1 < 0, phi2 < 0 or
   /// phi2 >= 1/3 (Assumption 3), or either is not finite.

@@ -271,17 +271,19 @@ TEST_CASE("T1 envelope and T3 worst point: same infima as every point, for any o
     for (const auto& p : pts)
       if (p.tau_s > 0.0) CHECK((1 - pts[t3].rate) / (2 * pts[t3].tau_s) <= (1 - p.rate) / (2 * p.tau_s));
   }
-  // A curve's candidates give exactly the terms of all its points.
+  // A curve's worst-case index gives exactly the terms of all its points.
   const DelaySet curve = DelaySet::Curve(DelayProfile::Sinusoid(0.003, 0.7, 0.008), 30.0);
   DelaySet all = curve;
-  all.candidates.clear();
-  for (double omega : {0.001, 0.03, 1.0}) {
+  all.worst_case = {};
+  for (double omega : {1e-6, 0.001, 0.01, 0.03, 0.1, 1.0, 100.0}) {
     const ConditionTerms a = EvaluateCondition(kHand, omega, 0.9, curve), b = EvaluateCondition(kHand, omega, 0.9, all);
-    CHECK(a.T1 == b.T1);
+    CHECK(a.T1 == Approx(b.T1).epsilon(1e-14));
     CHECK(a.T3 == b.T3);
   }
   CHECK(ComputeBestMargin(kHand, curve).margin == Approx(ComputeBestMargin(kHand, all).margin).epsilon(1e-12));
   DelaySet stale = curve;
   stale.points.resize(3);
-  CHECK_THROWS_WITH(stale.Validate(), Catch::Contains("candidates"));
+  CHECK_THROWS_WITH(stale.Validate(), Catch::Contains("worst_case"));
+  stale.IndexWorstCases();
+  CHECK_NOTHROW(stale.Validate());
 }
