@@ -64,9 +64,9 @@ PsiChoice BestPsi(double alpha, double c3, double omega, double s_min, double s_
 // [breaks[i-1], breaks[i]]. A box is the single line of its corner (phi1, phi2).
 struct ReducedSet {
   const DelaySet* set = nullptr;
-  const DelaySet::WorstCaseIndex* index = nullptr;  // the set's own, or `own`
-  DelaySet::WorstCaseIndex own;
+  DelaySet::WorstCaseIndex own;  // built here for a curve without its own index
   double c3 = kInf;
+  const DelaySet::WorstCaseIndex& index() const { return set->worst_case.empty() ? own : set->worst_case; }
 };
 
 // Where lines A and B (slope tau_a < tau_b) cross.
@@ -91,14 +91,9 @@ ReducedSet Reduce(const DelaySet& set) {
     if (set.phi1_s > 0.0) r.c3 = (1.0 - set.phi2) / (2.0 * set.phi1_s);
     return r;
   }
-  if (set.worst_case.empty()) {
-    r.own = BuildIndex(set.points);
-    r.index = &r.own;
-  } else {
-    r.index = &set.worst_case;
-  }
-  if (r.index->t3_worst >= 0) {
-    const DelayPoint& p = set.points[r.index->t3_worst];
+  if (set.worst_case.empty()) r.own = BuildIndex(set.points);
+  if (r.index().t3_worst >= 0) {
+    const DelayPoint& p = set.points[r.index().t3_worst];
     r.c3 = (1.0 - p.rate) / (2.0 * p.tau_s);
   }
   return r;
@@ -114,14 +109,14 @@ DelayPoint WorstT1Point(const DelaySet& set, const DelaySet::WorstCaseIndex& ind
 // inf_D T1 at omega (see ReducedSet).
 double InfT1(const Gains& g, const ReducedSet& r, double omega) {
   const double K = model::KPlusAlpha(g);
-  const DelayPoint p = r.index ? WorstT1Point(*r.set, *r.index, 4.0 * K * omega) : DelayPoint{r.set->phi1_s, r.set->phi2};
+  const DelayPoint p = WorstT1Point(*r.set, r.index(), 4.0 * K * omega);
   return model::T1(g, omega, p);  // (21) inf T1
 }
 
 bool DependsOnOmega(const ReducedSet& r) {
   if (std::isfinite(r.c3)) return true;
-  if (!r.index) return r.set->phi1_s > 0.0;
-  for (int i : r.index->t1_envelope)
+  if (r.set->kind == DelaySet::Kind::kBox) return r.set->phi1_s > 0.0;
+  for (int i : r.index().t1_envelope)
     if (r.set->points[i].tau_s > 0.0) return true;
   return false;
 }
