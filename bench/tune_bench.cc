@@ -21,17 +21,19 @@ double Seconds(std::chrono::steady_clock::duration d) { return std::chrono::dura
 
 int main(int argc, char** argv) {
   CLI::App app{"tune-bench: speed of ofbtune tune, 1 versus N threads"};
-  std::string scenario = "scenarios/paper/table1-row2.toml";  // run from the repository root
+  std::vector<std::string> scenarios{"scenarios/paper/table1-row2.toml"};  // run from the repository root
   int evaluations = 100, threads = 2, repeats = 3;
   double mismatch = 0.3;
-  app.add_option("--scenario", scenario, "Base scenario");
+  app.add_option("--scenario", scenarios, "Base scenario(s) (default Table I row 2)");
   app.add_option("--evaluations", evaluations, "Budget per tune");
   app.add_option("--threads", threads, "Threads to compare with 1");
   app.add_option("--repeats", repeats, "Repeats (the minimum wall time is reported)");
   app.add_option("--mismatch", mismatch, "Table II mismatch fraction (magnitude -F, +F, offset +F)");
   CLI11_PARSE(app, argc, argv);
 
-  Scenario base = LoadScenarioFile(scenario);
+  std::vector<Scenario> base;
+  for (const auto& f : scenarios) base.push_back(LoadScenarioFile(f));
+  const size_t set_size = base.size() * 4;
   TuningOptions o;
   o.magnitude_variants = {-mismatch, mismatch};
   o.offset_variants = {mismatch};
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   auto time_evaluations = [&](int t) {
     TuningOptions to = o;
     to.threads = t;
-    TuningProblem p({base}, to);
+    TuningProblem p(base, to);
     double best = 1e300;
     for (int r = 0; r < repeats; ++r) {
       auto t0 = std::chrono::steady_clock::now();
@@ -54,8 +56,8 @@ int main(int argc, char** argv) {
     return best;
   };
   double e1 = time_evaluations(1), eN = time_evaluations(threads);
-  std::printf("candidate evaluations (%zu candidates x %d scenarios): 1 thread %.3f s, %d threads %.3f s, speedup %.2fx\n",
-              candidates.size(), 4, e1, threads, eN, e1 / eN);
+  std::printf("candidate evaluations (%zu candidates x %zu scenarios): 1 thread %.3f s, %d threads %.3f s, speedup %.2fx\n",
+              candidates.size(), set_size, e1, threads, eN, e1 / eN);
 
   // 2) Whole tunes (search + final re-simulation + no certifier), alternating thread counts.
   double w1 = 1e300, wN = 1e300;
@@ -64,7 +66,7 @@ int main(int argc, char** argv) {
     for (int t : {1, threads}) {
       TuningOptions to = o;
       to.threads = t;
-      TuningProblem p({base}, to);
+      TuningProblem p(base, to);
       auto t0 = std::chrono::steady_clock::now();
       TuningSummary s = Tune(p);
       double w = Seconds(std::chrono::steady_clock::now() - t0);
