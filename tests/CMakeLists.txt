@@ -18,7 +18,9 @@ ofbtune_add_test(core_tests core ofbtune::core)
 add_dependencies(core_tests ofbtune)  # the CLI tests run build/bin/ofbtune
 if(TARGET ofbtune_ipopt)
   ofbtune_add_test(verify_tests verify ofbtune::core ofbtune::ipopt)
+  add_dependencies(verify_tests ofbverify)  # the CLI tests run build/bin/ofbverify
 endif()
 if(TARGET ofbtune_nlopt AND TARGET ofbtune_ipopt)
   ofbtune_add_test(tune_tests tune ofbtune::core ofbtune::nlopt ofbtune::ipopt)
+  add_dependencies(tune_tests ofbtune ofbverify)  # end-to-end: export -> simulate / check
 endif()
