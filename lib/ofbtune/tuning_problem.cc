@@ -378,6 +378,40 @@ CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads
   return Aggregate(std::move(e), runs);
 }
 
+std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
+    const std::vector<std::pair<Gains, double>>& requests, int threads) const {
+  // Longest runs first: with dynamic scheduling the last tasks to start are the short ones.
+  std::vector<size_t> order(requests.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return requests[a].second > requests[b].second; });
+  std::vector<Scenario> all;
+  std::vector<std::vector<Scenario>> sets(requests.size());
+  for (size_t r : order) {
+    for (Scenario s : scenarios_) {
+      s.gains = requests[r].first;
+      s.duration_s *= requests[r].second;
+      sets[r].push_back(s);
+      all.push_back(s);
+    }
+  }
+  std::vector<SimulationSummary> runs = SimulateBatch(all, threads);
+  std::vector<CandidateEvaluation> out(requests.size());
+  CertificateOptions co;
+  co.L1 = options_.L1;
+  co.L3 = options_.L3;
+  size_t at = 0;
+  for (size_t r : order) {
+    CandidateEvaluation e;
+    e.gains = requests[r].first;
+    e.margin = SafeMargin(ComputeBestMargin(e.gains, delay_set_, co));
+    e.certifiable = e.margin >= options_.min_margin;
+    e.runs.assign(runs.begin() + at, runs.begin() + at + scenarios_.size());
+    at += scenarios_.size();
+    out[r] = Aggregate(std::move(e), sets[r]);
+  }
+  return out;
+}
+
 CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const {
   double sum = 0.0, worst = -std::numeric_limits<double>::infinity();
   e.torque_violation = -1.0;

@@ -280,8 +280,12 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   summary.found = true;
   summary.best_search_cost = s.best.cost;
   summary.gains = s.best.gains;
-  CandidateEvaluation before = problem.EvaluateGains(problem.base_gains(), summary.threads);
-  CandidateEvaluation after = problem.EvaluateGains(summary.gains, summary.threads);
+  // Before, after and the long-run check in one batch (keeps every thread busy).
+  std::vector<std::pair<Gains, double>> requests{{problem.base_gains(), 1.0}, {summary.gains, 1.0}};
+  if (o.long_run_factor > 0.0) requests.push_back({summary.gains, o.long_run_factor});
+  std::vector<CandidateEvaluation> finals = problem.EvaluateGainsBatch(requests, summary.threads);
+  const CandidateEvaluation& before = finals[0];
+  const CandidateEvaluation& after = finals[1];
   summary.cost_before = before.cost;
   summary.cost_after = after.cost;
   summary.fast_margin = after.margin;
@@ -300,7 +304,7 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   }
   if (o.long_run_factor > 0.0) {
     // Long-run check: a slowly growing instability can hide inside the search's run length.
-    CandidateEvaluation long_run = problem.EvaluateGains(summary.gains, summary.threads, o.long_run_factor);
+    const CandidateEvaluation& long_run = finals[2];
     summary.long_run_factor = o.long_run_factor;
     summary.long_run_diverged = long_run.any_diverged;
     for (const auto& run : long_run.runs)
