@@ -243,7 +243,12 @@ TuningProblem::TuningProblem(std::vector<Scenario> base, const TuningOptions& op
   search_scenarios_ = scenarios_;
   if (options_.search_duration_s)
     for (auto& s : search_scenarios_) s.duration_s = *options_.search_duration_s;
-  delay_set_ = CertificateDelaySetFor(base_, options_);
+  try {
+    delay_set_ = CertificateDelaySetFor(base_, options_);
+  } catch (const InputError& e) {
+    if (options_.certify) throw;  // --certify over a set the theorem does not cover: bad input
+    certificate_unavailable_ = e.what();
+  }
 
   auto add = [&](const std::string& name, const ParameterBounds& b) {
     names_.push_back(name);
@@ -324,6 +329,18 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
   Gains g = base_gains();
   g.alpha = std::exp(x[0]);  // decision vector in log space
   const double k = std::exp(x[1]);
+  if (!certificate_unavailable_.empty()) {
+    // No certificate possible: an even split (it does not change the simulation).
+    g.k3 = options_.k3_fraction * k;
+    g.k1 = g.k2 = 0.5 * (k - g.k3);
+    if (options_.tune_adaptation) {
+      g.gamma_w = {std::exp(x[2])};
+      g.gamma_v1 = {std::exp(x[3])};
+      g.gamma_v2 = {std::exp(x[4])};
+    }
+    if (margin) *margin = BestMargin{-std::numeric_limits<double>::infinity(), false, g.omega, g.psi.value_or(0.0), {}};
+    return g;
+  }
   BestSplit split = ComputeBestSplit(g.alpha, k, delay_set_, options_);
   g.k1 = split.k1;
   g.k2 = split.k2;
@@ -363,11 +380,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
 CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads, double duration_factor) const {
   CandidateEvaluation e;
   e.gains = gains;
-  CertificateOptions co;
-  co.L1 = options_.L1;
-  co.L3 = options_.L3;
-  BestMargin bm = ComputeBestMargin(gains, delay_set_, co);
-  e.margin = SafeMargin(bm);
+  e.margin = MarginOf(gains);
   e.certifiable = e.margin >= options_.min_margin;
   std::vector<Scenario> runs = scenarios_;
   for (auto& s : runs) {
@@ -396,20 +409,25 @@ std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
   }
   std::vector<SimulationSummary> runs = SimulateBatch(all, threads);
   std::vector<CandidateEvaluation> out(requests.size());
-  CertificateOptions co;
-  co.L1 = options_.L1;
-  co.L3 = options_.L3;
   size_t at = 0;
   for (size_t r : order) {
     CandidateEvaluation e;
     e.gains = requests[r].first;
-    e.margin = SafeMargin(ComputeBestMargin(e.gains, delay_set_, co));
+    e.margin = MarginOf(e.gains);
     e.certifiable = e.margin >= options_.min_margin;
     e.runs.assign(runs.begin() + at, runs.begin() + at + scenarios_.size());
     at += scenarios_.size();
     out[r] = Aggregate(std::move(e), sets[r]);
   }
   return out;
+}
+
+double TuningProblem::MarginOf(const Gains& gains) const {
+  if (!certificate_unavailable_.empty()) return -std::numeric_limits<double>::infinity();
+  CertificateOptions co;
+  co.L1 = options_.L1;
+  co.L3 = options_.L3;
+  return SafeMargin(ComputeBestMargin(gains, delay_set_, co));  // best margin of (21) over (omega, psi)
 }
 
 CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const {

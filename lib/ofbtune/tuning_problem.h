@@ -94,6 +94,10 @@ class TuningProblem {
   const std::vector<Scenario>& scenarios() const { return scenarios_; }
   const std::vector<Scenario>& search_scenarios() const { return search_scenarios_; }
   const DelaySet& delay_set() const { return delay_set_; }
+  /// Empty when condition (21) can be evaluated over the delay set; otherwise why not (e.g. the
+  /// delay's rate breaks Assumption 3). Only possible without --certify (then it is an error);
+  /// the gains get an even split and the base omega, psi, and no certificate is issued.
+  const std::string& certificate_unavailable() const { return certificate_unavailable_; }
 
   int dimension() const { return static_cast<int>(names_.size()); }
   const std::vector<std::string>& parameter_names() const { return names_; }  ///< "ln alpha", ...
@@ -133,7 +137,11 @@ class TuningProblem {
   std::vector<Scenario> base_;
   std::vector<Scenario> scenarios_;
   std::vector<Scenario> search_scenarios_;
+  /// The best margin of (21) at gains (-inf when the certificate is unavailable).
+  double MarginOf(const Gains& gains) const;
+
   DelaySet delay_set_;
+  std::string certificate_unavailable_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;
 };

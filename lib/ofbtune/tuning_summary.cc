@@ -147,7 +147,9 @@ std::string TuningSummary::FullReport() const {
                               FormatNumber(delay_set.phi2)
                         : "curve of the delay profile (tau <= " + FormatNumber(delay_set.phi1_s * 1e3) +
                               " ms, |tau_dot| <= " + FormatNumber(delay_set.phi2) + ")";
-  if (certificate.available) {
+  if (!certificate_unavailable.empty()) {
+    s << "certificate: none (" << certificate_unavailable << ")\n";
+  } else if (certificate.available) {
     s << "certificate (Theorem 1, (21), " << box << "): " << (certificate.certified ? "CERTIFIED" : "NOT CERTIFIED")
       << " by Ipopt (" << certificate.solver_status << "), margin " << FormatNumber(certificate.margin)
       << ", binding T" << certificate.terms.binding_term << ", worst delay "
@@ -176,6 +178,12 @@ nlohmann::json TuningSummary::GainsFileJson() const {
                          {"verdict", certificate.available ? certificate.verdict
                                                            : (fast_margin > 0 ? "certifiable (fast evaluator only)"
                                                                               : "not certifiable (fast evaluator)")}};
+  if (!certificate_unavailable.empty()) {
+    cert["verdict"] = "unavailable";
+    cert["reason"] = certificate_unavailable;
+    cert["fast_margin"] = nullptr;
+    cert["delay_set"] = nullptr;
+  }
   if (certificate.available) {
     cert["certified"] = certificate.certified;
     cert["confirmed_by"] = "ipopt";

@@ -93,6 +93,7 @@ struct TuningSummary {
   bool has_torque_limit = false;       ///< a peak-torque constraint applied (--max-torque or the scenario's)
   double torque_violation_after = 0.0; ///< max_j peak_j / limit_j - 1 over the set (<= 0: satisfied)
   CertificateRecord certificate;
+  std::string certificate_unavailable;  ///< why no certificate could be evaluated (empty: it could)
 
   /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.
   bool exportable() const;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ofbtune/error.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/scenario_file.h"
@@ -240,4 +241,22 @@ TEST_CASE("tune: the long-run check catches gains that diverge only after the se
   o.long_run_factor = 0.0;
   TuningProblem q({Row(2)}, o);
   CHECK_FALSE(Tune(q).long_run_diverged);
+}
+
+TEST_CASE("tune: a delay outside Assumption 3 is tuned without a certificate, and refused with --certify",
+          "[tune][nlopt]") {
+  // tau = 5 sin(100 t) + 20 ms: |d tau/dt| = 0.5 >= 1/3, so Theorem 1 does not apply.
+  TuningOptions o = Small(6, 2);
+  o.duration_s = 2.0;
+  std::vector<Scenario> fast = WithDelay({Row(2)}, DelayProfile::Sinusoid(5e-3, 100.0, 20e-3));
+  TuningProblem p(fast, o);
+  CHECK(p.certificate_unavailable().find("Assumption 3") != std::string::npos);
+  TuningSummary s = Tune(p, TuningCallbacks{nullptr, nullptr, IpoptCertifier});
+  REQUIRE(s.found);
+  CHECK(s.exportable());
+  CHECK_FALSE(s.certificate.available);  // the certifier was not called
+  CHECK(s.FullReport().find("certificate: none") != std::string::npos);
+  CHECK(s.GainsFileJson()["metadata"]["certificate"]["verdict"] == "unavailable");
+  o.certify = true;
+  CHECK_THROWS_AS(TuningProblem(fast, o), InputError);
 }

@@ -312,7 +312,8 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
         summary.long_run_first_divergence =
             "'" + run.scenario + "' at t = " + FormatNumber(run.diverged_at_s.value_or(0.0)) + " s";
   }
-  if (callbacks.certifier) {
+  summary.certificate_unavailable = problem.certificate_unavailable();
+  if (callbacks.certifier && summary.certificate_unavailable.empty()) {
     summary.certificate = callbacks.certifier(summary.gains, problem.delay_set());
     if (summary.certificate.certified) {
       // Export the certifier's (omega, psi): `ofbverify check` starts from them.
