@@ -173,3 +173,20 @@ TEST_CASE("problem: decision vector, gains at a point, certificate constraint", 
   CHECK(p.CertificateConstraint(x) < 0.0);  // certifiable
   CHECK(p.CertificateConstraint({std::log(10.0), std::log(200.0), x[2], x[3], x[4]}) > 0.0);
 }
+
+TEST_CASE("problem: the search may run shorter than the final re-simulation", "[tune][problem]") {
+  TuningOptions o;
+  o.offset_variants = {0.3};
+  o.duration_s = 6.0;
+  o.search_duration_s = 2.0;
+  TuningProblem p({Row(2)}, o);
+  REQUIRE(p.scenarios().size() == 2);
+  for (size_t i = 0; i < 2; ++i) {
+    CHECK(p.scenarios()[i].duration_s == 6.0);
+    CHECK(p.search_scenarios()[i].duration_s == 2.0);
+  }
+  std::vector<double> x = p.StartPoint();
+  CandidateEvaluation search = p.Evaluate(x, 1), full = p.Evaluate(x, 1, true);
+  CHECK(search.cost != full.cost);  // really different run lengths
+  CHECK(full.cost == p.EvaluateGains(full.gains, 2).cost);  // and the full one is what EvaluateGains gives
+}
