@@ -29,7 +29,12 @@ namespace ofbtune {
 namespace {
 
 volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void OnSigint(int) { g_interrupted = 1; }
+// First Ctrl-C: finish with the best so far; the handler then steps aside, so that a second
+// Ctrl-C aborts at once (signal() is async-signal-safe).
+extern "C" void OnSigint(int) {
+  g_interrupted = 1;
+  std::signal(SIGINT, SIG_DFL);
+}
 
 /// "LO:HI" or "LO,HI" -> bounds (validated later by TuningOptions::Validate).
 ParameterBounds ParseBounds(const std::string& text, const std::string& flag) {
