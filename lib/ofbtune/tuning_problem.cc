@@ -392,7 +392,7 @@ CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads
 }
 
 std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
-    const std::vector<std::pair<Gains, double>>& requests, int threads) const {
+    const std::vector<std::pair<std::optional<Gains>, double>>& requests, int threads) const {
   // Longest runs first: with dynamic scheduling the last tasks to start are the short ones.
   std::vector<size_t> order(requests.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -401,7 +401,7 @@ std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
   std::vector<std::vector<Scenario>> sets(requests.size());
   for (size_t r : order) {
     for (Scenario s : scenarios_) {
-      s.gains = requests[r].first;
+      if (requests[r].first) s.gains = *requests[r].first;
       s.duration_s *= requests[r].second;
       sets[r].push_back(s);
       all.push_back(s);
@@ -412,7 +412,7 @@ std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
   size_t at = 0;
   for (size_t r : order) {
     CandidateEvaluation e;
-    e.gains = requests[r].first;
+    e.gains = requests[r].first.value_or(base_gains());
     e.margin = MarginOf(e.gains);
     e.certifiable = e.margin >= options_.min_margin;
     e.runs.assign(runs.begin() + at, runs.begin() + at + scenarios_.size());

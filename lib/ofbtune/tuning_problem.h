@@ -126,9 +126,10 @@ class TuningProblem {
   /// `duration_factor` stretches every run (the long-run stability check of the final gains).
   CandidateEvaluation EvaluateGains(const Gains& gains, int threads, double duration_factor = 1.0) const;
   /// Several EvaluateGains requests (gains, duration factor) in one batch of simulations, longest
-  /// first, so that the threads stay busy; results in request order.
-  std::vector<CandidateEvaluation> EvaluateGainsBatch(const std::vector<std::pair<Gains, double>>& requests,
-                                                      int threads) const;
+  /// first, so that the threads stay busy; results in request order. Gains absent = every
+  /// scenario with its own [gains] (the "before" of the summary table).
+  std::vector<CandidateEvaluation> EvaluateGainsBatch(
+      const std::vector<std::pair<std::optional<Gains>, double>>& requests, int threads) const;
 
  private:
   CandidateEvaluation Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const;

@@ -58,7 +58,7 @@ struct CertificateRecord {
 /// Before / after figures of one scenario of the set.
 struct ScenarioComparison {
   std::string name;
-  SimulationSummary before, after;  ///< the base gains, the tuned gains (full duration)
+  SimulationSummary before, after;  ///< the scenario's own gains, the tuned gains (full duration)
   double cost_before = 0.0, cost_after = 0.0;
 };
 

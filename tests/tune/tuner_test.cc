@@ -260,3 +260,20 @@ TEST_CASE("tune: a delay outside Assumption 3 is tuned without a certificate, an
   o.certify = true;
   CHECK_THROWS_AS(TuningProblem(fast, o), InputError);
 }
+
+TEST_CASE("tune: 'before' is every scenario with its own gains", "[tune][nlopt]") {
+  TuningOptions o = Small(3, 2);
+  o.magnitude_variants.clear();
+  o.offset_variants.clear();
+  o.long_run_factor = 0.0;
+  Scenario a = Row(2), b = Row(3);
+  b.gains.alpha = 5.0;
+  b.gains.k1 = 60.0;
+  TuningProblem p({a, b}, o);
+  TuningSummary s = Tune(p);
+  REQUIRE(s.scenarios.size() == 2);
+  b.duration_s = 5.0;
+  SimulationSummary own = Simulate(b);
+  CHECK(s.scenarios[1].before.rms_tracking_deg == own.rms_tracking_deg);
+  CHECK(s.scenarios[1].before.rms_estimation_deg_per_s == own.rms_estimation_deg_per_s);
+}

@@ -281,7 +281,7 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   summary.best_search_cost = s.best.cost;
   summary.gains = s.best.gains;
   // Before, after and the long-run check in one batch (keeps every thread busy).
-  std::vector<std::pair<Gains, double>> requests{{problem.base_gains(), 1.0}, {summary.gains, 1.0}};
+  std::vector<std::pair<std::optional<Gains>, double>> requests{{std::nullopt, 1.0}, {summary.gains, 1.0}};
   if (o.long_run_factor > 0.0) requests.push_back({summary.gains, o.long_run_factor});
   std::vector<CandidateEvaluation> finals = problem.EvaluateGainsBatch(requests, summary.threads);
   const CandidateEvaluation& before = finals[0];
