@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -263,8 +264,11 @@ int RunTune(int argc, char** argv) {
     Require(s.has_delay_section, "scenario '" + s.source + "' has no [delay.controller] section: give --delay");
   TuningProblem problem(base, o);
 
-  for (const auto& path : {output, toml_path, history_path, plot_path})
-    if (!path.empty()) CheckWritable(path);
+  for (const auto& path : {output, toml_path, history_path, plot_path}) {
+    if (path.empty()) continue;
+    Require(!std::filesystem::is_directory(path), "cannot write output file '" + path + "': it is a directory");
+    CheckWritable(path);
+  }
   if (!plot_path.empty())
     Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
 

@@ -97,6 +97,7 @@ TEST_CASE("tune CLI: bad input exits 2 with a clear message and writes nothing",
            {"--delay ramp:3", "unknown kind"},
            {other, "trajectory.frequency"},
            {"--history /nonexistent-dir/h.csv", "/nonexistent-dir/h.csv"},
+           {"--toml " + TempDir(), "is a directory"},
        }) {
     INFO(c.args);
     std::remove(out.c_str());
