@@ -1,35 +1,20 @@
 // End-to-end: `ofbtune simulate` exit codes, outputs, and nothing half-written on bad input.
-#include <sys/wait.h>
-
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../cli_util.h"
 #include "test_util.h"
 
 using namespace ofbtune;
 using namespace ofbtune::testing;
 
 namespace {
-struct Run {
-  int status;
-  std::string out;
-};
-// Runs a shell command, capturing stdout (stderr appended) and the exit status.
-Run Shell(const std::string& command) {
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  char buffer[4096];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
-  int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+CommandResult Shell(const std::string& command) { return RunCommand(command); }
 std::string Ofbtune() { return BinaryPath("ofbtune"); }
 std::string Scen(const char* name) { return SourcePath(std::string("scenarios/paper/") + name + ".toml"); }
-std::string Temp(const std::string& name) { return std::string(OFBTUNE_BINARY_DIR) + "/cli_test_" + name; }
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
+std::string Temp(const std::string& name) { return ScratchPath(name); }
 }  // namespace
 
 TEST_CASE("simulate prints one row per scenario and JSON with the required fields", "[cli]") {
@@ -56,11 +41,11 @@ TEST_CASE("simulate --gains overrides the scenario's gains", "[cli]") {
   WriteFileAtomically(gains, R"({"alpha": 20, "k1": 120, "k2": 60, "k3": 20, "omega": 0.1, "gamma_w": 1e4, "gamma_v1": 1e3})");
   auto missing = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --gains " + gains);
   CHECK(missing.status == 2);
-  CHECK_THAT(missing.out, Catch::Contains("missing key 'gamma_v2'"));
+  CHECK_THAT(missing.err, Catch::Contains("missing key 'gamma_v2'"));
   WriteFileAtomically(gains, R"({"alpha": 20, "k1": 120, "k2": 60, "k3": 20, "omega": 0.1, "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3, "aplha": 3})");
   auto typo = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --gains " + gains);
   CHECK(typo.status == 2);
-  CHECK_THAT(typo.out, Catch::Contains("unknown key 'aplha'"));
+  CHECK_THAT(typo.err, Catch::Contains("unknown key 'aplha'"));
 }
 
 TEST_CASE("simulate writes the CSV time series and the plot", "[cli]") {
@@ -86,16 +71,16 @@ TEST_CASE("simulate: bad input exits 2 with a message and writes nothing", "[cli
   WriteFileAtomically(bad, Replace(ScenarioText(), "k1 = 30.0", "k1 = -30.0"));
   auto r = Shell(Ofbtune() + " simulate " + bad + " --csv " + csv);
   CHECK(r.status == 2);
-  CHECK_THAT(r.out, Catch::Contains("'k1'") && Catch::Contains("> 0"));
+  CHECK_THAT(r.err, Catch::Contains("'k1'") && Catch::Contains("> 0"));
   CHECK_FALSE(Exists(csv));
   auto missing = Shell(Ofbtune() + " simulate /nonexistent/s.toml");
   CHECK(missing.status == 2);
   auto unwritable = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --csv /nonexistent/dir/x.csv");
   CHECK(unwritable.status == 2);
-  CHECK_THAT(unwritable.out, Catch::Contains("/nonexistent/dir/x.csv"));
+  CHECK_THAT(unwritable.err, Catch::Contains("/nonexistent/dir/x.csv"));
   auto step = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --integrator cvode --step-s 0.02");
   CHECK(step.status == 2);
-  CHECK_THAT(step.out, Catch::Contains("smallest delay"));
+  CHECK_THAT(step.err, Catch::Contains("smallest delay"));
   CHECK(Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --integrator euler").status == 2);
   CHECK(Shell(Ofbtune() + " simulate --help").status == 0);
   CHECK(Shell(Ofbtune() + " frobnicate").status == 2);
