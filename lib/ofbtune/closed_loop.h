@@ -37,6 +37,13 @@ struct LoopOutputs {
   std::array<double, kMaxDof> u{}, torque{};  ///< u (14) and tau_u = sat(M(q_m) u)
 };
 
+/// Squared Frobenius norms of the weights W, V1, V2 of one state (projection.h SquaredNorm):
+/// ClampWeights() leaves them behind, so that the right-hand side at that state and the
+/// recorder need not sum them again.
+struct WeightNorms {
+  double W = 0.0, V1 = 0.0, V2 = 0.0;
+};
+
 class ClosedLoop {
  public:
   explicit ClosedLoop(const Scenario& scenario);
@@ -64,12 +71,20 @@ class ClosedLoop {
   void ComputeOutputTimeTerms(double t, const InputHistory& history, TimeTerms* terms) const;
   /// dy/dt at (t, y); also u and tau_u at this instant.
   void Derivative(const double* y, const TimeTerms& terms, double* dy, LoopOutputs* outputs);
+  /// The same, given norms = WeightNorms of y (e.g. from ClampWeights(y, &norms)).
+  void Derivative(const double* y, const TimeTerms& terms, const WeightNorms& norms, double* dy, LoopOutputs* outputs);
   /// u and tau_u only (no derivatives): for the history and the samples.
   void Outputs(const double* y, const TimeTerms& terms, LoopOutputs* outputs) const;
   /// Keeps the weights inside their projection balls (discrete-time safeguard).
   void ClampWeights(double* y) const;
+  /// The same, and the weight norms of the result.
+  void ClampWeights(double* y, WeightNorms* norms) const;
+  /// The weight norms of y.
+  WeightNorms ComputeWeightNorms(const double* y) const;
   /// True if y is finite and |q|, |qd|, |xhat|, |xhatdot| <= bound.
   bool WithinBounds(const double* y) const;
+  /// The same, given norms = WeightNorms of y (finite norms mean finite weights).
+  bool WithinBounds(const double* y, const WeightNorms& norms) const;
 
   const Plant& plant() const { return *plant_; }
   const Trajectory& trajectory() const { return trajectory_; }
@@ -91,9 +106,10 @@ class ClosedLoop {
   std::vector<double> torque_limit_;
   bool sigmoid_;
   double divergence_bound_;
+  bool same_delay_;  ///< tau_p == tau_c (the default): one delay value and one history read
   std::vector<double> initial_state_;
   // work space (sized once)
-  std::vector<double> sigma_, sigma_prime_, b_, a_, y_w_, y_v1_, y_v2_;
+  std::vector<double> sigma_, sigma_prime_, a_;
 };
 
 }  // namespace ofbtune

@@ -76,6 +76,11 @@ double DelayProfile::Value(double t) const {
   return 0.0;
 }
 
+bool DelayProfile::SameAs(const DelayProfile& o) const {
+  return kind_ == o.kind_ && amplitude_s_ == o.amplitude_s_ && frequency_rad_s_ == o.frequency_rad_s_ &&
+         offset_s_ == o.offset_s_ && times_s_ == o.times_s_ && delays_s_ == o.delays_s_;
+}
+
 double DelayProfile::Rate(double t) const {
   switch (kind_) {
     case Kind::kConstant:

@@ -22,6 +22,8 @@ class DelayProfile {
   Kind kind() const { return kind_; }
   double Value(double t) const;  ///< tau(t), seconds
   double Rate(double t) const;   ///< d tau / dt (dimensionless); right derivative at table knots
+  /// True if both profiles give the same tau(t) bit for bit (same kind and parameters).
+  bool SameAs(const DelayProfile& other) const;
 
   /// max tau over [0, duration_s]  (phi1 of Assumption 3 for this run).
   double MaxValue(double duration_s) const;

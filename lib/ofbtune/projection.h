@@ -16,8 +16,19 @@ constexpr double kProjectionBand = 0.1;
 void ProjectedUpdate(const double* theta, const double* y, int rows, int cols, const double* gamma_row,
                      int gamma_size, double bound, double* theta_dot);
 
+/// |theta|_F^2 (summed in storage order, as every function here sums it).
+double SquaredNorm(const double* theta, int size);
+
+/// ProjectedUpdate for y = left right^T (left has `rows` entries, right `cols`) without forming y,
+/// given theta_norm2 = SquaredNorm(theta): bit for bit ProjectedUpdate with y[r][c] = left[r] * right[c].
+/// theta_dot must not overlap the inputs.
+void ProjectedOuterUpdate(const double* theta, const double* left, const double* right, int rows, int cols,
+                          const double* gamma_row, int gamma_size, double bound, double theta_norm2,
+                          double* theta_dot);
+
 /// Scales theta back onto the ball |theta|_F <= bound if it is outside (a discrete-time
-/// safeguard after a fixed step; the continuous projection never needs it).
-void ClampToBall(double* theta, int size, double bound);
+/// safeguard after a fixed step; the continuous projection never needs it). Returns
+/// SquaredNorm(theta) of the result.
+double ClampToBall(double* theta, int size, double bound);
 
 }  // namespace ofbtune

@@ -16,6 +16,7 @@ IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_
   loop.InitialState(y.data());
   TimeTerms t0, t_mid, t1;
   LoopOutputs out;
+  WeightNorms norms;
   loop.ComputeTimeTerms(0.0, history, &t0);
   loop.Derivative(y.data(), t0, k1.data(), &out);  // k1 of the first step; later reused (FSAL)
   ++result.rhs_evaluations;
@@ -26,28 +27,29 @@ IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_
     loop.ComputeTimeTerms(t_end, history, &t1);
     // Stage weights are kept on the projection ball too (a no-op while the weights are inside
     // it), so that huge adaptation gains cannot throw a stage far outside the bounds of (8).
+    // ClampWeights leaves the weight norms of the stage for the right-hand side.
     for (int j = 0; j < m; ++j) stage[j] = y[j] + 0.5 * h * k1[j];
-    loop.ClampWeights(stage.data());
-    loop.Derivative(stage.data(), t_mid, k2.data(), &out);
+    loop.ClampWeights(stage.data(), &norms);
+    loop.Derivative(stage.data(), t_mid, norms, k2.data(), &out);
     for (int j = 0; j < m; ++j) stage[j] = y[j] + 0.5 * h * k2[j];
-    loop.ClampWeights(stage.data());
-    loop.Derivative(stage.data(), t_mid, k3.data(), &out);
+    loop.ClampWeights(stage.data(), &norms);
+    loop.Derivative(stage.data(), t_mid, norms, k3.data(), &out);
     for (int j = 0; j < m; ++j) stage[j] = y[j] + h * k3[j];
-    loop.ClampWeights(stage.data());
-    loop.Derivative(stage.data(), t1, k4.data(), &out);
+    loop.ClampWeights(stage.data(), &norms);
+    loop.Derivative(stage.data(), t1, norms, k4.data(), &out);
     for (int j = 0; j < m; ++j) y_new[j] = y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-    loop.ClampWeights(y_new.data());
-    recorder.Step(y_new.data());
+    loop.ClampWeights(y_new.data(), &norms);
+    recorder.Step(norms);
     result.rhs_evaluations += 3;
     result.steps = i + 1;
-    if (!loop.WithinBounds(y_new.data())) {
+    if (!loop.WithinBounds(y_new.data(), norms)) {
       result.status = SimulationStatus::kDiverged;
       result.diverged_at_s = t_end;
       result.message = "state left the divergence bound or became non-finite at t = " + std::to_string(t_end) + " s";
       return result;
     }
     // f(y_new) is k1 of the next step and the end slope of the dense output.
-    loop.Derivative(y_new.data(), t1, k4.data(), &out);
+    loop.Derivative(y_new.data(), t1, norms, k4.data(), &out);
     ++result.rhs_evaluations;
     history.Push(t_end, out.torque.data(), y_new.data() + loop.U_at());
     while (recorder.pending() && recorder.next_time() <= t_end + 1e-12) {

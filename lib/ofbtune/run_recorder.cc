@@ -12,9 +12,9 @@ RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, const Simula
 
 void RunRecorder::Record(const double* y, const InputHistory& history) {
   double t = next_time();
-  TimeTerms tt;
+  TimeTerms& tt = tt_;
   loop_.ComputeOutputTimeTerms(t, history, &tt);
-  LoopOutputs out;
+  LoopOutputs& out = out_;
   loop_.Outputs(y, tt, &out);
   const double* q = y + loop_.q_at();
   const double* qd = y + loop_.qd_at();
@@ -56,6 +56,11 @@ void RunRecorder::Step(const double* y) {
     for (int i = 0; i < size[b]; ++i) norm2 += y[at[b] + i] * y[at[b] + i];
     max_weight_norms_[b] = std::max(max_weight_norms_[b], std::sqrt(norm2));
   }
+}
+
+void RunRecorder::Step(const WeightNorms& norms) {
+  const double norm2[3] = {norms.W, norms.V1, norms.V2};
+  for (int b = 0; b < 3; ++b) max_weight_norms_[b] = std::max(max_weight_norms_[b], std::sqrt(norm2[b]));
 }
 
 void RunRecorder::Finish(SimulationSummary* s) {

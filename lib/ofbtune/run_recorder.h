@@ -20,6 +20,8 @@ class RunRecorder {
   void Record(const double* y, const InputHistory& history);
   /// Tracks the weight norms at an accepted step (full state y).
   void Step(const double* y);
+  /// The same from the weight norms of y alone.
+  void Step(const WeightNorms& norms);
   /// Writes the figures into the summary.
   void Finish(SimulationSummary* summary);
 
@@ -33,6 +35,8 @@ class RunRecorder {
   std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_;
   long taken_ = 0;
   std::vector<TimeSeriesRow> series_;
+  TimeTerms tt_;     // work space of Record() (not re-initialised per sample)
+  LoopOutputs out_;
 };
 
 }  // namespace ofbtune

@@ -40,7 +40,7 @@ void SensorNoise::Noise(double t, double* noise) const {
 
 void SensorNoise::Measure(const double* q, const double* noise, double* qm) const {
   for (int j = 0; j < n_; ++j) {
-    double v = q[j] + noise[j];
+    double v = noisy_ ? q[j] + noise[j] : q[j];
     qm[j] = quantization_ > 0.0 ? quantization_ * std::round(v / quantization_) : v;
   }
 }

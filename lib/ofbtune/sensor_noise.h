@@ -13,9 +13,11 @@ class SensorNoise {
  public:
   SensorNoise(const SensorSpec& spec, int n);
   bool active() const { return noisy_ || quantization_ > 0.0; }
+  /// True if the additive noise is on (otherwise Noise() is zero and Measure() ignores it).
+  bool noisy() const { return noisy_; }
   /// The additive noise n(t) per joint (zero when off).
   void Noise(double t, double* noise) const;
-  /// q_m = quantize(q + noise).
+  /// q_m = quantize(q + noise) (noise is not read unless noisy()).
   void Measure(const double* q, const double* noise, double* q_measured) const;
   /// Times in (0, duration) where the held noise changes (sensor sample instants), if noisy.
   std::vector<double> Breakpoints(double duration_s) const;
