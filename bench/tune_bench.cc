@@ -3,6 +3,7 @@
 // machine is shared; the minimum is the least disturbed run) and checks that the gains agree.
 //   build/bin/tune-bench [--scenario FILE] [--evaluations N] [--threads N] [--repeats R]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,15 +30,21 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Threads to compare with 1");
   app.add_option("--repeats", repeats, "Repeats (the minimum wall time is reported)");
   app.add_option("--mismatch", mismatch, "Table II mismatch fraction (magnitude -F, +F, offset +F)");
+  std::vector<double> extra_offsets;
+  bool certify = false;
+  app.add_option("--extra-offsets", extra_offsets, "More plant-delay offset variants (fractions)");
+  app.add_flag("--certify", certify, "Certified mode (the fast evaluator only: no Ipopt here)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Scenario> base;
   for (const auto& f : scenarios) base.push_back(LoadScenarioFile(f));
-  const size_t set_size = base.size() * 4;
+  const size_t set_size = base.size() * (3 + extra_offsets.size() + 1);
   TuningOptions o;
   o.magnitude_variants = {-mismatch, mismatch};
   o.offset_variants = {mismatch};
   o.max_evaluations = evaluations;
+  o.certify = certify;
+  for (double f : extra_offsets) o.offset_variants.push_back(f);
 
   // 1) Candidate evaluations only (no search): the parallel part alone.
   std::vector<std::vector<double>> candidates;
@@ -60,9 +67,13 @@ int main(int argc, char** argv) {
               candidates.size(), set_size, e1, threads, eN, e1 / eN);
 
   // 2) Whole tunes (search + final re-simulation + no certifier), alternating thread counts.
+  // The host's speed drifts (shared VM), so report the minimum and the median of the pairwise
+  // ratios of back-to-back runs.
   double w1 = 1e300, wN = 1e300;
+  std::vector<double> ratios;
   TuningSummary s1, sN;
   for (int r = 0; r < repeats; ++r) {
+    double pair[2] = {0.0, 0.0};
     for (int t : {1, threads}) {
       TuningOptions to = o;
       to.threads = t;
@@ -70,13 +81,18 @@ int main(int argc, char** argv) {
       auto t0 = std::chrono::steady_clock::now();
       TuningSummary s = Tune(p);
       double w = Seconds(std::chrono::steady_clock::now() - t0);
+      pair[t == 1 ? 0 : 1] = w;
       if (t == 1) w1 = std::min(w1, w), s1 = s;
       else wN = std::min(wN, w), sN = s;
     }
+    ratios.push_back(pair[0] / pair[1]);
   }
-  std::printf("tune (%d evaluations, %zu scenarios): 1 thread %.2f s, %d threads %.2f s, speedup %.2fx; "
-              "same gains: %s (alpha %.6g, k %.6g, cost %.6g)\n",
-              evaluations, s1.scenarios.size(), w1, threads, wN, w1 / wN,
+  std::sort(ratios.begin(), ratios.end());
+  const double median = ratios.size() % 2 ? ratios[ratios.size() / 2]
+                                          : 0.5 * (ratios[ratios.size() / 2 - 1] + ratios[ratios.size() / 2]);
+  std::printf("tune (%d evaluations, %zu scenarios, %d pairs): best 1 thread %.2f s, best %d threads %.2f s, "
+              "ratio of bests %.2fx, median pairwise speedup %.2fx; same gains: %s (alpha %.6g, k %.6g, cost %.6g)\n",
+              evaluations, s1.scenarios.size(), repeats, w1, threads, wN, w1 / wN, median,
               s1.gains.alpha == sN.gains.alpha && s1.gains.k1 == sN.gains.k1 && s1.cost_after == sN.cost_after ? "yes" : "NO",
               s1.gains.alpha, s1.gains.k(), s1.cost_after);
   return 0;

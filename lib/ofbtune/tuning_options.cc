@@ -92,6 +92,9 @@ void TuningOptions::Validate() const {
                                                ": each fraction must be finite and > -1");
   if (duration_s) CheckPositive(*duration_s, "duration_s");
   if (search_duration_s) CheckPositive(*search_duration_s, "search_duration_s");
+  Require(std::isfinite(divergence_probe_fraction) && divergence_probe_fraction >= 0.0 && divergence_probe_fraction <= 0.5,
+          "tuning option 'divergence_probe_fraction' = " + FormatNumber(divergence_probe_fraction) +
+              ": must be in [0, 0.5] (0 = off)");
   CheckNonNegative(long_run_factor, "long_run_factor");
   Require(long_run_factor == 0.0 || long_run_factor >= 1.0,
           "tuning option 'long_run_factor' = " + FormatNumber(long_run_factor) + ": must be 0 (off) or >= 1");

@@ -373,6 +373,31 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
   const auto& set = full ? scenarios_ : search_scenarios_;
   std::vector<Scenario> runs = set;
   for (auto& s : runs) s.gains = e.gains;
+  if (!full && options_.aggregation == Aggregation::kWorst && options_.divergence_probe_fraction > 0.0) {
+    // Divergence probe: the first part of every run, on the full run's time grid.
+    std::vector<Scenario> probe = runs;
+    bool usable = true;
+    for (auto& s : probe) {
+      if (s.integrator.method != "rk4") usable = false;
+      const double T = s.duration_s;
+      const double step = s.integrator.step_s > 0.0 ? s.integrator.step_s : DefaultStep(s);
+      const double h = T / std::max(1.0, std::ceil(T / step - 1e-9));  // the full run's uniform step
+      const double m = std::max(1.0, std::round(options_.divergence_probe_fraction * T / h));
+      s.integrator.step_s = h;
+      s.duration_s = m * h;
+    }
+    if (usable) {
+      std::vector<SimulationSummary> probed = SimulateBatch(probe, threads);
+      bool diverged = false;
+      for (const auto& r : probed) diverged = diverged || r.status != SimulationStatus::kCompleted;
+      if (diverged) {
+        // max over the set = the penalty of the earliest divergence: survivors of the probe can
+        // only diverge later (smaller penalty) or not at all (a stable cost << the penalty).
+        e.runs = std::move(probed);
+        return Aggregate(std::move(e), set);  // penalties normalised by the full duration T
+      }
+    }
+  }
   e.runs = SimulateBatch(runs, threads);
   return Aggregate(std::move(e), set);
 }
