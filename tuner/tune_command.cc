@@ -179,6 +179,8 @@ int RunTune(int argc, char** argv) {
   app.add_option("--offset-variants", offset_variants, "Plant-delay offset fractions, e.g. 0.3");
   app.add_option("--duration", duration, "Override every scenario's duration, s");
   app.add_option("--search-duration", search_duration, "Duration during the search only, s (final runs: full)");
+  app.add_option("--divergence-probe", o.divergence_probe_fraction,
+                 "Run the first F of each scenario first; skip the full runs if one diverges (default 0.1; 0 = off)");
   app.add_option("--long-run-factor", o.long_run_factor,
                  "Also run the tuned gains F x the duration to catch slow instabilities (default 2; 0 = off)");
   app.add_flag("--allow-plant-variants", o.allow_plant_variants,
