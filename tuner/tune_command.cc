@@ -1,5 +1,5 @@
 // `ofbtune tune [SCENARIO.toml...] [--delay SPEC] [--mismatch F] [--certify] [-o GAINS.json] ...`
-// (issue 4; usage in docs/tune.md). Parses the command line into TuningOptions, builds the
+// (issue 4; usage in README.md ("`ofbtune tune`")). Parses the command line into TuningOptions, builds the
 // TuningProblem, runs the NLopt adapter with a progress line and a SIGINT flag, certifies the
 // result with the Ipopt certifier and writes the outputs (atomically; checked before the search).
 #include "tune_command.h"
