@@ -137,7 +137,7 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
   stops.push_back(T);
   size_t next_stop = 0;
   CVodeSetStopTime(ws.memory, stops[next_stop]);
-  const long step_limit = 20000000;
+  const long step_limit = 2000000;  // ~100 steps per ms of a 20 s run: beyond, report instead of hanging
   double t = 0.0;
   while (t < T) {
     realtype t_reached = 0.0;
