@@ -21,6 +21,7 @@
 #include "ofbtune/gnuplot.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
+#include "ofbtune/number_list.h"
 #include "ofbtune/scenario_file.h"
 #include "ofbtune/tuning_options.h"
 #include "ofbtune/tuning_problem.h"
@@ -53,19 +54,9 @@ ParameterBounds ParseBounds(const std::string& text, const std::string& flag) {
 }
 
 std::vector<double> ParseList(const std::string& text, const std::string& flag) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stod(item, &used));
-      Require(used == item.size(), "");
-    } catch (const std::exception&) {
-      throw InputError(flag + " '" + text + "': expected comma-separated fractions (e.g. -0.3,0.3)");
-    }
-  }
-  return out;
+  return ParseNumberList(text, [&](const std::string&) {
+    return flag + " '" + text + "': expected comma-separated fractions (e.g. -0.3,0.3)";
+  });
 }
 
 class Progress {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "ofbtune/error.h"
+#include "ofbtune/number_list.h"
 
 namespace ofbtune {
 namespace {
@@ -16,23 +17,6 @@ std::string PercentLabel(double fraction) {
   std::ostringstream s;
   s << (fraction >= 0 ? "+" : "") << fraction * 100.0 << "%";
   return s.str();
-}
-
-std::vector<double> SplitNumbers(const std::string& text, const std::string& spec) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      double v = std::stod(item, &used);
-      Require(used == item.size(), "");
-      out.push_back(v);
-    } catch (const std::exception&) {
-      throw InputError("delay spec '" + spec + "': '" + item + "' is not a number");
-    }
-  }
-  return out;
 }
 
 template <typename T>
@@ -67,7 +51,9 @@ DelayProfile ParseDelaySpec(const std::string& spec) {
   auto colon = spec.find(':');
   Require(colon != std::string::npos, "delay spec '" + spec + "' has no kind" + allowed);
   std::string kind = spec.substr(0, colon);
-  std::vector<double> v = SplitNumbers(spec.substr(colon + 1), spec);
+  std::vector<double> v = ParseNumberList(spec.substr(colon + 1), [&](const std::string& item) {
+    return "delay spec '" + spec + "': '" + item + "' is not a number";
+  });
   for (double x : v) Require(std::isfinite(x), "delay spec '" + spec + "': values must be finite");
   if (kind == "sinusoid" || kind == "sin") {
     Require(v.size() == 3, "delay spec '" + spec + "': a sinusoid takes 3 numbers" + allowed);
