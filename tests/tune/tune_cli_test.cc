@@ -16,44 +16,18 @@
 
 #include "ofbtune/gains.h"
 #include "ofbtune/scenario_file.h"
+#include "../cli_util.h"
 
 namespace {
 
 const std::string kBin = std::string(OFBTUNE_BINARY_DIR) + "/bin/";
 const std::string kRow2 = std::string(OFBTUNE_SOURCE_DIR) + "/scenarios/paper/table1-row2.toml";
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
-std::string TempDir() {
-  static std::string dir = [] {
-    char tmpl[] = "/tmp/ofbtune-tune-test-XXXXXX";
-    return std::string(::mkdtemp(tmpl));
-  }();
-  return dir;
-}
-
-Result Run(const std::string& args) {
-  std::string out = TempDir() + "/stdout.txt", err = TempDir() + "/stderr.txt";
-  std::string command = args + " > " + out + " 2> " + err;
-  int raw = std::system(command.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+using ofbtune::testing::CommandResult;
+using ofbtune::testing::Exists;
+using ofbtune::testing::RunCommand;
+using ofbtune::testing::ScratchDir;
+using ofbtune::testing::Slurp;
 
 /// Row 2 with a short duration, written to the temp dir (so that `simulate` runs the same thing).
 std::string ShortRow2(double duration_s, const std::string& name = "row2-short.toml",
@@ -67,7 +41,7 @@ std::string ShortRow2(double duration_s, const std::string& name = "row2-short.t
     REQUIRE(p != std::string::npos);
     text.replace(p, replace_from.size(), replace_to);
   }
-  std::string path = TempDir() + "/" + name;
+  std::string path = ScratchDir() + "/" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -76,7 +50,7 @@ std::string ShortRow2(double duration_s, const std::string& name = "row2-short.t
 
 TEST_CASE("tune CLI: bad input exits 2 with a clear message and writes nothing", "[tune][cli]") {
   const std::string scenario = ShortRow2(2.0);
-  const std::string out = TempDir() + "/bad.json";
+  const std::string out = ScratchDir() + "/bad.json";
   const std::string tune = kBin + "ofbtune tune " + scenario + " -q -o " + out + " ";
   struct Case {
     std::string args, message;
@@ -97,16 +71,16 @@ TEST_CASE("tune CLI: bad input exits 2 with a clear message and writes nothing",
            {"--delay ramp:3", "unknown kind"},
            {other, "trajectory.frequency"},
            {"--history /nonexistent-dir/h.csv", "/nonexistent-dir/h.csv"},
-           {"--toml " + TempDir(), "is a directory"},
+           {"--toml " + ScratchDir(), "is a directory"},
        }) {
     INFO(c.args);
     std::remove(out.c_str());
-    Result r = Run(tune + c.args);
+    CommandResult r = RunCommand(tune + c.args);
     CHECK(r.status == 2);
     CHECK(r.err.find(c.message) != std::string::npos);
     CHECK_FALSE(Exists(out));
   }
-  Result r = Run(kBin + "ofbtune tune " + scenario + " -q --evaluations 3 -o /nonexistent-dir/g.json");
+  CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --evaluations 3 -o /nonexistent-dir/g.json");
   CHECK(r.status == 2);
   CHECK(r.err.find("/nonexistent-dir/g.json") != std::string::npos);
   CHECK(r.out.empty());  // checked before the search: no table was printed
@@ -116,9 +90,9 @@ TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exact
           "reproduces the certificate",
           "[tune][cli][e2e]") {
   const std::string scenario = ShortRow2(4.0);
-  const std::string gains = TempDir() + "/tuned.json", toml = TempDir() + "/tuned.toml",
-                    history = TempDir() + "/history.csv";
-  Result tune = Run(kBin + "ofbtune tune " + scenario + " --certify --evaluations 12 --threads 2 --seed 3 -o " +
+  const std::string gains = ScratchDir() + "/tuned.json", toml = ScratchDir() + "/tuned.toml",
+                    history = ScratchDir() + "/history.csv";
+  CommandResult tune = RunCommand(kBin + "ofbtune tune " + scenario + " --certify --evaluations 12 --threads 2 --seed 3 -o " +
                     gains + " --toml " + toml + " --history " + history);
   INFO(tune.out << tune.err);
   REQUIRE(tune.status == 0);
@@ -133,7 +107,7 @@ TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exact
   CHECK(meta["version"].is_string());
   REQUIRE_NOTHROW(ofbtune::ReadGainsFile(gains));  // the reader accepts exactly what tune writes
 
-  Result sim = Run(kBin + "ofbtune simulate " + scenario + " --gains " + gains + " --json");
+  CommandResult sim = RunCommand(kBin + "ofbtune simulate " + scenario + " --gains " + gains + " --json");
   REQUIRE(sim.status == 0);
   nlohmann::json s = nlohmann::json::parse(sim.out);
   if (s.is_array()) s = s[0];
@@ -150,7 +124,7 @@ TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exact
                 cert["delay_set"]["phi2"].get<double>());
   for (const std::string& where : {std::string(box), " --scenario " + scenario}) {
     INFO(where);
-    Result check = Run(kBin + "ofbverify check " + gains + where + " --json");
+    CommandResult check = RunCommand(kBin + "ofbverify check " + gains + where + " --json");
     REQUIRE(check.status == 0);  // 0 = certified
     nlohmann::json c = nlohmann::json::parse(check.out);
     CHECK(c["certified"] == true);
@@ -175,9 +149,9 @@ TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exact
 
 TEST_CASE("tune CLI: impossible spec exits 1, says so, exports nothing", "[tune][cli]") {
   const std::string scenario = ShortRow2(2.0);
-  const std::string gains = TempDir() + "/impossible.json";
+  const std::string gains = ScratchDir() + "/impossible.json";
   std::remove(gains.c_str());
-  Result r = Run(kBin + "ofbtune tune " + scenario + " -q --certify --delay constant:500 --evaluations 5 -o " + gains);
+  CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --certify --delay constant:500 --evaluations 5 -o " + gains);
   CHECK(r.status == 1);
   CHECK(r.err.find("NO CERTIFIED GAINS") != std::string::npos);
   CHECK(r.out.find("nothing certifiable") != std::string::npos);
@@ -186,8 +160,8 @@ TEST_CASE("tune CLI: impossible spec exits 1, says so, exports nothing", "[tune]
 
 TEST_CASE("tune CLI: --json summary, --plot, mismatch set", "[tune][cli]") {
   const std::string scenario = ShortRow2(2.0);
-  const std::string plot = TempDir() + "/best.png";
-  Result r = Run(kBin + "ofbtune tune " + scenario + " -q --mismatch 0.3 --evaluations 6 --json --plot " + plot);
+  const std::string plot = ScratchDir() + "/best.png";
+  CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --mismatch 0.3 --evaluations 6 --json --plot " + plot);
   INFO(r.err);
   REQUIRE(r.status == 0);
   nlohmann::json j = nlohmann::json::parse(r.out);
@@ -199,9 +173,9 @@ TEST_CASE("tune CLI: --json summary, --plot, mismatch set", "[tune][cli]") {
 
 TEST_CASE("tune CLI: SIGINT stops the search and still writes the best gains, marked interrupted", "[tune][cli]") {
   const std::string scenario = ShortRow2(4.0);
-  const std::string gains = TempDir() + "/interrupted.json";
+  const std::string gains = ScratchDir() + "/interrupted.json";
   std::remove(gains.c_str());
-  const std::string progress = TempDir() + "/interrupted.progress";
+  const std::string progress = ScratchDir() + "/interrupted.progress";
   std::remove(progress.c_str());
   pid_t pid = ::fork();
   REQUIRE(pid >= 0);
@@ -233,7 +207,7 @@ TEST_CASE("tune CLI: the option files in scenarios/tune parse and run", "[tune][
   const std::string scenario = ShortRow2(2.0);
   for (const char* name : {"table1-row2-certified.toml", "table1-row2-robust.toml"}) {
     INFO(name);
-    Result r = Run(kBin + "ofbtune tune " + scenario + " -q --json --evaluations 4 --config " +
+    CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --json --evaluations 4 --config " +
                    std::string(OFBTUNE_SOURCE_DIR) + "/scenarios/tune/" + name);
     REQUIRE(r.status == 0);
     nlohmann::json j = nlohmann::json::parse(r.out);

@@ -2,101 +2,58 @@
 // bad input of issue 3 (each a clear message and exit 2).
 #include <catch2/catch.hpp>
 
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "ofbtune/certificate_delay_margin.h"
 #include "ofbtune/gains.h"
+#include "../cli_util.h"
 
 namespace {
 
 const std::string kBinary = std::string(OFBTUNE_BINARY_DIR) + "/bin/ofbverify";
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
+using ofbtune::testing::CommandResult;
+using ofbtune::testing::ScratchDir;
+using ofbtune::testing::Slurp;
+using ofbtune::testing::WriteScratch;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// A scratch directory with the fixture files, one per test process.
-const std::string& Dir() {
-  static const std::string dir = [] {
-    std::string d = "/tmp/ofbverify_cli_test_" + std::to_string(::getpid());
-    ::mkdir(d.c_str(), 0755);
-    std::atexit([] {  // remove the scratch directory when the test process ends
-      const std::string command = "rm -rf /tmp/ofbverify_cli_test_" + std::to_string(::getpid());
-      if (std::system(command.c_str()) != 0) std::fprintf(stderr, "could not remove the CLI test directory\n");
-    });
-    return d;
-  }();
-  return dir;
-}
-
-std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = Dir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-Run Ofbverify(const std::string& args, const std::string& env = "") {
+CommandResult Ofbverify(const std::string& args, const std::string& env = "") {
   INFO("the CLI tests run " << kBinary << ": build it first (cmake --build build --target ofbverify)");
   REQUIRE(::access(kBinary.c_str(), X_OK) == 0);
-  Run r;
-  const std::string err_file = Dir() + "/stderr.txt";
-  const std::string command = env + " " + kBinary + " " + args + " 2>" + err_file;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buffer[4096];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = Slurp(err_file);
-  return r;
+  return ofbtune::testing::RunCommand(env + " " + kBinary + " " + args);
 }
 
 // Certifiable at 12 ms / 2e-4, not at 30 ms (see certifier_test.cc).
 const std::string kGainsText =
     R"({"alpha": 2, "k1": 110, "k2": 38, "k3": 2, "omega": 0.1, "psi": 1,
         "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3, "metadata": {"by": "cli_test"}})";
-std::string Gains() { return Write("gains.json", kGainsText); }
+std::string Gains() { return WriteScratch("gains.json", kGainsText); }
 
 // tau = 2 sin(0.1 t) + 10 ms over 20 s: peak delay and peak rate at different times.
 std::string SineScenario() {
-  return Write("sine.toml", "[scenario]\nname = \"sine\"\nduration_s = 20.0\n\n[delay.controller]\n"
+  return WriteScratch("sine.toml", "[scenario]\nname = \"sine\"\nduration_s = 20.0\n\n[delay.controller]\n"
                             "kind = \"sinusoid\"\namplitude_ms = 2.0\nfrequency = 0.1\noffset_ms = 10.0\n");
 }
 
 }  // namespace
 
 TEST_CASE("ofbverify --help on the program and on each subcommand") {
-  const Run top = Ofbverify("--help");
+  const CommandResult top = Ofbverify("--help");
   CHECK(top.status == 0);
   for (const char* word : {"check", "margin", "region", "Exit status"}) CHECK(top.out.find(word) != std::string::npos);
-  const Run check = Ofbverify("check --help");
+  const CommandResult check = Ofbverify("check --help");
   CHECK(check.status == 0);
   for (const char* flag : {"--scenario", "--delay-max-ms", "--delay-rate-max", "--profile", "--omega-fixed", "--bounds",
                            "--json"})
     CHECK(check.out.find(flag) != std::string::npos);
-  const Run margin = Ofbverify("margin --help");
+  const CommandResult margin = Ofbverify("margin --help");
   CHECK(margin.status == 0);
   CHECK(margin.out.find("--delay-rate-max") != std::string::npos);
-  const Run region = Ofbverify("region --help");
+  const CommandResult region = Ofbverify("region --help");
   CHECK(region.status == 0);
   for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot"})
     CHECK(region.out.find(flag) != std::string::npos);
@@ -104,7 +61,7 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
 
 TEST_CASE("ofbverify check: certified exits 0 with every JSON field, not certified exits 1") {
   const std::string gains = Gains();
-  const Run ok = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --json");
+  const CommandResult ok = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --json");
   INFO(ok.out << ok.err);
   REQUIRE(ok.status == 0);
   const auto j = nlohmann::json::parse(ok.out);
@@ -118,34 +75,34 @@ TEST_CASE("ofbverify check: certified exits 0 with every JSON field, not certifi
   CHECK(j["worst_delay_rate"][0].get<double>() == 2e-4);
   CHECK(j["solver_status"] == "Solve_Succeeded");
 
-  const Run human = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4");
+  const CommandResult human = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4");
   CHECK(human.status == 0);
   for (const char* word : {"CERTIFIED", "margin", "binding term", "worst at tau = 12 ms"})
     CHECK(human.out.find(word) != std::string::npos);
 
-  const Run bad = Ofbverify("check " + gains + " --delay-max-ms 30 --delay-rate-max 2e-4 --json");
+  const CommandResult bad = Ofbverify("check " + gains + " --delay-max-ms 30 --delay-rate-max 2e-4 --json");
   CHECK(bad.status == 1);
   CHECK(nlohmann::json::parse(bad.out)["certified"] == false);
-  const Run bad_human = Ofbverify("check " + gains + " --delay-max-ms 30 --delay-rate-max 2e-4");
+  const CommandResult bad_human = Ofbverify("check " + gains + " --delay-max-ms 30 --delay-rate-max 2e-4");
   CHECK(bad_human.status == 1);
   CHECK(bad_human.out.find("NOT CERTIFIED") != std::string::npos);
 }
 
 TEST_CASE("ofbverify check: --omega-fixed, --bounds, --scenario box and --profile curve") {
   const std::string gains = Gains();
-  const Run fixed = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --omega-fixed --json");
+  const CommandResult fixed = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --omega-fixed --json");
   REQUIRE((fixed.status == 0 || fixed.status == 1));
   CHECK(nlohmann::json::parse(fixed.out)["omega"].get<double>() == 0.1);  // the gains file's omega
-  const std::string bounds = Write("bounds.json", R"({"W_bar": 2, "epsilon_bar": 0.1, "d_bar": 0.3, "xdd_bar": 3})");
-  const Run withb = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --bounds " + bounds + " --json");
+  const std::string bounds = WriteScratch("bounds.json", R"({"W_bar": 2, "epsilon_bar": 0.1, "d_bar": 0.3, "xdd_bar": 3})");
+  const CommandResult withb = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --bounds " + bounds + " --json");
   REQUIRE(withb.status == 0);
   const auto jb = nlohmann::json::parse(withb.out);
   CHECK(jb["lambda"].is_number());
   CHECK(jb["ultimate_bound"].get<double>() > 0.0);
 
   const std::string scenario = SineScenario();
-  const Run box = Ofbverify("check " + gains + " --scenario " + scenario + " --json");
-  const Run curve = Ofbverify("check " + gains + " --scenario " + scenario + " --profile --json");
+  const CommandResult box = Ofbverify("check " + gains + " --scenario " + scenario + " --json");
+  const CommandResult curve = Ofbverify("check " + gains + " --scenario " + scenario + " --profile --json");
   INFO(box.err << curve.err);
   REQUIRE(box.status == 0);
   REQUIRE(curve.status == 0);
@@ -157,7 +114,7 @@ TEST_CASE("ofbverify check: --omega-fixed, --bounds, --scenario box and --profil
 }
 
 TEST_CASE("ofbverify margin: phi1* in ms, consistent with the library, exit 0") {
-  const Run r = Ofbverify("margin " + Gains() + " --delay-rate-max 2e-4 --json");
+  const CommandResult r = Ofbverify("margin " + Gains() + " --delay-rate-max 2e-4 --json");
   INFO(r.out << r.err);
   REQUIRE(r.status == 0);
   const auto j = nlohmann::json::parse(r.out);
@@ -167,20 +124,20 @@ TEST_CASE("ofbverify margin: phi1* in ms, consistent with the library, exit 0") 
   CHECK(j["phi1_star_ms"].get<double>() == Approx(lib.phi1_star_s * 1e3).epsilon(1e-12));
   CHECK(j["confirm_below"]["status"] == "certified");
   CHECK(j["confirm_above"]["status"] == "not_certified");
-  const Run human = Ofbverify("margin " + Gains() + " --delay-rate-max 2e-4");
+  const CommandResult human = Ofbverify("margin " + Gains() + " --delay-rate-max 2e-4");
   CHECK(human.status == 0);
   CHECK(human.out.find("delay margin phi1* =") != std::string::npos);
   // alpha = 10 with k2 = 10 never certifies: exit 1.
-  const std::string hopeless = Write("hopeless.json", R"({"alpha": 10, "k1": 30, "k2": 10, "k3": 5, "omega": 0.1,
+  const std::string hopeless = WriteScratch("hopeless.json", R"({"alpha": 10, "k1": 30, "k2": 10, "k3": 5, "omega": 0.1,
       "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
   CHECK(Ofbverify("margin " + hopeless + " --delay-rate-max 2e-4").status == 1);
 }
 
 TEST_CASE("ofbverify region: map, CSV written whole, PNG plot, clear message without gnuplot") {
-  const std::string csv = Dir() + "/region.csv", png = Dir() + "/region.png";
+  const std::string csv = ScratchDir() + "/region.csv", png = ScratchDir() + "/region.png";
   std::remove(csv.c_str());
   std::remove(png.c_str());
-  const Run r = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 0.5:6:12 --k 10:300:10 --csv " + csv +
+  const CommandResult r = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 0.5:6:12 --k 10:300:10 --csv " + csv +
                           " --plot " + png);
   INFO(r.out << r.err);
   REQUIRE(r.status == 0);
@@ -189,14 +146,14 @@ TEST_CASE("ofbverify region: map, CSV written whole, PNG plot, clear message wit
   CHECK(text.find("alpha,k,k1,k2,k3,margin,certified") == 0);
   CHECK(std::count(text.begin(), text.end(), '\n') == 1 + 12 * 10);
   CHECK(Slurp(png).substr(1, 3) == "PNG");
-  const Run j = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 0.5:6:4 --k 10:300:3 --json");
+  const CommandResult j = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 0.5:6:4 --k 10:300:3 --json");
   REQUIRE(j.status == 0);
   CHECK(nlohmann::json::parse(j.out)["points"].size() == 12);
   // Nothing certifiable at alpha >= 8: exit 1.
   CHECK(Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 8:12:3 --k 10:300:3").status == 1);
   // Without gnuplot on PATH: exit 2, the message names the package, no PNG is left behind.
-  const std::string png2 = Dir() + "/nognuplot.png";
-  const Run no = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --plot " + png2, "env PATH=/nonexistent");
+  const std::string png2 = ScratchDir() + "/nognuplot.png";
+  const CommandResult no = Ofbverify("region --delay-max-ms 12 --delay-rate-max 2e-4 --plot " + png2, "env PATH=/nonexistent");
   CHECK(no.status == 2);
   CHECK(no.err.find("gnuplot-nox") != std::string::npos);
   CHECK(::access(png2.c_str(), F_OK) != 0);
@@ -209,30 +166,30 @@ TEST_CASE("ofbverify bad input: each a clear message and exit 2") {
     std::string args, message;
   };
   const std::vector<Case> cases{
-      {"check " + Dir() + "/no-such-gains.json" + box, "cannot read"},
-      {"check " + Write("malformed.json", "{\"alpha\": 2,") + box, "not valid JSON"},
-      {"check " + Write("missing.json", R"({"alpha": 2, "k1": 110, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
+      {"check " + ScratchDir() + "/no-such-gains.json" + box, "cannot read"},
+      {"check " + WriteScratch("malformed.json", "{\"alpha\": 2,") + box, "not valid JSON"},
+      {"check " + WriteScratch("missing.json", R"({"alpha": 2, "k1": 110, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
           "gamma_v1": 1e3, "gamma_v2": 1e3})") + box, "missing key 'k2'"},
-      {"check " + Write("negative.json", R"({"alpha": 2, "k1": -110, "k2": 38, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
+      {"check " + WriteScratch("negative.json", R"({"alpha": 2, "k1": -110, "k2": 38, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
           "gamma_v1": 1e3, "gamma_v2": 1e3})") + box, "'k1'"},
-      {"check " + Write("zero.json", R"({"alpha": 0, "k1": 110, "k2": 38, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
+      {"check " + WriteScratch("zero.json", R"({"alpha": 0, "k1": 110, "k2": 38, "k3": 2, "omega": 0.1, "gamma_w": 1e4,
           "gamma_v1": 1e3, "gamma_v2": 1e3})") + box, "'alpha'"},
       {"check " + gains + " --delay-max-ms=-1 --delay-rate-max 2e-4", "phi1"},
       {"check " + gains + " --delay-max-ms 12 --delay-rate-max=-0.01", "phi2"},
       {"check " + gains + " --delay-max-ms 12 --delay-rate-max 0.34", "Assumption 3"},
       {"check " + gains + " --delay-max-ms 12 --delay-rate-max 0.3333333333333333333", "Assumption 3"},
-      {"check " + gains + " --scenario " + Write("nodelay.toml", "[scenario]\nname = \"no delay\"\n"),
+      {"check " + gains + " --scenario " + WriteScratch("nodelay.toml", "[scenario]\nname = \"no delay\"\n"),
        "no [delay.controller]"},
       {"check " + gains + " --scenario " +
-           Write("fast.toml", "[scenario]\nname = \"fast\"\n[delay.controller]\nkind = \"sinusoid\"\n"
+           WriteScratch("fast.toml", "[scenario]\nname = \"fast\"\n[delay.controller]\nkind = \"sinusoid\"\n"
                               "amplitude_ms = 5.0\nfrequency = 100.0\noffset_ms = 10.0\n"),
        "Assumption 3"},
-      {"check " + gains + " --scenario " + Dir() + "/no-such.toml", "no-such.toml"},
+      {"check " + gains + " --scenario " + ScratchDir() + "/no-such.toml", "no-such.toml"},
       {"check " + gains, "give the delay set"},
       {"check " + gains + " --delay-max-ms 12", "give the delay set"},
       {"check " + gains + box + " --profile", "--scenario"},
       {"check " + gains + " --scenario " + SineScenario() + box, "excludes"},
-      {"check " + gains + box + " --bounds " + Write("badbounds.json", R"({"W_bar": 2})"), "missing key"},
+      {"check " + gains + box + " --bounds " + WriteScratch("badbounds.json", R"({"W_bar": 2})"), "missing key"},
       {"margin " + gains + " --delay-rate-max 0.5", "Assumption 3"},
       {"margin " + gains + " --delay-rate-max=-1", "phi2"},
       {"margin " + gains, "--delay-rate-max"},
@@ -245,7 +202,7 @@ TEST_CASE("ofbverify bad input: each a clear message and exit 2") {
       {"frobnicate", "subcommand"},
   };
   for (const auto& c : cases) {
-    const Run r = Ofbverify(c.args);
+    const CommandResult r = Ofbverify(c.args);
     INFO("ofbverify " << c.args << "\nstdout: " << r.out << "\nstderr: " << r.err);
     CHECK(r.status == 2);
     CHECK(r.err.find(c.message) != std::string::npos);
