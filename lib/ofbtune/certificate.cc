@@ -436,6 +436,38 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
   return best;
 }
 
+BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, double k3_fraction,
+                                  const CertificateOptions& options, Gains* split) {
+  Gains g;
+  g.alpha = alpha;
+  g.k3 = k3_fraction * k;
+  const double rest = k - g.k3;  // k1 + k2
+  auto eval = [&](double x) {    // x = k1 / (k1 + k2)
+    g.k1 = x * rest;
+    g.k2 = rest - g.k1;
+    return ComputeBestMargin(g, set, options);
+  };
+  auto value = [&](double x) {
+    const double m = eval(x).margin;
+    return std::isfinite(m) ? m : -kInf;
+  };
+  // Golden-section search for the max of the unimodal margin(x) on (0, 1).
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = 1e-9, b = 1.0 - 1e-9;
+  double x1 = b - r * (b - a), x2 = a + r * (b - a);
+  double f1 = value(x1), f2 = value(x2);
+  while (b - a > 1e-11) {
+    if (f1 < f2) {
+      a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = value(x2);
+    } else {
+      b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = value(x1);
+    }
+  }
+  const BestMargin best = eval(0.5 * (a + b));
+  if (split) *split = g;
+  return best;
+}
+
 double Beta(const ConditionTerms& terms) { return 0.5 * std::min({terms.T1, terms.T2, terms.T3}); }  // (28)
 
 double Beta2(const Gains& gains, double omega, const DelaySet& set, const ConditionTerms& terms) {

@@ -119,6 +119,15 @@ struct BestMargin {
 };
 BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options = {});
 
+/// The best split of k = k1 + k2 + k3 at (alpha, k), shared by `ofbverify region` and the tuner:
+/// k3 = k3_fraction * k (it enters (21) only through k and must stay > 0), and f = k1 / (k1 + k2)
+/// maximises ComputeBestMargin, found by golden-section search on (0, 1) to 1e-11 (the margin is
+/// unimodal in f: T1 grows with k1, the right-hand side (zeta1^2 + zeta3^2)/(4 k2) with 1/k2).
+/// Returns the best margin at the split; *split (if given) gets alpha, k1, k2, k3 and default
+/// values elsewhere. A non-finite margin counts as -infinity in the search.
+BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, double k3_fraction,
+                                  const CertificateOptions& options = {}, Gains* split = nullptr);
+
 /// beta of (28): 1/2 min(T1, T2, T3) at the terms' (omega, psi).
 double Beta(const ConditionTerms& terms);
 /// beta2 after (31): min(beta - rhs, inf_D (1 - tau_dot)/(4 tau), inf_D omega (1 - tau_dot)(k + alpha)).

@@ -44,27 +44,7 @@ void RegionOptions::Validate() const {
 RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
                       const CertificateOptions& options) {
   Gains g;
-  g.alpha = alpha;
-  g.k3 = k3_fraction * k;
-  const double rest = k - g.k3;  // k1 + k2
-  auto eval = [&](double x) {   // x = k1 / (k1 + k2)
-    g.k1 = x * rest;
-    g.k2 = rest - g.k1;
-    return ComputeBestMargin(g, set, options);
-  };
-  // Golden-section search for the max of the concave margin(x) on (0, 1).
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = 1e-9, b = 1.0 - 1e-9;
-  double x1 = b - r * (b - a), x2 = a + r * (b - a);
-  double f1 = eval(x1).margin, f2 = eval(x2).margin;
-  while (b - a > 1e-11) {
-    if (f1 < f2) {
-      a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = eval(x2).margin;
-    } else {
-      b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = eval(x1).margin;
-    }
-  }
-  const BestMargin best = eval(0.5 * (a + b));
+  const BestMargin best = ComputeBestSplitMargin(alpha, k, set, k3_fraction, options, &g);
   RegionPoint p;
   p.alpha = alpha;
   p.k = k;

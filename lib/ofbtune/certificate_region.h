@@ -3,7 +3,8 @@
 // with the split k = k1 + k2 + k3 chosen to maximise it, over a delay box. k3 enters (21) only
 // through k, and costs margin (it is taken from k1 or k2), so k3 is held at a small fixed fraction
 // of k (it must stay > 0: lambda = (zeta2^2 + zeta4^2)/(4 k3) of (31)); the k1 : k2 split is then
-// optimised by golden-section search (the best margin is concave in k1 at fixed k, alpha).
+// optimised by golden-section search (the best margin is unimodal in k1 at fixed k, alpha; see
+// ComputeBestSplitMargin in certificate.h, which the tuner uses too).
 #include <string>
 #include <vector>
 
@@ -41,7 +42,7 @@ struct RegionPoint {
   bool certified = false;  ///< margin > 0
 };
 
-/// Best split of k at one (alpha, k) for the delay set (see the file comment).
+/// Best split of k at one (alpha, k) for the delay set (ComputeBestSplitMargin, as a grid point).
 RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
                       const CertificateOptions& options = {});
 

@@ -142,52 +142,12 @@ BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const Tu
   CertificateOptions co;
   co.L1 = options.L1;
   co.L3 = options.L3;
-  const double k3 = options.k3_fraction * k;  // k = k1 + k2 + k3, after (6)
-  const double rest = k - k3;
-  auto at = [&](double f, BestMargin* out) {
-    Gains g;
-    g.alpha = alpha;
-    g.k1 = f * rest;
-    g.k2 = (1.0 - f) * rest;
-    g.k3 = k3;
-    BestMargin m = ComputeBestMargin(g, set, co);  // max over (omega, psi) of the margin of (21)
-    if (out) *out = m;
-    return SafeMargin(m);
-  };
-  // Grid: the margin is 1/2 min(T1, T2, T3) - (zeta1^2 + zeta3^2)/(4 k2); T1 grows with k1, the
-  // right-hand side with 1/k2, so it is unimodal in f = k1 / (k1 + k2). Grid, then golden section.
-  constexpr int kGrid = 15;
-  double best_f = 0.5, best_v = -std::numeric_limits<double>::infinity();
-  int best_i = kGrid / 2;
-  for (int i = 1; i <= kGrid; ++i) {
-    double f = static_cast<double>(i) / (kGrid + 1);
-    double v = at(f, nullptr);
-    if (v > best_v) best_v = v, best_f = f, best_i = i;
-  }
-  double lo = static_cast<double>(best_i - 1) / (kGrid + 1), hi = static_cast<double>(best_i + 1) / (kGrid + 1);
-  lo = std::max(lo, 1e-4);
-  hi = std::min(hi, 1.0 - 1e-4);
-  const double r = (std::sqrt(5.0) - 1.0) / 2.0;
-  double a = hi - r * (hi - lo), b = lo + r * (hi - lo);
-  double fa = at(a, nullptr), fb = at(b, nullptr);
-  for (int it = 0; it < 24; ++it) {
-    if (fa >= fb) {
-      hi = b, b = a, fb = fa;
-      a = hi - r * (hi - lo);
-      fa = at(a, nullptr);
-    } else {
-      lo = a, a = b, fa = fb;
-      b = lo + r * (hi - lo);
-      fb = at(b, nullptr);
-    }
-  }
-  double f = fa >= fb ? a : b;
-  if (std::max(fa, fb) < best_v) f = best_f;
+  Gains g;
   BestSplit out;
-  at(f, &out.margin);
-  out.k1 = f * rest;
-  out.k2 = (1.0 - f) * rest;
-  out.k3 = k3;
+  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, co, &g);  // k = k1 + k2 + k3, after (6)
+  out.k1 = g.k1;
+  out.k2 = g.k2;
+  out.k3 = g.k3;
   return out;
 }
 

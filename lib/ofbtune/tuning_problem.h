@@ -44,7 +44,8 @@ DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningO
 
 /// The gains for (alpha, k) whose split k1 + k2 + k3 = k and (omega, psi) maximise the best
 /// margin of (21) (design.md §3): k3 = k3_fraction * k, k1 = f (k - k3), k2 = (1 - f)(k - k3),
-/// with f found by a grid then golden-section search on ComputeBestMargin.
+/// with f from ComputeBestSplitMargin (certificate.h; the same search as `ofbverify region`),
+/// under the tuner's L1, L3.
 struct BestSplit {
   double k1 = 0.0, k2 = 0.0, k3 = 0.0;
   BestMargin margin;  ///< at the split; omega, psi are the ones to export
