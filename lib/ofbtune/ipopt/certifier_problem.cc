@@ -7,6 +7,19 @@
 #include "ofbtune/certificate_model.h"
 
 namespace ofbtune {
+namespace {
+
+/// Gradient and Hessian diagonal, in (log omega, log psi), of the term of constraint row r.
+model::TermDerivatives TermDerivativesAt(const Gains& gains, const CertifierProblem::Row& r,
+                                         const std::vector<DelayPoint>& points, double lo, double lp) {
+  model::TermDerivatives d;
+  if (r.term == 1) d = model::T1Derivatives(gains, lo, points[r.point]);
+  if (r.term == 2) d = model::T2Derivatives(gains, lp);
+  if (r.term == 3) d = model::T3Derivatives(lo, lp, points[r.point]);
+  return d;
+}
+
+}  // namespace
 
 CertifierProblem::CertifierProblem(const Gains& gains, const DelaySet& set, const CertificateOptions& options)
     : gains_(gains),
@@ -118,10 +131,7 @@ void CertifierProblem::JacobianValues(const double* x, double* values) const {
   int k = 0;
   for (int j = 0; j < num_constraints(); ++j) {
     const Row& r = rows_[j];
-    model::TermDerivatives d;
-    if (r.term == 1) d = model::T1Derivatives(gains_, lo, points_[r.point]);
-    if (r.term == 2) d = model::T2Derivatives(gains_, lp);
-    if (r.term == 3) d = model::T3Derivatives(lo, lp, points_[r.point]);
+    const model::TermDerivatives d = TermDerivativesAt(gains_, r, points_, lo, lp);
     if (r.term != 2 && !omega_fixed_) values[k++] = d.gradient[0] / scale_;
     if (r.term != 1) values[k++] = d.gradient[1] / scale_;
     values[k++] = -1.0;  // d(-m)/dm
@@ -139,10 +149,7 @@ void CertifierProblem::HessianValues(const double* x, const double* lambda, doub
   double h_omega = 0.0, h_psi = 0.0;  // f = -m is linear: no sigma term
   for (int j = 0; j < num_constraints(); ++j) {
     const Row& r = rows_[j];
-    model::TermDerivatives d;
-    if (r.term == 1) d = model::T1Derivatives(gains_, lo, points_[r.point]);
-    if (r.term == 2) d = model::T2Derivatives(gains_, lp);
-    if (r.term == 3) d = model::T3Derivatives(lo, lp, points_[r.point]);
+    const model::TermDerivatives d = TermDerivativesAt(gains_, r, points_, lo, lp);
     h_omega += lambda[j] * d.hessian_diagonal[0] / scale_;
     h_psi += lambda[j] * d.hessian_diagonal[1] / scale_;
   }
