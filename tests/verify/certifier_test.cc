@@ -12,20 +12,12 @@
 
 #include "ofbtune/certificate.h"
 #include "ofbtune/ipopt/certifier.h"
+#include "verify_util.h"
 
 using namespace ofbtune;
+using ofbtune::testing::MakeGains;
 
 namespace {
-
-Gains MakeGains(double alpha, double k1, double k2, double k3, double omega = 0.1) {
-  Gains g;
-  g.alpha = alpha;
-  g.k1 = k1;
-  g.k2 = k2;
-  g.k3 = k3;
-  g.omega = omega;
-  return g;
-}
 
 // Certifiable at 12 ms / 2e-4 (design.md §3: alpha <= ~3, k ~ 100-200, k1 ~ 3 k2, k3 small).
 const Gains kGood = MakeGains(2.0, 110.0, 38.0, 2.0);

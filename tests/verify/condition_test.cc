@@ -7,20 +7,12 @@
 #include "ofbtune/certificate.h"
 #include "ofbtune/certificate_model.h"
 #include "ofbtune/error.h"
+#include "verify_util.h"
 
 using namespace ofbtune;
+using ofbtune::testing::MakeGains;
 
 namespace {
-
-Gains MakeGains(double alpha, double k1, double k2, double k3, double omega = 0.1) {
-  Gains g;
-  g.alpha = alpha;
-  g.k1 = k1;
-  g.k2 = k2;
-  g.k3 = k3;
-  g.omega = omega;
-  return g;
-}
 
 // The hand cases below share alpha = 2, k1 = 110, k2 = 38, k3 = 2 (k = 150, K = k + alpha = 152),
 // psi = 1, and the box phi1 = 12 ms, phi2 = 2e-4 (worst corner tau = 0.012, tau_dot = 0.0002):

@@ -7,19 +7,10 @@
 #include "ofbtune/certificate_region.h"
 #include "ofbtune/error.h"
 #include "ofbtune/ipopt/certifier.h"
+#include "verify_util.h"
 
 using namespace ofbtune;
-
-namespace {
-Gains MakeGains(double alpha, double k1, double k2, double k3) {
-  Gains g;
-  g.alpha = alpha;
-  g.k1 = k1;
-  g.k2 = k2;
-  g.k3 = k3;
-  return g;
-}
-}  // namespace
+using ofbtune::testing::MakeGains;
 
 TEST_CASE("delay margin is consistent: the certifier certifies just below phi1*, not just above") {
   for (const auto& [g, phi2] : {std::pair<Gains, double>{MakeGains(2.0, 110.0, 38.0, 2.0), 2e-4},
