@@ -109,9 +109,7 @@ class Progress {
 };
 
 CertificateRecord RunCertifier(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
-  CertificateOptions co;
-  co.L1 = o.L1;
-  co.L3 = o.L3;
+  CertificateOptions co = CertificateOptionsFor(o);
   co.omega_start = gains.omega;
   if (gains.psi) co.psi_start = *gains.psi;
   CertificateSummary c = Certify(gains, set, co);

@@ -138,13 +138,18 @@ DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningO
   return DelaySet::Box(phi1, phi2);
 }
 
-BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
+CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
   CertificateOptions co;
   co.L1 = options.L1;
   co.L3 = options.L3;
+  return co;
+}
+
+BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
   Gains g;
   BestSplit out;
-  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, co, &g);  // k = k1 + k2 + k3, after (6)
+  // k = k1 + k2 + k3, after (6)
+  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options), &g);
   out.k1 = g.k1;
   out.k2 = g.k2;
   out.k3 = g.k3;
@@ -395,10 +400,7 @@ std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
 
 double TuningProblem::MarginOf(const Gains& gains) const {
   if (!certificate_unavailable_.empty()) return -std::numeric_limits<double>::infinity();
-  CertificateOptions co;
-  co.L1 = options_.L1;
-  co.L3 = options_.L3;
-  return SafeMargin(ComputeBestMargin(gains, delay_set_, co));  // best margin of (21) over (omega, psi)
+  return SafeMargin(ComputeBestMargin(gains, delay_set_, CertificateOptionsFor(options_)));  // best margin of (21) over (omega, psi)
 }
 
 CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const {

@@ -42,6 +42,10 @@ std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const 
 /// the base scenarios have different controller delays.
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options);
 
+/// The certificate options of the tuner: L1, L3 from `options`, CertificateOptions defaults
+/// elsewhere (the fast evaluator, the best split and the final Ipopt certificate all use them).
+CertificateOptions CertificateOptionsFor(const TuningOptions& options);
+
 /// The gains for (alpha, k) whose split k1 + k2 + k3 = k and (omega, psi) maximise the best
 /// margin of (21) (design.md §3): k3 = k3_fraction * k, k1 = f (k - k3), k2 = (1 - f)(k - k3),
 /// with f from ComputeBestSplitMargin (certificate.h; the same search as `ofbverify region`),
