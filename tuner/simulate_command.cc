@@ -21,15 +21,17 @@ namespace {
 nlohmann::json OptionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
 nlohmann::json SummaryJson(const SimulationSummary& s) {
+  // A diverged or failed run has no figures of merit: null, never numbers that look good.
+  auto figures = [&](const std::vector<double>& v) { return s.diverged ? nlohmann::json(nullptr) : nlohmann::json(v); };
   return {{"scenario", s.scenario},
           {"status", ToString(s.status)},
           {"message", s.message},
           {"diverged", s.diverged},
           {"diverged_at_s", OptionalNumber(s.diverged_at_s)},
-          {"rms_tracking_deg", s.rms_tracking_deg},
-          {"rms_estimation_deg_per_s", s.rms_estimation_deg_per_s},
-          {"rms_torque_Nm", s.rms_torque_Nm},
-          {"peak_torque_Nm", s.peak_torque_Nm},
+          {"rms_tracking_deg", figures(s.rms_tracking_deg)},
+          {"rms_estimation_deg_per_s", figures(s.rms_estimation_deg_per_s)},
+          {"rms_torque_Nm", figures(s.rms_torque_Nm)},
+          {"peak_torque_Nm", figures(s.peak_torque_Nm)},
           {"integrator", s.method},
           {"step_s", s.step_s},
           {"steps", s.steps},
@@ -37,11 +39,14 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
           {"wall_time_s", s.wall_time_s}};
 }
 
-std::string Cells(const std::vector<double>& v, int width, int precision) {
+std::string Cells(const std::vector<double>& v, int width, int precision, bool invalid = false) {
   std::string out;
   char buffer[64];
   for (double x : v) {
-    std::snprintf(buffer, sizeof buffer, "%*.*f", width, precision, x);
+    if (invalid)
+      std::snprintf(buffer, sizeof buffer, "%*s", width, "-");  // no figures for a diverged run
+    else
+      std::snprintf(buffer, sizeof buffer, "%*.*f", width, precision, x);
     out += buffer;
   }
   return out;
@@ -58,8 +63,8 @@ std::string Table(const std::vector<SimulationSummary>& results) {
   for (const auto& r : results) {
     std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", w, r.scenario.c_str(),
                   r.diverged ? (r.status == SimulationStatus::kDiverged ? "DIVERGED" : "FAILED") : "ok",
-                  Cells(r.rms_tracking_deg, 9, 4).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4).c_str(),
-                  Cells(r.rms_torque_Nm, 9, 3).c_str(), Cells(r.peak_torque_Nm, 9, 3).c_str(), r.steps,
+                  Cells(r.rms_tracking_deg, 9, 4, r.diverged).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4, r.diverged).c_str(),
+                  Cells(r.rms_torque_Nm, 9, 3, r.diverged).c_str(), Cells(r.peak_torque_Nm, 9, 3, r.diverged).c_str(), r.steps,
                   r.wall_time_s * 1e3);
     s << line;
     if (r.diverged) s << "    " << r.message << "\n";

@@ -100,4 +100,5 @@ TEST_CASE("simulate: a diverged run is reported, with exit status 1", "[cli][div
   auto json = nlohmann::json::parse(r.out);
   CHECK(json["diverged"].get<bool>());
   CHECK(json["diverged_at_s"].get<double>() < 20.0);
+  CHECK(json["rms_tracking_deg"].is_null());  // no good-looking numbers for a diverged run
 }
