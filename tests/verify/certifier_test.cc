@@ -233,6 +233,8 @@ TEST_CASE("an Ipopt failure is never a certificate") {
   CHECK_FALSE(c.certified());
   CHECK(c.solver_status == "Maximum_Iterations_Exceeded");
   CHECK(c.reason.find("no certificate") != std::string::npos);
+  // The report's solver row reads "Ipopt <status> (<attempts>), ...", not the two run together.
+  CHECK(c.FullReport().find("Ipopt Maximum_Iterations_Exceeded (Maximum_Iterations_Exceeded from") != std::string::npos);
 }
 
 TEST_CASE("thread safety: concurrent fast evaluations and certificates give the serial results") {

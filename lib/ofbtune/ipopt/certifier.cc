@@ -160,7 +160,9 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
     }
     history += (history.empty() ? "" : "; ") + solve.status + " from " + attempts[a].first;
   }
-  out.attempts_note = history;
+  // Success after retries: " (after ...)" (set above); failure: " (...)", so FullReport's
+  // "Ipopt <status><note>" reads as one phrase either way.
+  out.attempts_note = solve.solved ? history : " (" + history + ")";
   out.solver_status = solve.status;
 
   if (!solve.solved) {
