@@ -302,7 +302,9 @@ int RunTune(int argc, char** argv) {
     std::cout << summary.FullReport();
     if (summary.exportable() && !output.empty()) std::cout << "gains written to " << output << "\n";
   }
-  if (!summary.exportable() && summary.certify) {
+  if (summary.termination == TuningTermination::kFailure) {
+    std::cerr << "tune: FAILED: " << summary.message << "; nothing exported\n";
+  } else if (!summary.exportable() && summary.certify) {
     std::cerr << "\n*** ofbtune tune: NO CERTIFIED GAINS: " << summary.message << " ***\n\n";
   } else if (summary.certificate.available && !summary.certificate.certified && !summary.certify) {
     std::cerr << "tune: note: the tuned gains are NOT certified by Theorem 1 over the delay set (Ipopt margin "

@@ -86,7 +86,7 @@ int TuningSummary::ExitStatus() const {
   switch (termination) {
     case TuningTermination::kNothingCertifiable: return 1;
     case TuningTermination::kCertificateNotConfirmed: return 3;
-    case TuningTermination::kFailure: return found ? 0 : 4;
+    case TuningTermination::kFailure: return 4;  // nothing exported (exportable()), even with a candidate
     case TuningTermination::kInterrupted: return 130;
     default: return found ? 0 : 4;
   }

@@ -98,7 +98,7 @@ struct TuningSummary {
   /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.
   bool exportable() const;
   /// Exit status of `ofbtune tune`: 0 ok, 1 nothing certifiable, 3 certificate not confirmed,
-  /// 4 optimiser failure, 130 interrupted (best so far written).
+  /// 4 optimiser failure (nothing exported), 130 interrupted (best so far written).
   int ExitStatus() const;
 
   std::string BriefReport() const;  ///< one line

@@ -171,6 +171,19 @@ TEST_CASE("tune: every algorithm runs; constraint-refusing ones are AUGLAG-wrapp
   }
 }
 
+TEST_CASE("tune: an optimiser failure exports nothing and exits 4", "[tune][nlopt]") {
+  TuningOptions o = Small(6, 1);
+  o.duration_s = 2.0;
+  o.population = 1;  // GN_CRS2_LM needs >= dimension + 1: NLopt refuses to run
+  TuningProblem p({Row(2)}, o);
+  TuningSummary s = Tune(p);
+  CHECK(s.termination == TuningTermination::kFailure);
+  CHECK(s.message.find("population") != std::string::npos);
+  CHECK(s.found);  // the start point was evaluated ...
+  CHECK_FALSE(s.exportable());  // ... but it is not a tuning result
+  CHECK(s.ExitStatus() == 4);
+}
+
 TEST_CASE("tune: the wall-time budget stops the search", "[tune][nlopt]") {
   TuningOptions o = Small(1000000, 2);
   o.max_time_s = 1.0;
