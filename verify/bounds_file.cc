@@ -1,5 +1,7 @@
 #include "bounds_file.h"
 
+#include <limits>
+
 #include <nlohmann/json.hpp>
 
 #include "ofbtune/atomic_file.h"
@@ -15,7 +17,7 @@ ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for e.g. 1e400
     throw InputError(path + ": not valid JSON: " + e.what());
   }
   Require(j.is_object(), path + ": a bounds file must hold one JSON object");
@@ -34,8 +36,12 @@ ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path) {
   b.d_bar = number("d_bar");
   b.xdd_bar = number("xdd_bar");
   if (j.contains("hidden_neurons")) {
-    Require(j.at("hidden_neurons").is_number_integer(), path + ": 'hidden_neurons' must be a whole number");
-    b.hidden_neurons = j.at("hidden_neurons").get<int>();
+    const nlohmann::json& n = j.at("hidden_neurons");
+    Require(n.is_number_integer(), path + ": 'hidden_neurons' must be a whole number");
+    // get<int> would wrap a value beyond int silently (10000000000 -> 1410065408).
+    Require(n.get<double>() >= std::numeric_limits<int>::min() && n.get<double>() <= std::numeric_limits<int>::max(),
+            path + ": 'hidden_neurons' = " + n.dump() + " is out of range");
+    b.hidden_neurons = n.get<int>();
   }
   try {
     b.Validate();

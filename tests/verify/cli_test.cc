@@ -190,6 +190,13 @@ TEST_CASE("ofbverify bad input: each a clear message and exit 2") {
       {"check " + gains + box + " --profile", "--scenario"},
       {"check " + gains + " --scenario " + SineScenario() + box, "excludes"},
       {"check " + gains + box + " --bounds " + WriteScratch("badbounds.json", R"({"W_bar": 2})"), "missing key"},
+      {"check " + gains + box + " --bounds " +
+           WriteScratch("hugebounds.json", R"({"W_bar": 1, "epsilon_bar": 0, "d_bar": 0, "xdd_bar": 1e400})"),
+       "hugebounds.json: not valid JSON"},
+      {"check " + gains + box + " --bounds " +
+           WriteScratch("manyneurons.json",
+                        R"({"W_bar": 1, "epsilon_bar": 0, "d_bar": 0, "xdd_bar": 1, "hidden_neurons": 10000000000})"),
+       "out of range"},
       {"margin " + gains + " --delay-rate-max 0.5", "Assumption 3"},
       {"margin " + gains + " --delay-rate-max=-1", "phi2"},
       {"margin " + gains, "--delay-rate-max"},
