@@ -203,6 +203,14 @@ TEST_CASE("tune CLI: SIGINT stops the search and still writes the best gains, ma
   CHECK(j["metadata"]["evaluations"].get<int>() < 100000);
 }
 
+TEST_CASE("tune CLI: --local none in any case skips the polish", "[tune][cli]") {
+  const std::string scenario = ShortRow2(1.0);
+  CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --json --evaluations 3 --local nOnE");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(nlohmann::json::parse(r.out)["gains_file"]["metadata"]["algorithm"]["local"] == "");
+}
+
 TEST_CASE("tune CLI: the option files in scenarios/tune parse and run", "[tune][cli]") {
   const std::string scenario = ShortRow2(2.0);
   for (const char* name : {"table1-row2-certified.toml", "table1-row2-robust.toml"}) {

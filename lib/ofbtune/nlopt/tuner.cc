@@ -183,7 +183,8 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   summary.global_algorithm = !o.algorithm.empty() ? FindTuningAlgorithm(o.algorithm)->name
                                                   : (o.certify ? "GN_ISRES" : "GN_CRS2_LM");
   std::string local = !o.local_algorithm.empty() ? o.local_algorithm : (o.certify ? "LN_COBYLA" : "LN_BOBYQA");
-  const bool polish = local != "none" && local != "NONE" && local != "None";
+  // Validate() admitted a known local algorithm or "none" in any case.
+  const bool polish = FindTuningAlgorithm(local) != nullptr;
   summary.local_algorithm = polish ? FindTuningAlgorithm(local)->name : "";
 
   SearchState s;
