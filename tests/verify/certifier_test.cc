@@ -48,6 +48,8 @@ TEST_CASE("certifier: certified and not certified, Ipopt status reported") {
   CHECK_FALSE(ok.lambda.has_value());
   CHECK(ok.BriefReport().find("CERTIFIED") == 0);
   CHECK(ok.FullReport().find("binding term") != std::string::npos);
+  // At the free optimum all three terms bind; the reason says so, as the brief report does.
+  CHECK(ok.reason.find("the binding terms are T1 = T2 = T3") != std::string::npos);
 
   const CertificateSummary bad = Certify(kGood, DelaySet::Box(0.030, 2e-4));
   CHECK(bad.status == CertificateSummary::Status::kNotCertified);

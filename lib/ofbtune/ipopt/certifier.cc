@@ -18,6 +18,14 @@ constexpr size_t kExchangeThreshold = 64;
 std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
 std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
 
+bool SeveralBind(const ConditionTerms& t) { return (t.active_mask & (t.active_mask - 1)) != 0; }
+
+// "the binding term is T1", or "the binding terms are T1 = T2 = T3" when several are equal.
+std::string BindingPhrase(const ConditionTerms& t) {
+  return SeveralBind(t) ? "the binding terms are " + ActiveTermsName(t.active_mask)
+                        : "the binding term is " + TermName(t.binding_term);
+}
+
 // The delay point of the smallest constraint of `term` at Ipopt's optimum: where the solver
 // placed that term's worst case.
 bool SolverWorst(const CertifierProblem& problem, const std::vector<double>& g, int term, DelayPoint* worst) {
@@ -189,16 +197,16 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
     out.lambda = bounds->Lambda(gains.k3);                    // after (31)
     if (out.beta2 > 0.0) out.ultimate_bound = std::sqrt(2.0 * *out.lambda / out.beta2);  // (32) with U1 = |y|^2/2
   }
-  const std::string where = TermName(out.terms.binding_term);
+  const std::string where = BindingPhrase(out.terms);
   if (out.margin > 0.0) {
     out.status = CertificateSummary::Status::kCertified;
     out.reason = "condition (21) holds over the delay set with margin " + FormatNumber(out.margin) +
                  " at omega = " + FormatNumber(out.omega) + ", psi = " + FormatNumber(out.psi) +
-                 "; the binding term is " + where;
+                 "; " + where;
   } else {
     out.status = CertificateSummary::Status::kNotCertified;
     out.reason = "condition (21) fails for every (omega, psi)" + std::string(out.omega_fixed ? " (omega fixed)" : "") +
-                 ": the best margin is " + FormatNumber(out.margin) + " <= 0; the binding term is " + where;
+                 ": the best margin is " + FormatNumber(out.margin) + " <= 0; " + where;
   }
   return out;
 }
@@ -207,7 +215,7 @@ std::string CertificateSummary::BriefReport() const {
   std::ostringstream s;
   s << (status == Status::kCertified ? "CERTIFIED" : status == Status::kNotCertified ? "NOT CERTIFIED" : "SOLVER FAILED")
     << ": margin " << FormatNumber(margin) << ", binding "
-    << ((terms.active_mask & (terms.active_mask - 1)) ? ActiveTermsName(terms.active_mask) : TermName(terms.binding_term));
+    << (SeveralBind(terms) ? ActiveTermsName(terms.active_mask) : TermName(terms.binding_term));
   // The worst-case delay of the binding delay term (T1 first; T2 has none).
   const bool t1 = terms.binding_term == 1 || (terms.active_mask & 1);
   const bool t3 = terms.binding_term == 3 || (terms.active_mask & 4);
@@ -234,7 +242,7 @@ std::string CertificateSummary::FullReport() const {
       std::isfinite(terms.T3) ? "worst at tau = " + Ms(terms.worst_T3.tau_s) + ", tau_dot = " + FormatNumber(terms.worst_T3.rate)
                               : "+inf: no delay > 0 in the set");
   row("binding term", TermName(terms.binding_term),
-      (terms.active_mask & (terms.active_mask - 1)) ? "active: " + ActiveTermsName(terms.active_mask) + " (equal at the optimum)" : "");
+      SeveralBind(terms) ? "active: " + ActiveTermsName(terms.active_mask) + " (equal at the optimum)" : "");
   row("rhs", FormatNumber(terms.rhs), "(zeta1^2 + zeta3^2)/(4 k2)");
   row("zeta1, zeta3", FormatNumber(terms.zeta1) + ", " + FormatNumber(terms.zeta3));
   row("omega*", FormatNumber(omega), omega_fixed ? "fixed" : "optimised");
