@@ -145,7 +145,8 @@ struct TuningOptions {
   int max_evaluations = 200;
   /// Wall-time budget of the search, seconds; 0 = none. Default 0, >= 0.
   double max_time_s = 0.0;
-  /// Share of the budget given to the global stage (the local polish gets the rest).
+  /// Share of the budget given to the global stage (the local polish gets the rest; all of it
+  /// when local_algorithm is "none").
   /// Default 0.6, in (0, 1]; 1 = no polish.
   double global_fraction = 0.6;
   /// Population of the global stage (CRS2, ISRES, ESCH); 0 = NLopt's default. Default 0.

@@ -208,7 +208,9 @@ TEST_CASE("tune CLI: --local none in any case skips the polish", "[tune][cli]") 
   CommandResult r = RunCommand(kBin + "ofbtune tune " + scenario + " -q --json --evaluations 3 --local nOnE");
   INFO(r.err);
   REQUIRE(r.status == 0);
-  CHECK(nlohmann::json::parse(r.out)["gains_file"]["metadata"]["algorithm"]["local"] == "");
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["gains_file"]["metadata"]["algorithm"]["local"] == "");
+  CHECK(j["evaluations"] == 3);  // the global stage gets the whole budget
 }
 
 TEST_CASE("tune CLI: the option files in scenarios/tune parse and run", "[tune][cli]") {

@@ -227,7 +227,10 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
     return summary;
   }
   summary.start_search_cost = s.Evaluate(x0);
-  const int global_budget = std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1);
+  // Without a polish the global stage gets the whole budget (the start point took one).
+  const int global_budget =
+      polish ? std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1)
+             : o.max_evaluations - 1;
   nlopt::result global_result = nlopt::SUCCESS, local_result = nlopt::SUCCESS;
   bool local_ran = false;
   if (o.max_evaluations > 1) {
