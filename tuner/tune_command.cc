@@ -255,9 +255,17 @@ int RunTune(int argc, char** argv) {
     Require(s.has_delay_section, "scenario '" + s.source + "' has no [delay.controller] section: give --delay");
   TuningProblem problem(base, o);
 
-  for (const auto& path : {output, toml_path, history_path, plot_path}) {
+  // One file per output, and none of them an input (a scenario file would be overwritten).
+  std::vector<std::pair<std::filesystem::path, std::string>> taken;
+  for (const auto& f : files) taken.push_back({std::filesystem::weakly_canonical(f), "the scenario file"});
+  for (const auto& [path, flag] : std::vector<std::pair<std::string, std::string>>{
+           {output, "-o"}, {toml_path, "--toml"}, {history_path, "--history"}, {plot_path, "--plot"}}) {
     if (path.empty()) continue;
     Require(!std::filesystem::is_directory(path), "cannot write output file '" + path + "': it is a directory");
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path);
+    for (const auto& [other, what] : taken)
+      Require(canonical != other, "output file '" + path + "' (" + flag + ") is also " + what + ": give another path");
+    taken.push_back({canonical, "given to " + flag});
     CheckWritable(path);
   }
   if (!plot_path.empty())

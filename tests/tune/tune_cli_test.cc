@@ -72,6 +72,8 @@ TEST_CASE("tune CLI: bad input exits 2 with a clear message and writes nothing",
            {other, "trajectory.frequency"},
            {"--history /nonexistent-dir/h.csv", "/nonexistent-dir/h.csv"},
            {"--toml " + ScratchDir(), "is a directory"},
+           {"--toml " + out, "given to -o"},
+           {"--history " + scenario, "the scenario file"},
        }) {
     INFO(c.args);
     std::remove(out.c_str());
