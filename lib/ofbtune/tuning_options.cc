@@ -104,6 +104,8 @@ void TuningOptions::Validate() const {
   if (max_torque_Nm) CheckPositive(*max_torque_Nm, "max_torque_Nm");
   CheckPositive(torque_penalty, "torque_penalty");
   Require(std::isfinite(min_margin), "tuning option 'min_margin' = " + FormatNumber(min_margin) + ": must be finite");
+  Require(!certify || min_margin > 0.0, "tuning option 'min_margin' = " + FormatNumber(min_margin) +
+                                            ": must be > 0 in certified mode (Theorem 1 certifies margin > 0 only)");
   if (phi1_s) CheckNonNegative(*phi1_s, "phi1_s");
   if (phi2)
     Require(std::isfinite(*phi2) && *phi2 >= 0.0 && *phi2 < 1.0 / 3.0,

@@ -120,7 +120,7 @@ struct TuningOptions {
   /// Only accept candidates whose best margin of (21) >= min_margin (a nonlinear constraint);
   /// the final gains are certified with Ipopt. Default off (the margin is still reported).
   bool certify = false;
-  /// Required best margin of (21) in certified mode. Default 1e-3 (> 0: strictly certified).
+  /// Required best margin of (21) in certified mode. Default 1e-3; must be > 0 when certifying.
   double min_margin = 1.0e-3;
   CertificateDelaySet delay_set = CertificateDelaySet::kBox;  ///< Default box (the theorem's).
   /// Override phi1 (s) / phi2 of the certificate box. Default: from the controller delay(s).

@@ -50,6 +50,7 @@ TEST_CASE("tuning options: defaults are valid and every bad field is named", "[t
   RequireInputError([] { TuningOptions x; x.algorithm = "cobyla"; x.Validate(); }, {"not a known global"});
   RequireInputError([] { TuningOptions x; x.phi2 = 0.4; x.Validate(); }, {"phi2", "1/3"});
   RequireInputError([] { TuningOptions x; x.magnitude_variants = {-1.5}; x.Validate(); }, {"magnitude_variants", "> -1"});
+  RequireInputError([] { TuningOptions x; x.certify = true; x.min_margin = 0.0; x.Validate(); }, {"min_margin", "> 0"});
   // Aliases and NLopt names are both accepted, case-insensitively.
   REQUIRE(FindTuningAlgorithm("isres") != nullptr);
   REQUIRE(FindTuningAlgorithm("nlopt_ln_cobyla")->name == "LN_COBYLA");
