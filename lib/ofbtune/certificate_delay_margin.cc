@@ -44,6 +44,9 @@ DelayMarginResult ComputeDelayMargin(const Gains& gains, const DelayMarginOption
   }
   while (hi - lo > options.relative_tolerance * hi) {
     const double mid = 0.5 * (lo + hi);
+    // No double strictly inside [lo, hi] (lo = 0, hi the smallest denormal: no phi1 > 0
+    // certifies, e.g. K^2 overflows): the bracket cannot shrink further, so stop, not loop forever.
+    if (!(mid > lo && mid < hi)) break;
     (margin(mid) > 0.0 ? lo : hi) = mid;
   }
   r.status = DelayMarginResult::Status::kFound;

@@ -49,6 +49,15 @@ TEST_CASE("delay margin: none when (21) fails without delay; phi2 >= 1/3 rejecte
   CHECK_THROWS_WITH(ComputeDelayMargin(MakeGains(2.0, 110.0, 38.0, 2.0), o), Catch::Contains("Assumption 3"));
 }
 
+TEST_CASE("delay margin: terminates when no phi1 > 0 certifies although phi1 = 0 does") {
+  // K = 4e200: K^2 overflows, so T1 = -inf at every phi1 > 0 while phi1 = 0 certifies (margin
+  // 0.5). The bisection used to halve hi down to the smallest denormal and then loop forever.
+  const DelayMarginResult r = ComputeDelayMargin(MakeGains(1.0, 3e200, 1e200, 1.0), DelayMarginOptions{});
+  CHECK(r.margin_at_zero > 0.0);
+  CHECK(r.phi1_star_s == 0.0);  // no positive delay margin is claimed
+  CHECK(r.evaluations < 2000);
+}
+
 TEST_CASE("region: the best split beats any other split, and matches design.md's planning facts") {
   const DelaySet set = DelaySet::Box(0.012, 2e-4);
   const RegionPoint p = BestSplit(2.0, 150.0, set, 1e-3);
