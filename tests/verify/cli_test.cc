@@ -91,8 +91,12 @@ TEST_CASE("ofbverify check: certified exits 0 with every JSON field, not certifi
 TEST_CASE("ofbverify check: --omega-fixed, --bounds, --scenario box and --profile curve") {
   const std::string gains = Gains();
   const CommandResult fixed = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --omega-fixed --json");
-  REQUIRE((fixed.status == 0 || fixed.status == 1));
-  CHECK(nlohmann::json::parse(fixed.out)["omega"].get<double>() == 0.1);  // the gains file's omega
+  // omega = 0.1 fixed: T1 = 110 - 152 (0.5001 + 2 (0.1)(0.012)(152)) = -21.46 binds, margin -10.94.
+  REQUIRE(fixed.status == 1);
+  const auto jfixed = nlohmann::json::parse(fixed.out);
+  CHECK(jfixed["omega"].get<double>() == 0.1);  // the gains file's omega
+  CHECK(jfixed["omega_fixed"] == true);
+  CHECK(jfixed["binding_term"] == "T1");
   const std::string bounds = WriteScratch("bounds.json", R"({"W_bar": 2, "epsilon_bar": 0.1, "d_bar": 0.3, "xdd_bar": 3})");
   const CommandResult withb = Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --bounds " + bounds + " --json");
   REQUIRE(withb.status == 0);
