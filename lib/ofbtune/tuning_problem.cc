@@ -280,15 +280,15 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
   Gains g = base_gains();
   g.alpha = std::exp(x[0]);  // decision vector in log space
   const double k = std::exp(x[1]);
+  if (options_.tune_adaptation) {
+    g.gamma_w = {std::exp(x[2])};
+    g.gamma_v1 = {std::exp(x[3])};
+    g.gamma_v2 = {std::exp(x[4])};
+  }
   if (!certificate_unavailable_.empty()) {
     // No certificate possible: an even split (it does not change the simulation).
     g.k3 = options_.k3_fraction * k;
     g.k1 = g.k2 = 0.5 * (k - g.k3);
-    if (options_.tune_adaptation) {
-      g.gamma_w = {std::exp(x[2])};
-      g.gamma_v1 = {std::exp(x[3])};
-      g.gamma_v2 = {std::exp(x[4])};
-    }
     if (margin) *margin = BestMargin{-std::numeric_limits<double>::infinity(), false, g.omega, g.psi.value_or(0.0), {}};
     return g;
   }
@@ -298,11 +298,6 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
   g.k3 = split.k3;
   if (std::isfinite(split.margin.omega) && split.margin.omega > 0.0) g.omega = split.margin.omega;
   if (std::isfinite(split.margin.psi) && split.margin.psi > 0.0) g.psi = split.margin.psi;
-  if (options_.tune_adaptation) {
-    g.gamma_w = {std::exp(x[2])};
-    g.gamma_v1 = {std::exp(x[3])};
-    g.gamma_v2 = {std::exp(x[4])};
-  }
   if (margin) *margin = split.margin;
   return g;
 }
