@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -30,11 +31,14 @@
 namespace ofbtune {
 namespace {
 
-volatile std::sig_atomic_t g_interrupted = 0;
+// Lock-free atomic, not volatile sig_atomic_t: the handler may run on a simulation worker thread
+// while the search thread polls the flag.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT flag must be async-signal-safe");
 // First Ctrl-C: finish with the best so far; the handler then steps aside, so that a second
 // Ctrl-C aborts at once (signal() is async-signal-safe).
 extern "C" void OnSigint(int) {
-  g_interrupted = 1;
+  g_interrupted.store(true);
   std::signal(SIGINT, SIG_DFL);
 }
 
@@ -278,9 +282,9 @@ int RunTune(int argc, char** argv) {
                 (o.certify ? ", certified mode" : ""));
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
-  callbacks.should_stop = [] { return g_interrupted != 0; };
+  callbacks.should_stop = [] { return g_interrupted.load(); };
   callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return RunCertifier(g, set, o); };
-  g_interrupted = 0;
+  g_interrupted.store(false);
   struct sigaction action {}, previous {};
   action.sa_handler = OnSigint;
   sigemptyset(&action.sa_mask);
