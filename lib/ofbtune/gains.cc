@@ -87,7 +87,7 @@ Gains ReadGainsFile(const std::string& path) {
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax errors and numbers out of range (2e400)
     throw InputError(path + ": not valid JSON: " + e.what());
   }
   return GainsFromJson(json, path);

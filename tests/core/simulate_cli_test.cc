@@ -46,6 +46,10 @@ TEST_CASE("simulate --gains overrides the scenario's gains", "[cli]") {
   auto typo = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --gains " + gains);
   CHECK(typo.status == 2);
   CHECK_THAT(typo.err, Catch::Contains("unknown key 'aplha'"));
+  WriteFileAtomically(gains, R"({"alpha": 2e400, "k1": 120, "k2": 60, "k3": 20, "omega": 0.1, "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
+  auto huge = Shell(Ofbtune() + " simulate " + Scen("table1-row2") + " --gains " + gains);
+  CHECK(huge.status == 2);
+  CHECK_THAT(huge.err, Catch::Contains("not valid JSON"));
 }
 
 TEST_CASE("simulate writes the CSV time series and the plot", "[cli]") {
