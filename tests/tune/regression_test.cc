@@ -3,35 +3,15 @@
 // tests/tune/make_golden.sh with the same command line) times (1 + rel_tol). A change that
 // worsens the tuner fails here; one that improves it by more than the tolerance is reported so
 // that the golden values can be regenerated.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
-#include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
-namespace {
+#include "../cli_util.h"
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json RunJson(const std::string& command, int* status) {
-  std::string out = "/tmp/ofbtune-regression-" + std::to_string(::getpid()) + ".json";
-  int raw = std::system((command + " > " + out + " 2> /dev/null").c_str());
-  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::string text = Slurp(out);
-  std::remove(out.c_str());
-  return nlohmann::json::parse(text);
-}
-
-}  // namespace
+using ofbtune::testing::CommandResult;
+using ofbtune::testing::RunCommand;
+using ofbtune::testing::Slurp;
 
 TEST_CASE("tune regression: each Table I row reaches its golden cost on a short budget", "[tune][regression]") {
   const std::string source = OFBTUNE_SOURCE_DIR;
@@ -44,10 +24,10 @@ TEST_CASE("tune regression: each Table I row reaches its golden cost on a short 
       std::string command = std::string(OFBTUNE_BINARY_DIR) + "/bin/ofbtune tune " + source +
                             "/scenarios/paper/table1-row" + std::to_string(row) + ".toml " + args +
                             (std::string(mode) == "certified" ? " --certify" : "");
-      int status = -1;
-      nlohmann::json j = RunJson(command, &status);
-      INFO(mode << " row " << row << ": " << command);
-      REQUIRE(status == 0);
+      CommandResult r = RunCommand(command);
+      INFO(mode << " row " << row << ": " << command << "\n" << r.err);
+      REQUIRE(r.status == 0);
+      const nlohmann::json j = nlohmann::json::parse(r.out);
       const double cost = j["gains_file"]["metadata"]["cost"];
       INFO("cost " << cost << ", golden " << expected);
       CHECK(cost <= expected * (1.0 + tol));
