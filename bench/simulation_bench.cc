@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "ofbtune/scenario_file.h"
-#include "ofbtune/simulator.h"
+#include "ofbtune/io/scenario_file.h"
+#include "ofbtune/simulation/simulator.h"
 
 using namespace ofbtune;
 

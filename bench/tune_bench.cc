@@ -10,7 +10,7 @@
 #include <string>
 
 #include "ofbtune/nlopt/tuner.h"
-#include "ofbtune/scenario_file.h"
+#include "ofbtune/io/scenario_file.h"
 
 using namespace ofbtune;
 

@@ -15,8 +15,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "ofbtune/certificate.h"
-#include "ofbtune/certificate_region.h"
+#include "ofbtune/certificate/certificate.h"
+#include "ofbtune/certificate/region.h"
 #include "ofbtune/ipopt/certifier.h"
 
 extern char** environ;

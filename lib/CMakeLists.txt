@@ -1,10 +1,14 @@
-# ofbtune::core — simulation, scenarios, gains, the certificate model. No solver headers.
-file(GLOB OFBTUNE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/*.cc)
-# Developers working on one part may leave out another's files: -DOFBTUNE_CORE_EXCLUDE_REGEX=...
-set(OFBTUNE_CORE_EXCLUDE_REGEX "" CACHE STRING "Regex of core sources to leave out (development only)")
-if(OFBTUNE_CORE_EXCLUDE_REGEX)
-  list(FILTER OFBTUNE_CORE_SOURCES EXCLUDE REGEX "${OFBTUNE_CORE_EXCLUDE_REGEX}")
-endif()
+# The library, by domain (lib/ofbtune/<domain>/, internals in <domain>/detail/):
+#   ofbtune::core  — model/, io/, simulation/, certificate/, tuning/ and error.h. No solver headers.
+#   ofbtune::ipopt — ipopt/: the Ipopt certifier (Ipopt headers stay inside its .cc files).
+#   ofbtune::nlopt — nlopt/: the NLopt tuner.
+# lib/cli/ holds helpers that only the command-line tools use (not part of the library).
+set(OFBTUNE_CORE_DOMAINS model io simulation certificate tuning)
+set(OFBTUNE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/error.cc)
+foreach(domain ${OFBTUNE_CORE_DOMAINS})
+  file(GLOB_RECURSE domain_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/${domain}/*.cc)
+  list(APPEND OFBTUNE_CORE_SOURCES ${domain_sources})
+endforeach()
 add_library(ofbtune_core STATIC ${OFBTUNE_CORE_SOURCES})
 add_library(ofbtune::core ALIAS ofbtune_core)
 target_include_directories(ofbtune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,20 +19,21 @@ target_link_libraries(ofbtune_core
 target_compile_definitions(ofbtune_core PUBLIC OFBTUNE_VERSION="${PROJECT_VERSION}")
 ofbtune_set_warnings(ofbtune_core)
 
-# ofbtune::ipopt — the Ipopt adapter (certifier NLP). Ipopt headers stay inside its .cc files.
-file(GLOB OFBTUNE_IPOPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/ipopt/*.cc)
-if(OFBTUNE_IPOPT_SOURCES)
-  add_library(ofbtune_ipopt STATIC ${OFBTUNE_IPOPT_SOURCES})
-  add_library(ofbtune::ipopt ALIAS ofbtune_ipopt)
-  target_link_libraries(ofbtune_ipopt PUBLIC ofbtune::core PRIVATE PkgConfig::IPOPT)
-  ofbtune_set_warnings(ofbtune_ipopt)
-endif()
+file(GLOB_RECURSE OFBTUNE_IPOPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/ipopt/*.cc)
+add_library(ofbtune_ipopt STATIC ${OFBTUNE_IPOPT_SOURCES})
+add_library(ofbtune::ipopt ALIAS ofbtune_ipopt)
+target_link_libraries(ofbtune_ipopt PUBLIC ofbtune::core PRIVATE PkgConfig::IPOPT)
+ofbtune_set_warnings(ofbtune_ipopt)
 
-# ofbtune::nlopt — the NLopt adapter (tuner search and the small certificate solves).
-file(GLOB OFBTUNE_NLOPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/nlopt/*.cc)
-if(OFBTUNE_NLOPT_SOURCES)
-  add_library(ofbtune_nlopt STATIC ${OFBTUNE_NLOPT_SOURCES})
-  add_library(ofbtune::nlopt ALIAS ofbtune_nlopt)
-  target_link_libraries(ofbtune_nlopt PUBLIC ofbtune::core PRIVATE NLopt::nlopt_cxx)
-  ofbtune_set_warnings(ofbtune_nlopt)
-endif()
+file(GLOB_RECURSE OFBTUNE_NLOPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/nlopt/*.cc)
+add_library(ofbtune_nlopt STATIC ${OFBTUNE_NLOPT_SOURCES})
+add_library(ofbtune::nlopt ALIAS ofbtune_nlopt)
+target_link_libraries(ofbtune_nlopt PUBLIC ofbtune::core PRIVATE NLopt::nlopt_cxx)
+ofbtune_set_warnings(ofbtune_nlopt)
+
+# Command-line helpers (gnuplot plots): used by tuner/, verify/, not installed.
+file(GLOB OFBTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/ofbtune_cli/*.cc)
+add_library(ofbtune_cli STATIC ${OFBTUNE_CLI_SOURCES})
+target_include_directories(ofbtune_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(ofbtune_cli PUBLIC ofbtune::core)
+ofbtune_set_warnings(ofbtune_cli)

@@ -1,12 +1,17 @@
 include(Catch)
-# One Catch2 executable per test directory (tests/ mirrors lib/ by concept); every *_test.cc in
-# the directory belongs to it. ofbtune_add_test(NAME DIR LIBS...)
-function(ofbtune_add_test name dir)
+# One Catch2 executable per test directory; tests/ mirrors lib/ofbtune/ by domain (model, io,
+# simulation, certificate, tuning, ipopt, nlopt) plus cli/ for the end-to-end runs of the
+# programs. Every *_test.cc in a directory belongs to its executable.
+add_library(ofbtune_catch_main OBJECT catch_main.cc)
+target_link_libraries(ofbtune_catch_main PRIVATE Catch2::Catch2)
+
+function(ofbtune_add_test dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc)
   if(NOT sources)
     return()
   endif()
-  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/catch_main.cc ${sources})
+  set(name ${dir}_tests)
+  add_executable(${name} $<TARGET_OBJECTS:ofbtune_catch_main> ${sources})
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARGN})
   target_compile_definitions(${name} PRIVATE
     OFBTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OFBTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -14,13 +19,13 @@ function(ofbtune_add_test name dir)
   catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT 600)
 endfunction()
 
-ofbtune_add_test(core_tests core ofbtune::core)
-add_dependencies(core_tests ofbtune)  # the CLI tests run build/bin/ofbtune
-if(TARGET ofbtune_ipopt)
-  ofbtune_add_test(verify_tests verify ofbtune::core ofbtune::ipopt)
-  add_dependencies(verify_tests ofbverify)  # the CLI tests run build/bin/ofbverify
-endif()
-if(TARGET ofbtune_nlopt AND TARGET ofbtune_ipopt)
-  ofbtune_add_test(tune_tests tune ofbtune::core ofbtune::nlopt ofbtune::ipopt)
-  add_dependencies(tune_tests ofbtune ofbverify)  # end-to-end: export -> simulate / check
-endif()
+ofbtune_add_test(model ofbtune::core)
+ofbtune_add_test(io ofbtune::core)
+ofbtune_add_test(simulation ofbtune::core)
+ofbtune_add_test(certificate ofbtune::core ofbtune::ipopt)  # cross-checked against the Ipopt certifier
+ofbtune_add_test(tuning ofbtune::core)
+ofbtune_add_test(ipopt ofbtune::core ofbtune::ipopt)
+ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
+add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
+ofbtune_add_test(cli ofbtune::core ofbtune::ipopt)
+add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs

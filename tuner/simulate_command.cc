@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "ofbtune/atomic_file.h"
+#include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
-#include "ofbtune/gnuplot.h"
-#include "ofbtune/scenario_file.h"
-#include "ofbtune/simulator.h"
+#include "ofbtune_cli/gnuplot.h"
+#include "ofbtune/io/scenario_file.h"
+#include "ofbtune/simulation/simulator.h"
 
 namespace ofbtune {
 namespace {

@@ -17,16 +17,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "ofbtune/atomic_file.h"
+#include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
-#include "ofbtune/gnuplot.h"
+#include "ofbtune_cli/gnuplot.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
-#include "ofbtune/number_list.h"
-#include "ofbtune/scenario_file.h"
-#include "ofbtune/tuning_options.h"
-#include "ofbtune/tuning_problem.h"
-#include "ofbtune/tuning_summary.h"
+#include "ofbtune/io/number_list.h"
+#include "ofbtune/io/scenario_file.h"
+#include "ofbtune/tuning/options.h"
+#include "ofbtune/tuning/problem.h"
+#include "ofbtune/tuning/summary.h"
 
 namespace ofbtune {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ofbtune/atomic_file.h"
+#include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 
 namespace ofbverify {

@@ -5,9 +5,9 @@
 #include "bounds_file.h"
 #include "commands.h"
 #include "ofbtune/error.h"
-#include "ofbtune/gains.h"
+#include "ofbtune/model/gains.h"
 #include "ofbtune/ipopt/certifier.h"
-#include "ofbtune/scenario_file.h"
+#include "ofbtune/io/scenario_file.h"
 
 namespace ofbverify {
 

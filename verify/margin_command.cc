@@ -3,9 +3,9 @@
 #include <iostream>
 
 #include "commands.h"
-#include "ofbtune/certificate_delay_margin.h"
+#include "ofbtune/certificate/delay_margin.h"
 #include "ofbtune/error.h"
-#include "ofbtune/gains.h"
+#include "ofbtune/model/gains.h"
 #include "ofbtune/ipopt/certifier.h"
 
 namespace ofbverify {

@@ -4,10 +4,10 @@
 #include <iostream>
 
 #include "commands.h"
-#include "ofbtune/atomic_file.h"
-#include "ofbtune/certificate_region.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/certificate/region.h"
 #include "ofbtune/error.h"
-#include "ofbtune/gnuplot.h"
+#include "ofbtune_cli/gnuplot.h"
 #include "region_plot.h"
 
 namespace ofbverify {

@@ -3,7 +3,7 @@
 // certifiable part (margin > 0) marked and its border (margin = 0) drawn thick. Drawn by gnuplot.
 #include <string>
 
-#include "ofbtune/certificate_region.h"
+#include "ofbtune/certificate/region.h"
 
 namespace ofbverify {
 

@@ -5,9 +5,9 @@
 #include <limits>
 #include <sstream>
 
-#include "ofbtune/certificate_model.h"
+#include "ofbtune/certificate/condition_terms.h"
 #include "ofbtune/error.h"
-#include "ofbtune/ipopt/certifier_problem.h"
+#include "ofbtune/ipopt/detail/certifier_problem.h"
 
 namespace ofbtune {
 namespace {

@@ -5,8 +5,8 @@
 #include <optional>
 #include <string>
 
-#include "ofbtune/certificate.h"
-#include "ofbtune/ipopt/ipopt_solve.h"
+#include "ofbtune/certificate/certificate.h"
+#include "ofbtune/ipopt/detail/ipopt_solve.h"
 
 namespace ofbtune {
 

@@ -5,8 +5,8 @@
 // here: only the .cc includes <nlopt.hpp>.
 #include <functional>
 
-#include "ofbtune/tuning_problem.h"
-#include "ofbtune/tuning_summary.h"
+#include "ofbtune/tuning/problem.h"
+#include "ofbtune/tuning/summary.h"
 
 namespace ofbtune {
 

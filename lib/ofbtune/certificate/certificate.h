@@ -1,0 +1,141 @@
+#pragma once
+// Theorem 1's sufficient condition (21) (design.md §3): the terms T1, T2, T3, the constants
+// zeta1, zeta3, the margin, and the fast best-margin evaluator used by the tuner. Solver-free;
+// the Ipopt certifier that issues certificates is in ofbtune/ipopt/certifier.h.
+// INTERFACE CONTRACT shared by ofbverify and ofbtune tune: extend, do not rename.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/model/delay_profile.h"
+#include "ofbtune/model/gains.h"
+
+namespace ofbtune {
+
+/// One (tau, d tau/dt) pair of a delay set.
+struct DelayPoint {
+  double tau_s = 0.0;
+  double rate = 0.0;
+};
+
+/// The set D of (tau, tau_dot) pairs the infima of (21) run over.
+struct DelaySet {
+  enum class Kind { kBox, kCurve };
+  Kind kind = Kind::kBox;
+  double phi1_s = 0.0;  ///< max tau (box: 0 <= tau <= phi1)
+  double phi2 = 0.0;    ///< max |tau_dot| (box: |tau_dot| <= phi2 < 1/3, Assumption 3)
+  std::vector<DelayPoint> points;  ///< curve: the reachable pairs (tau(t), tau_dot(t))
+  /// Added by issue 3. Curve: where the worst cases of (21) can sit, for any gains and (omega,
+  /// psi); gain-independent, so Curve() fills it once and every evaluation of the curve is
+  /// O(log n). Empty (the default) = search every point. Reset it (`worst_case = {}`) or call
+  /// IndexWorstCases() after editing `points`.
+  struct WorstCaseIndex {
+    std::vector<int> t1_envelope;  ///< T1EnvelopeIndices(points), by increasing tau
+    std::vector<double> t1_breaks;  ///< x where envelope line i+1 overtakes line i (x = 4 K omega)
+    int t3_worst = -1;              ///< T3WorstIndex(points)
+    bool empty() const { return t1_envelope.empty(); }
+  };
+  WorstCaseIndex worst_case;
+  /// Fills worst_case from points (curve only).
+  void IndexWorstCases();
+
+  /// {0 <= tau <= phi1, |tau_dot| <= phi2}; throws InputError if phi1 < 0, phi2 < 0 or
+  /// phi2 >= 1/3 (Assumption 3), or either is not finite.
+  static DelaySet Box(double phi1_s, double phi2);
+  /// The curve {(tau(t), tau_dot(t))} of a profile over one period (sinusoid) or [0, duration_s]
+  /// (table, constant), sampled at `samples` points; phi1, phi2 are its bounds.
+  /// (Issue 3 details: a sinusoid covers min(one period, duration_s), `samples` equally spaced
+  /// points plus the exact extremes of tau and tau_dot inside; a table gives the exact end points
+  /// of each linear piece, a constant one point. Throws InputError if the profile is invalid over
+  /// the run or its phi2 >= 1/3, Assumption 3.)
+  static DelaySet Curve(const DelayProfile& profile, double duration_s, int samples = 2001);
+
+  /// Throws InputError unless the set is usable: finite, phi1 >= 0, 0 <= phi2 < 1/3
+  /// (Assumption 3); a curve needs >= 1 point, every tau >= 0 and |tau_dot| <= phi2.
+  void Validate() const;
+  /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...".
+  std::string Describe() const;
+};
+
+/// Indices of the points that can attain inf T1 for SOME gains and omega > 0. T1 at p is
+/// k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x) with x = 4 K omega >= 0, so only the upper envelope
+/// of the lines x -> |tau_dot_p| + tau_p x on [0, inf) matters; ordered by increasing tau.
+std::vector<int> T1EnvelopeIndices(const std::vector<DelayPoint>& points);
+/// Index of the point with the smallest (1 - tau_dot)/(2 tau) over tau > 0: inf T3 sits there for
+/// every (omega, psi). -1 if no point has tau > 0 (then T3 = +inf).
+int T3WorstIndex(const std::vector<DelayPoint>& points);
+
+/// Analysis constants of (21) beyond the gains.
+struct CertificateOptions {
+  std::optional<double> omega_fixed;  ///< fix omega (else it is optimised with psi)
+  double L1 = 0.0;                    ///< optional additions to zeta1, zeta3 (design.md §3)
+  double L3 = 0.0;
+  // --- Added by issue 3 (defaults documented; Validate() names field, value and rule). ---
+  /// Search range of omega (both evaluators use the same range, so they agree). Default
+  /// [1e-9, 1e9]: the sup over omega > 0 is attained inside it for every delay > 0.
+  double omega_min = 1.0e-9;
+  double omega_max = 1.0e9;
+  /// Search range of psi. Default [1e-6, 1e6]. psi only reaches psi_min when T3 = +inf
+  /// (a delay set with tau = 0 only), where the sup of T2 = alpha - psi^2/2 is not attained.
+  double psi_min = 1.0e-6;
+  double psi_max = 1.0e6;
+  /// Ipopt only: start point (default: the fast evaluator's optimum). The gains file's omega,
+  /// psi go here in `ofbverify check`.
+  std::optional<double> omega_start, psi_start;
+  /// Ipopt only: a box is handed to Ipopt as this many tau levels x this many tau_dot levels
+  /// (corners included), so the certifier locates the worst case itself. Default 5, >= 2.
+  int box_grid = 5;
+
+  /// Throws InputError naming the field, its value and the rule: 0 <= L1, L3 finite;
+  /// 0 < omega_min < omega_max finite; 0 < psi_min < psi_max finite; omega_fixed in
+  /// [omega_min, omega_max]; starts > 0; box_grid >= 2.
+  void Validate() const;
+};
+
+/// (21) evaluated at given gains, omega, psi over a delay set.
+struct ConditionTerms {
+  double T1 = 0.0, T2 = 0.0, T3 = 0.0;  ///< infima over D of T1, T3; T2 as is
+  double rhs = 0.0;                     ///< (zeta1^2 + zeta3^2) / (4 k2)
+  double zeta1 = 0.0, zeta3 = 0.0;
+  double margin = 0.0;                  ///< 1/2 min(T1, T2, T3) - rhs
+  int binding_term = 0;                 ///< 1, 2 or 3: the smallest of T1, T2, T3
+  DelayPoint worst_T1, worst_T3;        ///< where the infima are attained
+  /// Added by issue 3: bit (i-1) set when Ti is within 1e-6 max(1, |min|) of the smallest term.
+  /// At a free optimum T1 = T2 = T3 (all three bind); binding_term is the strict argmin.
+  int active_mask = 0;
+};
+
+/// Evaluates (21) for fixed omega, psi (design.md §3 formulas, exactly).
+ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, const DelaySet& set,
+                                 const CertificateOptions& options = {});
+
+/// The best margin over (omega, psi) (or psi alone when options.omega_fixed): the fast evaluator
+/// the tuner calls thousands of times (microseconds, thread-safe, no solver).
+struct BestMargin {
+  double margin = 0.0;
+  bool certified = false;  ///< margin > 0
+  double omega = 0.0, psi = 0.0;
+  ConditionTerms terms;    ///< at (omega, psi)
+};
+BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options = {});
+
+/// The best split of k = k1 + k2 + k3 at (alpha, k), shared by `ofbverify region` and the tuner:
+/// k3 = k3_fraction * k (it enters (21) only through k and must stay > 0), and f = k1 / (k1 + k2)
+/// maximises ComputeBestMargin, found by golden-section search on (0, 1) to 1e-11 (the margin is
+/// unimodal in f: T1 grows with k1, the right-hand side (zeta1^2 + zeta3^2)/(4 k2) with 1/k2).
+/// Returns the best margin at the split; *split (if given) gets alpha, k1, k2, k3 and default
+/// values elsewhere. A non-finite margin counts as -infinity in the search.
+BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, double k3_fraction,
+                                  const CertificateOptions& options = {}, Gains* split = nullptr);
+
+/// beta of (28): 1/2 min(T1, T2, T3) at the terms' (omega, psi).
+double Beta(const ConditionTerms& terms);
+/// beta2 after (31): min(beta - rhs, inf_D (1 - tau_dot)/(4 tau), inf_D omega (1 - tau_dot)(k + alpha)).
+double Beta2(const Gains& gains, double omega, const DelaySet& set, const ConditionTerms& terms);
+
+/// "T1", "T2" or "T3".
+std::string TermName(int binding_term);
+/// "T1", "T1 = T2 = T3", ... from ConditionTerms::active_mask.
+std::string ActiveTermsName(int active_mask);
+
+}  // namespace ofbtune

@@ -1,0 +1,97 @@
+#include "ofbtune/certificate/region.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+
+GridAxis GridAxis::Parse(const std::string& text, const std::string& flag) {
+  GridAxis a;
+  char tail = 0;
+  double n = 0.0;
+  const int got = std::sscanf(text.c_str(), "%lf:%lf:%lf%c", &a.lo, &a.hi, &n, &tail);
+  Require(got == 3 && std::isfinite(a.lo) && std::isfinite(a.hi) && n == std::floor(n) && n < 1e6,
+          flag + " '" + text + "' is malformed; expected LO:HI:N with numbers LO <= HI and a whole N >= 1, e.g. 0.5:10:50");
+  a.n = static_cast<int>(n);
+  a.Validate(flag);
+  return a;
+}
+
+void GridAxis::Validate(const std::string& flag) const {
+  Require(n >= 1 && lo <= hi, flag + " " + FormatNumber(lo) + ":" + FormatNumber(hi) + ":" + std::to_string(n) +
+                                  " is an empty grid; it needs N >= 1 points and LO <= HI");
+  Require(lo > 0.0, flag + " starts at " + FormatNumber(lo) + "; gains must be > 0");
+}
+
+std::vector<double> GridAxis::Values() const {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : lo + (hi - lo) * i / (n - 1));
+  return v;
+}
+
+void RegionOptions::Validate() const {
+  alpha.Validate("--alpha");
+  k.Validate("--k");
+  DelaySet::Box(phi1_s, phi2);  // phi1 >= 0, 0 <= phi2 < 1/3 (Assumption 3)
+  Require(k3_fraction > 0.0 && k3_fraction < 0.5,
+          "region options: k3_fraction = " + FormatNumber(k3_fraction) + " must be in (0, 0.5)");
+  certificate.Validate();
+}
+
+RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
+                      const CertificateOptions& options) {
+  Gains g;
+  const BestMargin best = ComputeBestSplitMargin(alpha, k, set, k3_fraction, options, &g);
+  RegionPoint p;
+  p.alpha = alpha;
+  p.k = k;
+  p.k1 = g.k1;
+  p.k2 = g.k2;
+  p.k3 = g.k3;
+  p.margin = best.margin;
+  p.omega = best.omega;
+  p.psi = best.psi;
+  p.binding_term = best.terms.binding_term;
+  p.certified = best.certified;
+  return p;
+}
+
+RegionResult ComputeRegion(const RegionOptions& options) {
+  options.Validate();
+  const DelaySet set = DelaySet::Box(options.phi1_s, options.phi2);
+  RegionResult out;
+  out.alpha_n = options.alpha.n;
+  out.k_n = options.k.n;
+  for (double k : options.k.Values())
+    for (double alpha : options.alpha.Values()) {
+      RegionPoint p = BestSplit(alpha, k, set, options.k3_fraction, options.certificate);
+      out.certified_count += p.certified;
+      if (out.points.empty() || p.margin > out.best.margin) out.best = p;
+      out.points.push_back(p);
+    }
+  return out;
+}
+
+std::string RegionResult::BriefReport() const {
+  std::ostringstream s;
+  s << certified_count << " of " << points.size() << " grid points certifiable; best margin "
+    << FormatNumber(best.margin) << " at alpha = " << FormatNumber(best.alpha) << ", k = " << FormatNumber(best.k)
+    << " (k1 = " << FormatNumber(best.k1) << ", k2 = " << FormatNumber(best.k2) << ", k3 = " << FormatNumber(best.k3)
+    << ")";
+  return s.str();
+}
+
+std::string RegionResult::Csv() const {
+  std::ostringstream s;
+  s.precision(12);
+  s << "alpha,k,k1,k2,k3,margin,certified,omega,psi,binding_term\n";
+  for (const auto& p : points)
+    s << p.alpha << "," << p.k << "," << p.k1 << "," << p.k2 << "," << p.k3 << "," << p.margin << ","
+      << (p.certified ? 1 : 0) << "," << p.omega << "," << p.psi << ",T" << p.binding_term << "\n";
+  return s.str();
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,290 @@
+#include "ofbtune/io/scenario_file.h"
+
+#include <cmath>
+#include <set>
+#include <toml++/toml.h>
+
+#include "ofbtune/io/files.h"
+#include "ofbtune/error.h"
+#include "ofbtune/model/plant.h"
+
+namespace ofbtune {
+namespace {
+
+// Reads the keys of one TOML table, checking types, and reports any key it was not asked for.
+class TableReader {
+ public:
+  TableReader(const toml::table* table, std::string source, std::string name)
+      : table_(table), source_(std::move(source)), name_(std::move(name)) {}
+
+  bool present() const { return table_ != nullptr; }
+  bool has(const std::string& key) const { return table_ && table_->contains(key); }
+
+  std::optional<double> Number(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) return *v;
+    throw Error(key, *node, "must be a number");
+  }
+  std::optional<std::int64_t> Integer(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    if (node->is_integer()) return node->value<std::int64_t>();
+    throw Error(key, *node, "must be an integer");
+  }
+  std::optional<std::string> String(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    if (node->is_string()) return node->value<std::string>();
+    throw Error(key, *node, "must be a string");
+  }
+  std::optional<std::vector<double>> Numbers(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    const toml::array* a = node->as_array();
+    if (!a) throw Error(key, *node, "must be an array of numbers");
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, "must hold only numbers");
+      out.push_back(*e.value<double>());
+    }
+    return out;
+  }
+  /// A number or an array of numbers (Gamma: scalar or diagonal).
+  std::optional<std::vector<double>> NumberOrNumbers(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    if (node->is_array()) return Numbers(key);
+    return std::vector<double>{*Number(key)};
+  }
+  std::optional<Eigen::MatrixXd> Matrix(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    const toml::array* rows = node->as_array();
+    if (!rows || rows->empty()) throw Error(key, *node, "must be an array of rows (arrays of numbers)");
+    std::vector<std::vector<double>> values;
+    for (const auto& r : *rows) {
+      const toml::array* row = r.as_array();
+      if (!row) throw Error(key, r, "must be an array of rows (arrays of numbers)");
+      values.emplace_back();
+      for (const auto& e : *row) {
+        if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, "must hold only numbers");
+        values.back().push_back(*e.value<double>());
+      }
+      if (values.back().size() != values.front().size()) throw Error(key, r, "rows must all have the same length");
+    }
+    Eigen::MatrixXd m(values.size(), values.front().size());
+    for (size_t i = 0; i < values.size(); ++i)
+      for (size_t j = 0; j < values[i].size(); ++j) m(i, j) = values[i][j];
+    return m;
+  }
+  /// Throws for the first key of the table that was never asked for.
+  void RejectUnknown(const std::vector<std::string>& allowed) const {
+    if (!table_) return;
+    for (const auto& [key, node] : *table_) {
+      if (used_.count(std::string(key.str()))) continue;
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError(source_ + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + std::string(key.str()) +
+                       "' in [" + name_ + "] (allowed: " + list + ")");
+    }
+  }
+  std::string where(const std::string& key) const {
+    const toml::node* node = table_ ? table_->get(key) : nullptr;
+    return source_ + (node ? ":" + std::to_string(node->source().begin.line) : "") + ": " + name_ + "." + key;
+  }
+
+ private:
+  const toml::node* Find(const std::string& key) {
+    used_.insert(key);
+    return table_ ? table_->get(key) : nullptr;
+  }
+  InputError Error(const std::string& key, const toml::node& node, const std::string& rule) const {
+    return InputError(source_ + ":" + std::to_string(node.source().begin.line) + ": " + name_ + "." + key + " " + rule);
+  }
+  const toml::table* table_;
+  std::string source_, name_;
+  std::set<std::string> used_;
+};
+
+const toml::table* SubTable(const toml::table& root, const std::string& key, const std::string& source) {
+  const toml::node* node = root.get(key);
+  if (!node) return nullptr;
+  if (!node->is_table())
+    throw InputError(source + ":" + std::to_string(node->source().begin.line) + ": '" + key + "' must be a table");
+  return node->as_table();
+}
+
+std::vector<double> Scaled(std::vector<double> v, double factor) {
+  for (double& x : v) x *= factor;
+  return v;
+}
+
+DelayProfile ReadDelay(TableReader& r, const std::string& source) {
+  std::string kind = r.String("kind").value_or("sinusoid");
+  DelayProfile profile;
+  if (kind == "constant") {
+    profile = DelayProfile::Constant(r.Number("offset_ms").value_or(0.0) * 1e-3);
+    r.RejectUnknown({"kind", "offset_ms"});
+  } else if (kind == "sinusoid") {
+    profile = DelayProfile::Sinusoid(r.Number("amplitude_ms").value_or(0.0) * 1e-3, r.Number("frequency").value_or(0.0),
+                                     r.Number("offset_ms").value_or(0.0) * 1e-3);
+    r.RejectUnknown({"kind", "amplitude_ms", "frequency", "offset_ms"});
+  } else if (kind == "table") {
+    auto times = r.Numbers("times_s");
+    auto delays = r.Numbers("delay_ms");
+    Require(times && delays, r.where("kind") + " = 'table' needs times_s and delay_ms arrays");
+    profile = DelayProfile::Table(*times, Scaled(*delays, 1e-3));
+    r.RejectUnknown({"kind", "times_s", "delay_ms"});
+  } else {
+    throw InputError(r.where("kind") + " = '" + kind + "' is unknown (allowed: constant, sinusoid, table)");
+  }
+  (void)source;
+  return profile;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+  for (const auto& [key, node] : root) {
+    static const std::set<std::string> sections{"scenario", "plant", "trajectory", "delay", "observer",
+                                                "gains", "sensor", "integrator"};
+    if (!sections.count(std::string(key.str())))
+      throw InputError(source + ":" + std::to_string(node.source().begin.line) + ": unknown section [" +
+                       std::string(key.str()) + "] (allowed: scenario, plant, trajectory, delay, observer, gains, sensor, integrator)");
+  }
+  Scenario s;
+  s.source = source;
+  {
+    TableReader r(SubTable(root, "scenario", source), source, "scenario");
+    s.name = r.String("name").value_or(source);
+    s.duration_s = r.Number("duration_s").value_or(s.duration_s);
+    s.sample_rate_hz = r.Number("sample_rate_hz").value_or(s.sample_rate_hz);
+    s.divergence_bound = r.Number("divergence_bound").value_or(s.divergence_bound);
+    r.RejectUnknown({"name", "duration_s", "sample_rate_hz", "divergence_bound"});
+  }
+  int n = 2;
+  {
+    TableReader r(SubTable(root, "plant", source), source, "plant");
+    s.plant.model = r.String("model").value_or(s.plant.model);
+    n = PlantDof(s.plant.model);
+    if (s.plant.model == "pendulum") {  // one-link defaults
+      s.plant.friction = {0.1};
+      s.plant.disturbance_amplitude = {0.05};
+      s.plant.initial_position = {0.0};
+      s.plant.initial_velocity = {0.0};
+      s.trajectory.amplitude_rad = {40.0 / kDegreesPerRadian};
+    }
+    s.plant.p = r.Numbers("p").value_or(s.plant.p);
+    s.plant.friction = r.Numbers("friction").value_or(s.plant.friction);
+    s.plant.disturbance_amplitude = r.Numbers("disturbance_amplitude").value_or(s.plant.disturbance_amplitude);
+    s.plant.disturbance_frequency = r.Number("disturbance_frequency").value_or(s.plant.disturbance_frequency);
+    s.plant.initial_position = r.Numbers("initial_position").value_or(s.plant.initial_position);
+    s.plant.initial_velocity = r.Numbers("initial_velocity").value_or(s.plant.initial_velocity);
+    s.plant.mass = r.Number("mass").value_or(s.plant.mass);
+    s.plant.length = r.Number("length").value_or(s.plant.length);
+    s.plant.gravity = r.Number("gravity").value_or(s.plant.gravity);
+    s.plant.torque_limit = r.Numbers("torque_limit_Nm").value_or(s.plant.torque_limit);
+    r.RejectUnknown({"model", "p", "friction", "disturbance_amplitude", "disturbance_frequency", "initial_position",
+                     "initial_velocity", "mass", "length", "gravity", "torque_limit_Nm"});
+  }
+  {
+    TableReader r(SubTable(root, "trajectory", source), source, "trajectory");
+    s.trajectory.kind = r.String("kind").value_or(s.trajectory.kind);
+    if (auto a = r.Numbers("amplitude_deg")) s.trajectory.amplitude_rad = Scaled(*a, 1.0 / kDegreesPerRadian);
+    s.trajectory.frequency = r.Number("frequency").value_or(s.trajectory.frequency);
+    s.trajectory.ramp = r.Number("ramp").value_or(s.trajectory.ramp);
+    r.RejectUnknown({"kind", "amplitude_deg", "frequency", "ramp"});
+  }
+  {
+    const toml::table* delay = SubTable(root, "delay", source);
+    s.has_delay_section = delay && delay->contains("controller");
+    s.delay_controller = DelayProfile::Constant(0.0);  // no [delay.controller]: the delay-free loop
+    if (delay) {
+      for (const auto& [key, node] : *delay)
+        if (key.str() != "controller" && key.str() != "plant")
+          throw InputError(source + ":" + std::to_string(node.source().begin.line) + ": unknown section [delay." +
+                           std::string(key.str()) + "] (allowed: delay.controller, delay.plant)");
+      if (delay->contains("controller")) {
+        TableReader r(SubTable(*delay, "controller", source), source, "delay.controller");
+        s.delay_controller = ReadDelay(r, source);
+      }
+      s.delay_plant = s.delay_controller;  // default: the plant sees the delay the controller assumes
+      if (delay->contains("plant")) {
+        TableReader r(SubTable(*delay, "plant", source), source, "delay.plant");
+        s.delay_plant = ReadDelay(r, source);
+      }
+    } else {
+      s.delay_plant = s.delay_controller;
+    }
+  }
+  {
+    TableReader r(SubTable(root, "observer", source), source, "observer");
+    if (auto v = r.Integer("hidden_neurons")) {
+      Require(*v >= 1 && *v <= 64, r.where("hidden_neurons") + " = " + std::to_string(*v) + " must be in 1..64");
+      s.observer.hidden_neurons = static_cast<int>(*v);
+    }
+    s.observer.activation = r.String("activation").value_or(s.observer.activation);
+    if (auto v = r.Integer("seed")) {
+      Require(*v >= 0, r.where("seed") + " must be >= 0");
+      s.observer.seed = static_cast<std::uint64_t>(*v);
+    }
+    s.observer.initial_V1 = r.Matrix("initial_V1");
+    s.observer.initial_V2 = r.Matrix("initial_V2");
+    s.observer.weight_bound = r.Numbers("weight_bound").value_or(s.observer.weight_bound);
+    s.observer.initial_position = r.Numbers("initial_position");
+    s.observer.initial_velocity = r.Numbers("initial_velocity");
+    r.RejectUnknown({"hidden_neurons", "activation", "seed", "initial_V1", "initial_V2", "weight_bound",
+                     "initial_position", "initial_velocity"});
+  }
+  {
+    TableReader r(SubTable(root, "gains", source), source, "gains");
+    s.gains.alpha = r.Number("alpha").value_or(s.gains.alpha);
+    s.gains.k1 = r.Number("k1").value_or(s.gains.k1);
+    s.gains.k2 = r.Number("k2").value_or(s.gains.k2);
+    s.gains.k3 = r.Number("k3").value_or(s.gains.k3);
+    s.gains.omega = r.Number("omega").value_or(s.gains.omega);
+    if (auto v = r.Number("psi")) s.gains.psi = *v;
+    s.gains.gamma_w = r.NumberOrNumbers("gamma_w").value_or(s.gains.gamma_w);
+    s.gains.gamma_v1 = r.NumberOrNumbers("gamma_v1").value_or(s.gains.gamma_v1);
+    s.gains.gamma_v2 = r.NumberOrNumbers("gamma_v2").value_or(s.gains.gamma_v2);
+    r.RejectUnknown({"alpha", "k1", "k2", "k3", "omega", "psi", "gamma_w", "gamma_v1", "gamma_v2"});
+  }
+  {
+    TableReader r(SubTable(root, "sensor", source), source, "sensor");
+    if (auto v = r.Numbers("noise_std_deg")) s.sensor.noise_std_rad = Scaled(*v, 1.0 / kDegreesPerRadian);
+    s.sensor.quantization_rad = r.Number("quantization_deg").value_or(0.0) / kDegreesPerRadian;
+    s.sensor.rate_hz = r.Number("rate_hz").value_or(s.sensor.rate_hz);
+    if (auto v = r.Integer("seed")) {
+      Require(*v >= 0, r.where("seed") + " must be >= 0");
+      s.sensor.seed = static_cast<std::uint64_t>(*v);
+    }
+    r.RejectUnknown({"noise_std_deg", "quantization_deg", "rate_hz", "seed"});
+  }
+  {
+    TableReader r(SubTable(root, "integrator", source), source, "integrator");
+    s.integrator.method = r.String("method").value_or(s.integrator.method);
+    if (auto v = r.Number("step_s")) {
+      Require(std::isfinite(*v) && *v > 0.0, r.where("step_s") + " = " + FormatNumber(*v) +
+                                                 " must be a finite number > 0 (leave it out for the automatic step)");
+      s.integrator.step_s = *v;
+    }
+    s.integrator.rtol = r.Number("rtol").value_or(s.integrator.rtol);
+    s.integrator.atol = r.Number("atol").value_or(s.integrator.atol);
+    r.RejectUnknown({"method", "step_s", "rtol", "atol"});
+  }
+  (void)n;
+  s.Validate();
+  return s;
+}
+
+Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }
+
+}  // namespace ofbtune

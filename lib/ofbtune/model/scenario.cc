@@ -1,0 +1,96 @@
+#include "ofbtune/model/scenario.h"
+
+#include <cmath>
+
+#include "ofbtune/error.h"
+#include "ofbtune/model/plant.h"
+
+namespace ofbtune {
+namespace {
+
+void RequireFinitePositive(double v, const std::string& where, const std::string& rule = "> 0") {
+  Require(std::isfinite(v) && v > 0.0, where + " = " + FormatNumber(v) + " is not allowed; it must be a finite number " + rule);
+}
+
+void RequireLength(const std::vector<double>& v, size_t n, const std::string& where) {
+  Require(v.size() == n, where + " has " + std::to_string(v.size()) + " entries; it must have " + std::to_string(n) +
+                             " (one per joint)");
+  for (double x : v) Require(std::isfinite(x), where + " must hold finite numbers");
+}
+
+}  // namespace
+
+int Scenario::dof() const { return PlantDof(plant.model); }
+
+void Scenario::Validate() const {
+  const std::string at = source.empty() ? name : source;
+  const int n = dof();
+  const size_t un = static_cast<size_t>(n);
+  RequireFinitePositive(duration_s, at + ": scenario.duration_s");
+  RequireFinitePositive(sample_rate_hz, at + ": scenario.sample_rate_hz");
+  RequireFinitePositive(divergence_bound, at + ": scenario.divergence_bound");
+  if (plant.model == "two_link_arm") {
+    Require(plant.p.size() == 3, at + ": plant.p must have 3 entries (p1, p2, p3)");
+    for (double v : plant.p) RequireFinitePositive(v, at + ": plant.p entry");
+  } else {
+    RequireFinitePositive(plant.mass, at + ": plant.mass");
+    RequireFinitePositive(plant.length, at + ": plant.length");
+    Require(std::isfinite(plant.gravity), at + ": plant.gravity must be finite");
+  }
+  RequireLength(plant.friction, un, at + ": plant.friction");
+  for (double v : plant.friction) Require(v >= 0.0, at + ": plant.friction must be >= 0");
+  RequireLength(plant.disturbance_amplitude, un, at + ": plant.disturbance_amplitude");
+  Require(std::isfinite(plant.disturbance_frequency), at + ": plant.disturbance_frequency must be finite");
+  RequireLength(plant.initial_position, un, at + ": plant.initial_position");
+  RequireLength(plant.initial_velocity, un, at + ": plant.initial_velocity");
+  if (!plant.torque_limit.empty()) {
+    RequireLength(plant.torque_limit, un, at + ": plant.torque_limit_Nm");
+    for (double v : plant.torque_limit) RequireFinitePositive(v, at + ": plant.torque_limit_Nm entry");
+  }
+  Require(trajectory.kind == "paper" || trajectory.kind == "sinusoid",
+          at + ": trajectory.kind = '" + trajectory.kind + "' is unknown (allowed: paper, sinusoid)");
+  RequireLength(trajectory.amplitude_rad, un, at + ": trajectory.amplitude_deg");
+  Require(std::isfinite(trajectory.frequency), at + ": trajectory.frequency must be finite");
+  Require(std::isfinite(trajectory.ramp) && trajectory.ramp >= 0.0, at + ": trajectory.ramp must be a finite number >= 0");
+  delay_controller.Validate(duration_s, at + ": [delay.controller]");
+  delay_plant.Validate(duration_s, at + ": [delay.plant]");
+  Require(observer.hidden_neurons >= 1 && observer.hidden_neurons <= 64,
+          at + ": observer.hidden_neurons = " + std::to_string(observer.hidden_neurons) + " must be in 1..64");
+  Require(observer.activation == "tanh" || observer.activation == "sigmoid",
+          at + ": observer.activation = '" + observer.activation + "' is unknown (allowed: tanh, sigmoid)");
+  Require(observer.weight_bound.size() == 3, at + ": observer.weight_bound must have 3 entries (Wbar, V1bar, V2bar)");
+  for (double v : observer.weight_bound) RequireFinitePositive(v, at + ": observer.weight_bound entry");
+  const long N = observer.hidden_neurons;
+  for (const auto& [name, m] : {std::pair<const char*, const std::optional<Eigen::MatrixXd>*>{"initial_V1", &observer.initial_V1},
+                                {"initial_V2", &observer.initial_V2}}) {
+    if (!*m) continue;
+    Require((*m)->rows() == n && (*m)->cols() == N,
+            at + ": observer." + name + " must be " + std::to_string(n) + " rows x " + std::to_string(N) + " columns (got " +
+                std::to_string((*m)->rows()) + " x " + std::to_string((*m)->cols()) + ")");
+    Require((*m)->allFinite(), at + ": observer." + name + " must hold finite numbers");
+  }
+  if (observer.initial_position) RequireLength(*observer.initial_position, un, at + ": observer.initial_position");
+  if (observer.initial_velocity) RequireLength(*observer.initial_velocity, un, at + ": observer.initial_velocity");
+  gains.Validate(at + ": [gains]");
+  Require(gains.gamma_w.size() == 1 || gains.gamma_w.size() == static_cast<size_t>(N + 1),
+          at + ": gains.gamma_w must have 1 entry (scalar) or N+1 = " + std::to_string(N + 1) + " (diagonal)");
+  for (const auto& [name, g] : {std::pair<const char*, const std::vector<double>*>{"gamma_v1", &gains.gamma_v1},
+                                {"gamma_v2", &gains.gamma_v2}})
+    Require(g->size() == 1 || g->size() == un,
+            at + ": gains." + name + " must have 1 entry (scalar) or n = " + std::to_string(n) + " (diagonal)");
+  if (!sensor.noise_std_rad.empty()) {
+    RequireLength(sensor.noise_std_rad, un, at + ": sensor.noise_std_deg");
+    for (double v : sensor.noise_std_rad) Require(v >= 0.0, at + ": sensor.noise_std_deg must be >= 0");
+  }
+  Require(std::isfinite(sensor.quantization_rad) && sensor.quantization_rad >= 0.0,
+          at + ": sensor.quantization_deg must be a finite number >= 0");
+  RequireFinitePositive(sensor.rate_hz, at + ": sensor.rate_hz");
+  Require(integrator.method == "rk4" || integrator.method == "cvode",
+          at + ": integrator.method = '" + integrator.method + "' is unknown (allowed: rk4, cvode)");
+  Require(std::isfinite(integrator.step_s) && integrator.step_s >= 0.0,
+          at + ": integrator.step_s = " + FormatNumber(integrator.step_s) + " must be > 0 (or 0 / absent for automatic)");
+  RequireFinitePositive(integrator.rtol, at + ": integrator.rtol");
+  RequireFinitePositive(integrator.atol, at + ": integrator.atol");
+}
+
+}  // namespace ofbtune

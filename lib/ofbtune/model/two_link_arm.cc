@@ -1,0 +1,58 @@
+#include "ofbtune/model/two_link_arm.h"
+
+#include <cmath>
+
+namespace ofbtune {
+
+TwoLinkArm::TwoLinkArm(const PlantSpec& s)
+    : p1_(s.p[0]), p2_(s.p[1]), p3_(s.p[2]), fd1_(s.friction[0]), fd2_(s.friction[1]),
+      d1_(s.disturbance_amplitude[0]), d2_(s.disturbance_amplitude[1]), dfreq_(s.disturbance_frequency) {}
+
+void TwoLinkArm::Trig(double q2) const {
+  if (q2 == last_q2_) return;
+  last_q2_ = q2;
+  c2_ = std::cos(q2);
+  s2_ = std::sin(q2);
+}
+
+void TwoLinkArm::InertiaMatrix(const double* q, double* M) const {
+  Trig(q[1]);
+  double c2 = c2_;  // Sec. VI M(q)
+  M[0] = p1_ + 2 * p3_ * c2;
+  M[1] = M[2] = p2_ + p3_ * c2;
+  M[3] = p2_;
+}
+
+void TwoLinkArm::SolveInertia(const double* q, const double* v, double* out) const {
+  double M[4];
+  InertiaMatrix(q, M);
+  double inv_det = 1.0 / (M[0] * M[3] - M[1] * M[2]);
+  double a = (M[3] * v[0] - M[1] * v[1]) * inv_det;
+  double b = (-M[2] * v[0] + M[0] * v[1]) * inv_det;
+  out[0] = a;
+  out[1] = b;
+}
+
+void TwoLinkArm::Acceleration(const double* q, const double* qd, const double* tau, double* qdd) const {
+  Trig(q[1]);
+  double s2 = s2_;
+  // Sec. VI: Vm(q, qd) qd + F qd
+  double c0 = -p3_ * s2 * qd[1] * qd[0] - p3_ * s2 * (qd[0] + qd[1]) * qd[1] + fd1_ * qd[0];
+  double c1 = p3_ * s2 * qd[0] * qd[0] + fd2_ * qd[1];
+  double rhs[2] = {tau[0] - c0, tau[1] - c1};
+  SolveInertia(q, rhs, qdd);
+}
+
+void TwoLinkArm::Disturbance(double t, double* tau_d) const {
+  double s = std::sin(dfreq_ * t);  // Sec. VI: tau_d = [0.2, 0.1] sin(t/4)
+  tau_d[0] = d1_ * s;
+  tau_d[1] = d2_ * s;
+}
+
+double TwoLinkArm::Energy(const double* q, const double* qd) const {
+  double M[4];
+  InertiaMatrix(q, M);
+  return 0.5 * (qd[0] * (M[0] * qd[0] + M[1] * qd[1]) + qd[1] * (M[2] * qd[0] + M[3] * qd[1]));
+}
+
+}  // namespace ofbtune

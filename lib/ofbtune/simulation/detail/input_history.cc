@@ -1,0 +1,86 @@
+#include "ofbtune/simulation/detail/input_history.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace ofbtune {
+
+InputHistory::InputHistory(int n, long expected_points) : n_(n) {
+  times_.reserve(expected_points);
+  values_.reserve(expected_points * 2 * n);
+}
+
+void InputHistory::Clear() {
+  times_.clear();
+  values_.clear();
+  hint_ = 0;
+  uniform_ = true;
+  spacing_ = 0.0;
+}
+
+void InputHistory::Push(double t, const double* torque, const double* U) {
+  assert(times_.empty() || t > times_.back());
+  if (times_.size() == 1) spacing_ = t - times_[0];
+  if (times_.size() >= 2 && std::abs((t - times_.back()) - spacing_) > 1e-9 * spacing_) uniform_ = false;
+  times_.push_back(t);
+  values_.insert(values_.end(), torque, torque + n_);
+  values_.insert(values_.end(), U, U + n_);
+}
+
+void InputHistory::Read(double s, double* torque, double* U) const {
+  const long m = size();
+  if (s < 0.0 || m == 0) {  // design.md §1: tau_u(s) = 0 and U(s) = 0 for s < 0
+    for (int j = 0; j < n_; ++j) {
+      if (torque) torque[j] = 0.0;
+      if (U) U[j] = 0.0;
+    }
+    return;
+  }
+  if (uniform_ && m >= 4) {
+    // Equally spaced nodes (RK4): t_i = t_0 + i h, cubic Lagrange weights in closed form.
+    double x = (s - times_[0]) / spacing_;
+    long i = std::min(static_cast<long>(x), m - 1);
+    long first = std::max(0L, std::min(i - 1, m - 4));
+    double th = x - first;  // position relative to node `first`, nodes at 0, 1, 2, 3
+    double w[4] = {-(th - 1) * (th - 2) * (th - 3) / 6.0, th * (th - 2) * (th - 3) / 2.0,
+                   -th * (th - 1) * (th - 3) / 2.0, th * (th - 1) * (th - 2) / 6.0};
+    const double* v = &values_[first * 2 * n_];
+    for (int j = 0; j < n_; ++j) {
+      if (torque) torque[j] = w[0] * v[j] + w[1] * v[2 * n_ + j] + w[2] * v[4 * n_ + j] + w[3] * v[6 * n_ + j];
+      if (U) U[j] = w[0] * v[n_ + j] + w[1] * v[3 * n_ + j] + w[2] * v[5 * n_ + j] + w[3] * v[7 * n_ + j];
+    }
+    return;
+  }
+  // Interval i with times_[i] <= s < times_[i+1], searched from the hint.
+  long i = std::min(hint_, m - 1);
+  if (times_[i] > s) {
+    i = std::upper_bound(times_.begin(), times_.begin() + i, s) - times_.begin() - 1;
+    if (i < 0) i = 0;
+  } else {
+    while (i + 1 < m && times_[i + 1] <= s) ++i;
+  }
+  hint_ = i;
+  // Four nodes around the interval, clamped to the stored range.
+  long first = std::max(0L, std::min(i - 1, m - 4));
+  long count = std::min(4L, m);
+  double w[4];
+  for (long a = 0; a < count; ++a) {
+    double ta = times_[first + a], wa = 1.0;
+    for (long b = 0; b < count; ++b)
+      if (b != a) wa *= (s - times_[first + b]) / (ta - times_[first + b]);
+    w[a] = wa;
+  }
+  for (int j = 0; j < n_; ++j) {
+    double tq = 0.0, u = 0.0;
+    for (long a = 0; a < count; ++a) {
+      const double* v = &values_[(first + a) * 2 * n_];
+      tq += w[a] * v[j];
+      u += w[a] * v[n_ + j];
+    }
+    if (torque) torque[j] = tq;
+    if (U) U[j] = u;
+  }
+}
+
+}  // namespace ofbtune

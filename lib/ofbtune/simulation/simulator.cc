@@ -1,0 +1,180 @@
+#include "ofbtune/simulation/simulator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "ofbtune/simulation/detail/closed_loop.h"
+#include "ofbtune/simulation/detail/cvode_integrator.h"
+#include "ofbtune/error.h"
+#include "ofbtune/simulation/detail/rk4_integrator.h"
+#include "ofbtune/simulation/detail/run_recorder.h"
+
+namespace ofbtune {
+namespace {
+
+// RK4 step rule (measured, see README "Step size"): h * (k + 3 alpha) <= kStepRateProduct keeps
+// every RMS figure within 1e-4 relative of a converged reference; RK4's stability limit on the
+// fastest closed-loop rate is near 2.8, and an explicit step beyond kStableRateProduct is refused.
+constexpr double kStepRateProduct = 0.5;
+constexpr double kStableRateProduct = 1.0;
+constexpr double kMaxDefaultStep = 10e-3;
+
+bool IsZeroDelay(const DelayProfile& d, double T) { return d.MaxValue(T) <= 0.0; }
+
+// The smallest positive delay the step must respect; +inf if both delays are identically zero.
+double SmallestDelay(const Scenario& s) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const DelayProfile* d : {&s.delay_controller, &s.delay_plant})
+    if (!IsZeroDelay(*d, s.duration_s)) m = std::min(m, d->MinValue(s.duration_s));
+  return m;
+}
+
+double FastestRate(const Scenario& s) { return s.gains.k() + 3.0 * s.gains.alpha; }  // closed-loop rates ~ k + 3 alpha
+
+}  // namespace
+
+const char* ToString(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kCompleted: return "completed";
+    case SimulationStatus::kDiverged: return "diverged";
+    case SimulationStatus::kIntegratorFailed: return "integrator_failed";
+  }
+  return "unknown";
+}
+
+double DefaultStep(const Scenario& s) {
+  double h = std::min(kMaxDefaultStep, kStepRateProduct / FastestRate(s));
+  // Sensor noise is held over each sensor sample: no step spans more than one.
+  if (!s.sensor.noise_std_rad.empty() || s.sensor.quantization_rad > 0.0) h = std::min(h, 1.0 / s.sensor.rate_hz);
+  double smallest = SmallestDelay(s);
+  if (smallest > 0.0) h = std::min(h, smallest);
+  return h;
+}
+
+namespace {
+
+// The step the run uses, after checking an explicit one against the delay and stability rules.
+double ChooseStep(const Scenario& s) {
+  const bool rk4 = s.integrator.method == "rk4";
+  double smallest = SmallestDelay(s);
+  for (const auto& [name, d] : {std::pair<const char*, const DelayProfile*>{"delay.controller", &s.delay_controller},
+                                {"delay.plant", &s.delay_plant}}) {
+    if (IsZeroDelay(*d, s.duration_s)) continue;
+    Require(d->MinValue(s.duration_s) > 0.0,
+            s.source + ": [" + name + "] reaches tau = 0 without being identically zero; the integrators need a delay "
+            "that is either identically 0 or bounded away from 0 (min tau >= step)");
+  }
+  if (s.integrator.step_s <= 0.0) {
+    if (rk4) return DefaultStep(s);
+    return std::isfinite(smallest) ? std::min(smallest, s.duration_s) : s.duration_s;
+  }
+  double h = s.integrator.step_s;
+  Require(h <= smallest * (1 + 1e-12),
+          s.source + ": integrator.step_s = " + FormatNumber(h) + " s is longer than the smallest delay (" +
+              FormatNumber(smallest) + " s); t - tau(t) would fall inside the step being taken. Use step_s <= " +
+              FormatNumber(smallest) + " (or 0 for the automatic step)");
+  if (rk4)
+    Require(h * FastestRate(s) <= kStableRateProduct,
+            s.source + ": integrator.step_s = " + FormatNumber(h) + " s is too long for RK4 at these gains (k + 3 alpha = " +
+                FormatNumber(FastestRate(s)) + " 1/s): need step_s * (k + 3 alpha) <= " + FormatNumber(kStableRateProduct) +
+                ", i.e. step_s <= " + FormatNumber(kStableRateProduct / FastestRate(s)) +
+                " s, or a numerically unstable run could pass for an unstable loop. Use 0 for the automatic step");
+  return h;
+}
+
+}  // namespace
+
+SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options) {
+  scenario.Validate();
+  const double step = ChooseStep(scenario);
+  SimulationSummary summary;
+  summary.scenario = scenario.name;
+  summary.method = scenario.integrator.method;
+  summary.step_s = step;
+  auto start = std::chrono::steady_clock::now();
+  ClosedLoop loop(scenario);
+  const double T = scenario.duration_s;
+  InputHistory history(loop.n(), static_cast<long>(T / std::max(step, 1e-5)) + 16);
+  RunRecorder recorder(loop, scenario, options);
+  IntegrationResult r = scenario.integrator.method == "cvode"
+                            ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder)
+                            : IntegrateRk4(loop, T, step, history, recorder);
+  recorder.Finish(&summary);
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.status = r.status;
+  summary.message = r.message;
+  summary.diverged = r.status != SimulationStatus::kCompleted;
+  summary.diverged_at_s = r.diverged_at_s;
+  summary.steps = r.steps;
+  summary.rhs_evaluations = r.rhs_evaluations;
+  return summary;
+}
+
+std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
+                                             const SimulationOptions& options) {
+  for (const auto& s : scenarios) s.Validate();  // input errors surface on the caller's thread
+  std::vector<SimulationSummary> results(scenarios.size());
+  if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min<int>(threads, static_cast<int>(scenarios.size()));
+  if (threads <= 1) {
+    for (size_t i = 0; i < scenarios.size(); ++i) results[i] = Simulate(scenarios[i], options);
+    return results;
+  }
+  // Each result depends only on its scenario, so the order of work does not change any figure.
+  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> errors(scenarios.size());
+  std::vector<std::thread> pool;
+  for (int w = 0; w < threads; ++w)
+    pool.emplace_back([&] {
+      for (size_t i; (i = next.fetch_add(1)) < scenarios.size();) {
+        try {
+          results[i] = Simulate(scenarios[i], options);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return results;
+}
+
+namespace {
+std::string Joined(const std::vector<double>& v, int precision = 4) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  for (size_t i = 0; i < v.size(); ++i) s << (i ? " " : "") << v[i];
+  return s.str();
+}
+}  // namespace
+
+std::string SimulationSummary::BriefReport() const {
+  std::ostringstream s;
+  s << scenario << ": " << ToString(status);
+  if (diverged_at_s) s << " at t = " << *diverged_at_s << " s";
+  s << ", rms tracking [" << Joined(rms_tracking_deg) << "] deg, rms estimation [" << Joined(rms_estimation_deg_per_s)
+    << "] deg/s";
+  return s.str();
+}
+
+std::string SimulationSummary::FullReport() const {
+  std::ostringstream s;
+  s << "scenario            " << scenario << "\n"
+    << "status              " << ToString(status) << (message.empty() ? "" : " (" + message + ")") << "\n"
+    << "rms tracking        [" << Joined(rms_tracking_deg) << "] deg\n"
+    << "rms estimation      [" << Joined(rms_estimation_deg_per_s) << "] deg/s\n"
+    << "rms torque          [" << Joined(rms_torque_Nm) << "] N m\n"
+    << "peak torque         [" << Joined(peak_torque_Nm) << "] N m\n"
+    << "integrator          " << method << ", step " << step_s * 1e3 << " ms, " << steps << " steps, "
+    << rhs_evaluations << " rhs evaluations\n"
+    << "wall time           " << wall_time_s * 1e3 << " ms\n";
+  return s.str();
+}
+
+}  // namespace ofbtune

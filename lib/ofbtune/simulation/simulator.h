@@ -1,0 +1,73 @@
+#pragma once
+// The paper's closed loop (design.md §1), simulated with fixed-step RK4 or SUNDIALS CVODE, and
+// its figures of merit (design.md §2).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/model/scenario.h"
+
+namespace ofbtune {
+
+/// One row of the recorded time series (SI units; per joint vectors of length n).
+struct TimeSeriesRow {
+  double t = 0.0;
+  std::vector<double> q, x_d, xhat, xhatdot, qdot, u, torque;  ///< torque = tau_u = M(q) u
+  double tau_c = 0.0, tau_p = 0.0;  ///< controller and plant delay at t, s
+  /// With SimulationOptions::record_state: q, qd, xhat, xhatdot, p, nu, U (7n entries).
+  std::vector<double> state;
+};
+
+enum class SimulationStatus {
+  kCompleted,         ///< ran to duration_s
+  kDiverged,          ///< state non-finite or beyond divergence_bound (diverged_at_s is set)
+  kIntegratorFailed,  ///< CVODE returned an error (message says which); figures are not valid
+};
+const char* ToString(SimulationStatus status);
+
+struct SimulationSummary {
+  std::string scenario;
+  SimulationStatus status = SimulationStatus::kCompleted;
+  std::string message;                 ///< why it stopped, when not completed
+  bool diverged = false;               ///< status != kCompleted
+  std::optional<double> diverged_at_s;
+  // design.md §2, sampled at t = 1/rate ... duration (over the samples reached if diverged)
+  std::vector<double> rms_tracking_deg;          ///< q - x_d
+  std::vector<double> rms_estimation_deg_per_s;  ///< qdot - xhatdot
+  std::vector<double> rms_torque_Nm;             ///< tau_u
+  std::vector<double> peak_torque_Nm;            ///< max |tau_u|
+  /// Largest Frobenius norms of W, V1, V2 seen at the accepted steps (the projection keeps them
+  /// within observer.weight_bound).
+  std::vector<double> max_weight_norms{0.0, 0.0, 0.0};
+  long steps = 0;             ///< accepted integrator steps
+  long rhs_evaluations = 0;   ///< right-hand side evaluations
+  std::string method;         ///< "rk4" or "cvode"
+  double step_s = 0.0;        ///< rk4 step, or cvode max step
+  double wall_time_s = 0.0;   ///< the simulation itself, not parsing
+  std::vector<TimeSeriesRow> series;  ///< only when recorded
+
+  std::string BriefReport() const;  ///< one line
+  std::string FullReport() const;   ///< several lines with every figure
+};
+
+struct SimulationOptions {
+  bool record_series = false;  ///< keep every RMS sample as a TimeSeriesRow
+  bool record_state = false;   ///< also keep the plant, observer, filter and U state in each row
+};
+
+/// The step the scenario gets when integrator.step_s = 0: no longer than the smallest delay
+/// (so t - tau(t) never falls inside the step being taken), and short enough for RK4 to be
+/// stable and accurate at the scenario's gains (rates grow like k + 3 alpha).
+double DefaultStep(const Scenario& scenario);
+
+/// Runs one scenario. Never throws for numerical trouble (that is a status); throws InputError
+/// if the scenario is invalid (e.g. an explicit step that breaks the delay or stability rule).
+SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options = {});
+
+/// Runs independent scenarios on `threads` threads (0 = hardware concurrency). The results are
+/// in input order and do not depend on the thread count.
+std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
+                                             const SimulationOptions& options = {});
+
+}  // namespace ofbtune

@@ -1,0 +1,141 @@
+#include "ofbtune/tuning/options.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+void CheckBounds(const ParameterBounds& b, const std::string& field) {
+  Require(std::isfinite(b.lower) && std::isfinite(b.upper) && b.lower > 0.0,
+          "tuning option '" + field + "' = [" + FormatNumber(b.lower) + ", " + FormatNumber(b.upper) +
+              "]: both bounds must be finite and > 0 (the search runs in log space)");
+  Require(b.lower < b.upper, "tuning option '" + field + "' = [" + FormatNumber(b.lower) + ", " +
+                                 FormatNumber(b.upper) +
+                                 "]: the interval is empty or inverted; lower must be < upper");
+}
+
+void CheckNonNegative(double v, const std::string& field) {
+  Require(std::isfinite(v) && v >= 0.0,
+          "tuning option '" + field + "' = " + FormatNumber(v) + ": must be a finite number >= 0");
+}
+
+void CheckPositive(double v, const std::string& field) {
+  Require(std::isfinite(v) && v > 0.0,
+          "tuning option '" + field + "' = " + FormatNumber(v) + ": must be a finite number > 0");
+}
+
+}  // namespace
+
+const char* ToString(Aggregation aggregation) {
+  return aggregation == Aggregation::kWorst ? "worst" : "mean";
+}
+
+Aggregation ParseAggregation(const std::string& text, const std::string& where) {
+  if (text == "worst" || text == "max") return Aggregation::kWorst;
+  if (text == "mean") return Aggregation::kMean;
+  throw InputError(where + ": aggregation '" + text + "' is not known (allowed: worst, mean)");
+}
+
+const std::vector<AlgorithmInfo>& TuningAlgorithms() {
+  static const std::vector<AlgorithmInfo> algorithms{
+      {"GN_CRS2_LM", "crs2", true, false},    {"GN_DIRECT_L", "direct", true, false},
+      {"GN_DIRECT_L_RAND", "direct-rand", true, false},
+      {"GN_ESCH", "esch", true, false},       {"GN_ISRES", "isres", true, true},
+      {"LN_COBYLA", "cobyla", false, true},   {"LN_BOBYQA", "bobyqa", false, false},
+      {"LN_NELDERMEAD", "neldermead", false, false}, {"LN_SBPLX", "sbplx", false, false},
+      {"LN_PRAXIS", "praxis", false, false},
+  };
+  return algorithms;
+}
+
+const AlgorithmInfo* FindTuningAlgorithm(const std::string& name) {
+  std::string u = Upper(name);
+  if (u.rfind("NLOPT_", 0) == 0) u = u.substr(6);
+  for (const auto& a : TuningAlgorithms())
+    if (u == a.name || u == Upper(a.alias)) return &a;
+  return nullptr;
+}
+
+std::string TuningAlgorithmList(bool global) {
+  std::string out;
+  for (const auto& a : TuningAlgorithms()) {
+    if (a.global != global) continue;
+    if (!out.empty()) out += ", ";
+    out += a.name + " (" + a.alias + ")";
+  }
+  return out;
+}
+
+void TuningOptions::Validate() const {
+  CheckBounds(alpha, "alpha bounds");
+  CheckBounds(k, "k bounds");
+  if (tune_adaptation) {
+    CheckBounds(gamma_w, "gamma_w bounds");
+    CheckBounds(gamma_v, "gamma_v bounds");
+  }
+  Require(std::isfinite(k3_fraction) && k3_fraction > 0.0 && k3_fraction < 0.5,
+          "tuning option 'k3_fraction' = " + FormatNumber(k3_fraction) + ": must be in (0, 0.5)");
+  for (double f : magnitude_variants)
+    Require(std::isfinite(f) && f > -1.0, "tuning option 'magnitude_variants' holds " + FormatNumber(f) +
+                                               ": each fraction must be finite and > -1");
+  for (double f : offset_variants)
+    Require(std::isfinite(f) && f > -1.0, "tuning option 'offset_variants' holds " + FormatNumber(f) +
+                                               ": each fraction must be finite and > -1");
+  if (duration_s) CheckPositive(*duration_s, "duration_s");
+  if (search_duration_s) CheckPositive(*search_duration_s, "search_duration_s");
+  Require(std::isfinite(divergence_probe_fraction) && divergence_probe_fraction >= 0.0 && divergence_probe_fraction <= 0.5,
+          "tuning option 'divergence_probe_fraction' = " + FormatNumber(divergence_probe_fraction) +
+              ": must be in [0, 0.5] (0 = off)");
+  CheckNonNegative(long_run_factor, "long_run_factor");
+  Require(long_run_factor == 0.0 || long_run_factor >= 1.0,
+          "tuning option 'long_run_factor' = " + FormatNumber(long_run_factor) + ": must be 0 (off) or >= 1");
+  CheckNonNegative(weight_estimation, "weight_estimation");
+  CheckNonNegative(weight_torque, "weight_torque");
+  CheckPositive(divergence_penalty, "divergence_penalty");
+  if (max_torque_Nm) CheckPositive(*max_torque_Nm, "max_torque_Nm");
+  CheckPositive(torque_penalty, "torque_penalty");
+  Require(std::isfinite(min_margin), "tuning option 'min_margin' = " + FormatNumber(min_margin) + ": must be finite");
+  Require(!certify || min_margin > 0.0, "tuning option 'min_margin' = " + FormatNumber(min_margin) +
+                                            ": must be > 0 in certified mode (Theorem 1 certifies margin > 0 only)");
+  if (phi1_s) CheckNonNegative(*phi1_s, "phi1_s");
+  if (phi2)
+    Require(std::isfinite(*phi2) && *phi2 >= 0.0 && *phi2 < 1.0 / 3.0,
+            "tuning option 'phi2' = " + FormatNumber(*phi2) + ": must be in [0, 1/3) (Assumption 3)");
+  CheckNonNegative(L1, "L1");
+  CheckNonNegative(L3, "L3");
+  Require(certificate_scan_points >= 4 && certificate_scan_points <= 1000,
+          "tuning option 'certificate_scan_points' = " + std::to_string(certificate_scan_points) +
+              ": must be in [4, 1000]");
+  if (!algorithm.empty()) {
+    const AlgorithmInfo* a = FindTuningAlgorithm(algorithm);
+    Require(a != nullptr && a->global, "tuning option 'algorithm' = '" + algorithm +
+                                           "' is not a known global algorithm; valid: " +
+                                           TuningAlgorithmList(true));
+  }
+  if (!local_algorithm.empty() && Upper(local_algorithm) != "NONE") {
+    const AlgorithmInfo* a = FindTuningAlgorithm(local_algorithm);
+    Require(a != nullptr && !a->global, "tuning option 'local_algorithm' = '" + local_algorithm +
+                                            "' is not a known local algorithm; valid: " +
+                                            TuningAlgorithmList(false) + ", none");
+  }
+  Require(max_evaluations > 0, "tuning option 'max_evaluations' = " + std::to_string(max_evaluations) +
+                                   ": the budget must be > 0 evaluations");
+  CheckNonNegative(max_time_s, "max_time_s");
+  Require(std::isfinite(global_fraction) && global_fraction > 0.0 && global_fraction <= 1.0,
+          "tuning option 'global_fraction' = " + FormatNumber(global_fraction) + ": must be in (0, 1]");
+  Require(population >= 0, "tuning option 'population' = " + std::to_string(population) + ": must be >= 0");
+  Require(std::isfinite(local_step) && local_step > 0.0 && local_step <= 1.0,
+          "tuning option 'local_step' = " + FormatNumber(local_step) + ": must be in (0, 1]");
+  Require(threads >= 0, "tuning option 'threads' = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");
+}
+
+}  // namespace ofbtune

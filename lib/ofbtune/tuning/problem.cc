@@ -1,0 +1,420 @@
+#include "ofbtune/tuning/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/number_list.h"
+
+namespace ofbtune {
+namespace {
+
+constexpr double kMsPerS = 1000.0;
+
+std::string PercentLabel(double fraction) {
+  std::ostringstream s;
+  s << (fraction >= 0 ? "+" : "") << fraction * 100.0 << "%";
+  return s.str();
+}
+
+template <typename T>
+void RequireSame(const T& a, const T& b, const Scenario& sa, const Scenario& sb, const std::string& field) {
+  Require(a == b, "scenario files disagree on " + field + ": '" + sa.source + "' (" + sa.name + ") and '" +
+                      sb.source + "' (" + sb.name +
+                      ") must describe the same plant and trajectory to be tuned together");
+}
+
+double Clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+double SafeMargin(const BestMargin& m) {
+  return std::isfinite(m.margin) ? m.margin : -std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+std::vector<Scenario> WithDelay(std::vector<Scenario> scenarios, const DelayProfile& profile) {
+  for (auto& s : scenarios) {
+    profile.Validate(s.duration_s, "delay spec for scenario '" + s.name + "'");
+    s.delay_controller = profile;  // tau_c(t): the delay the controller believes, design.md §1
+    s.delay_plant = profile;       // tau_p = tau_c: the nominal case
+    s.has_delay_section = true;
+  }
+  return scenarios;
+}
+
+DelayProfile ParseDelaySpec(const std::string& spec) {
+  const std::string allowed =
+      " (allowed: sinusoid:AMPLITUDE_MS,FREQUENCY_RAD_S,OFFSET_MS or constant:OFFSET_MS, e.g. "
+      "sinusoid:2,0.1,10 for 2 sin(0.1 t) + 10 ms)";
+  auto colon = spec.find(':');
+  Require(colon != std::string::npos, "delay spec '" + spec + "' has no kind" + allowed);
+  std::string kind = spec.substr(0, colon);
+  std::vector<double> v = ParseNumberList(spec.substr(colon + 1), [&](const std::string& item) {
+    return "delay spec '" + spec + "': '" + item + "' is not a number";
+  });
+  for (double x : v) Require(std::isfinite(x), "delay spec '" + spec + "': values must be finite");
+  if (kind == "sinusoid" || kind == "sin") {
+    Require(v.size() == 3, "delay spec '" + spec + "': a sinusoid takes 3 numbers" + allowed);
+    return DelayProfile::Sinusoid(v[0] / kMsPerS, v[1], v[2] / kMsPerS);
+  }
+  if (kind == "constant" || kind == "const") {
+    Require(v.size() == 1, "delay spec '" + spec + "': a constant takes 1 number" + allowed);
+    return DelayProfile::Constant(v[0] / kMsPerS);
+  }
+  throw InputError("delay spec '" + spec + "': unknown kind '" + kind + "'" + allowed);
+}
+
+void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_variants) {
+  Require(!base.empty(), "tune: no scenario (give scenario files and/or --delay)");
+  const Scenario& a = base.front();
+  for (size_t i = 1; i < base.size(); ++i) {
+    const Scenario& b = base[i];
+    RequireSame(a.plant.model, b.plant.model, a, b, "plant.model");
+    RequireSame(a.dof(), b.dof(), a, b, "the number of joints");
+    RequireSame(a.observer.hidden_neurons, b.observer.hidden_neurons, a, b, "observer.hidden_neurons");
+    RequireSame(a.trajectory.kind, b.trajectory.kind, a, b, "trajectory.kind");
+    RequireSame(a.trajectory.amplitude_rad, b.trajectory.amplitude_rad, a, b, "trajectory.amplitude_deg");
+    RequireSame(a.trajectory.frequency, b.trajectory.frequency, a, b, "trajectory.frequency");
+    RequireSame(a.trajectory.ramp, b.trajectory.ramp, a, b, "trajectory.ramp");
+    if (allow_plant_variants) continue;
+    RequireSame(a.plant.p, b.plant.p, a, b, "plant.p");
+    RequireSame(a.plant.friction, b.plant.friction, a, b, "plant.friction");
+    RequireSame(a.plant.disturbance_amplitude, b.plant.disturbance_amplitude, a, b, "plant.disturbance_amplitude");
+    RequireSame(a.plant.disturbance_frequency, b.plant.disturbance_frequency, a, b, "plant.disturbance_frequency");
+    RequireSame(a.plant.mass, b.plant.mass, a, b, "plant.mass");
+    RequireSame(a.plant.length, b.plant.length, a, b, "plant.length");
+    RequireSame(a.plant.gravity, b.plant.gravity, a, b, "plant.gravity");
+    RequireSame(a.plant.initial_position, b.plant.initial_position, a, b, "plant.initial_position");
+    RequireSame(a.plant.initial_velocity, b.plant.initial_velocity, a, b, "plant.initial_velocity");
+    RequireSame(a.plant.torque_limit, b.plant.torque_limit, a, b, "plant.torque_limit");
+  }
+}
+
+std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const TuningOptions& options,
+                                       std::optional<double> duration_s) {
+  std::vector<Scenario> set;
+  for (Scenario s : base) {
+    if (duration_s) s.duration_s = *duration_s;
+    set.push_back(s);
+  }
+  const size_t n_base = set.size();
+  for (size_t i = 0; i < n_base; ++i) {
+    const Scenario b = set[i];  // a copy: set grows below
+    auto add = [&](double magnitude, double offset, const std::string& label) {
+      Scenario v = b;
+      // Paper Table II: the plant's delay differs from the controller's in magnitude or offset.
+      v.delay_plant = b.delay_controller.Scaled(magnitude, offset);
+      v.delay_plant.Validate(v.duration_s, "plant-delay variant '" + label + "' of scenario '" + b.name + "'");
+      v.name = b.name + " [plant " + label + "]";
+      set.push_back(v);
+    };
+    for (double m : options.magnitude_variants) add(m, 0.0, "magnitude " + PercentLabel(m));
+    for (double o : options.offset_variants) add(0.0, o, "offset " + PercentLabel(o));
+  }
+  return set;
+}
+
+DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options) {
+  Require(!base.empty(), "tune: no scenario");
+  if (options.delay_set == CertificateDelaySet::kCurve) {
+    const DelayProfile& p = base.front().delay_controller;
+    for (const auto& s : base)
+      Require(s.delay_controller.Describe() == p.Describe(),
+              "tune: --delay-set curve needs one controller delay, but '" + base.front().name + "' has " +
+                  p.Describe() + " and '" + s.name + "' has " + s.delay_controller.Describe());
+    double duration = options.duration_s.value_or(base.front().duration_s);
+    return DelaySet::Curve(p, duration);
+  }
+  double phi1 = 0.0, phi2 = 0.0;
+  for (const auto& s : base) {
+    double duration = options.duration_s.value_or(s.duration_s);
+    phi1 = std::max(phi1, s.delay_controller.MaxValue(duration));    // phi1 = max tau, Assumption 3
+    phi2 = std::max(phi2, s.delay_controller.MaxAbsRate(duration));  // phi2 = max |tau_dot|
+  }
+  if (options.phi1_s) phi1 = *options.phi1_s;
+  if (options.phi2) phi2 = *options.phi2;
+  return DelaySet::Box(phi1, phi2);
+}
+
+CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
+  CertificateOptions co;
+  co.L1 = options.L1;
+  co.L3 = options.L3;
+  return co;
+}
+
+BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
+  Gains g;
+  BestSplit out;
+  // k = k1 + k2 + k3, after (6)
+  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options), &g);
+  out.k1 = g.k1;
+  out.k2 = g.k2;
+  out.k3 = g.k3;
+  return out;
+}
+
+double ScenarioCost(const SimulationSummary& run, const Scenario& scenario, const TuningOptions& options,
+                    const std::vector<double>& torque_limit, double* violation) {
+  if (violation) *violation = 0.0;
+  const double T = scenario.duration_s;
+  if (run.status != SimulationStatus::kCompleted) {
+    // Divergence penalty: P (2 - t_div / T), finite and larger the earlier the run diverged.
+    double t = run.diverged_at_s.value_or(0.0);
+    return options.divergence_penalty * (2.0 - Clip(t / T, 0.0, 1.0));
+  }
+  double j = 0.0;  // J = sum RMS tracking + w_est sum RMS estimation + w_u sum RMS torque (design.md §2)
+  for (double v : run.rms_tracking_deg) j += v;
+  for (double v : run.rms_estimation_deg_per_s) j += options.weight_estimation * v;
+  for (double v : run.rms_torque_Nm) j += options.weight_torque * v;
+  if (!std::isfinite(j)) return 2.0 * options.divergence_penalty;
+  if (!torque_limit.empty()) {
+    double worst = -1.0;  // v = max_j peak_j / limit_j - 1
+    for (size_t i = 0; i < run.peak_torque_Nm.size(); ++i) {
+      double limit = torque_limit[std::min(i, torque_limit.size() - 1)];
+      worst = std::max(worst, run.peak_torque_Nm[i] / limit - 1.0);
+    }
+    if (violation) *violation = worst;
+    if (worst > 0.0) j += options.torque_penalty * worst;
+  }
+  return j;
+}
+
+TuningProblem::TuningProblem(std::vector<Scenario> base, const TuningOptions& options)
+    : options_(options), base_(std::move(base)) {
+  options_.Validate();
+  CheckScenariosAgree(base_, options_.allow_plant_variants);
+  for (const auto& s : base_) {
+    s.Validate();
+    s.gains.Validate("scenario '" + s.name + "' [gains]");
+  }
+  scenarios_ = BuildScenarioSet(base_, options_, options_.duration_s);
+  search_scenarios_ = scenarios_;
+  if (options_.search_duration_s)
+    for (auto& s : search_scenarios_) s.duration_s = *options_.search_duration_s;
+  try {
+    delay_set_ = CertificateDelaySetFor(base_, options_);
+  } catch (const InputError& e) {
+    if (options_.certify) throw;  // --certify over a set the theorem does not cover: bad input
+    certificate_unavailable_ = e.what();
+  }
+
+  auto add = [&](const std::string& name, const ParameterBounds& b) {
+    names_.push_back(name);
+    lower_.push_back(std::log(b.lower));
+    upper_.push_back(std::log(b.upper));
+  };
+  add("ln alpha", options_.alpha);
+  add("ln k", options_.k);
+  if (options_.tune_adaptation) {
+    add("ln gamma_w", options_.gamma_w);
+    add("ln gamma_v1", options_.gamma_v);
+    add("ln gamma_v2", options_.gamma_v);
+  }
+}
+
+std::vector<double> TuningProblem::StartPoint() const {
+  const Gains& g = base_gains();
+  std::vector<double> x{std::log(g.alpha), std::log(g.k())};
+  if (options_.tune_adaptation) {
+    x.push_back(std::log(g.gamma_w.front()));
+    x.push_back(std::log(g.gamma_v1.front()));
+    x.push_back(std::log(g.gamma_v2.front()));
+  }
+  for (size_t i = 0; i < x.size(); ++i) x[i] = Clip(x[i], lower_[i], upper_[i]);
+  return x;
+}
+
+std::vector<double> TuningProblem::PointAt(double alpha, double k, const std::vector<double>& like) const {
+  std::vector<double> x = like;
+  x[0] = std::log(alpha);
+  x[1] = std::log(k);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = Clip(x[i], lower_[i], upper_[i]);
+  return x;
+}
+
+CertifiableScan TuningProblem::ScanCertifiable() const {
+  CertifiableScan scan;
+  const int n = options_.certificate_scan_points;
+  const double da = (upper_[0] - lower_[0]) / (n - 1), dk = (upper_[1] - lower_[1]) / (n - 1);
+  int imin = n, imax = -1, jmin = n, jmax = -1;
+  double best_product = -std::numeric_limits<double>::infinity();
+  scan.best_margin = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    double alpha = std::exp(lower_[0] + i * da);
+    for (int j = 0; j < n; ++j) {
+      double k = std::exp(lower_[1] + j * dk);
+      BestSplit split = ComputeBestSplit(alpha, k, delay_set_, options_);
+      double m = SafeMargin(split.margin);
+      ++scan.points;
+      if (m > scan.best_margin) scan.best_margin = m, scan.best_alpha = alpha, scan.best_k = k;
+      if (m >= options_.min_margin) {
+        ++scan.certifiable;
+        imin = std::min(imin, i), imax = std::max(imax, i);
+        jmin = std::min(jmin, j), jmax = std::max(jmax, j);
+        double product = std::log(alpha) + std::log(k);
+        if (product > best_product) best_product = product, scan.start_alpha = alpha, scan.start_k = k;
+      }
+    }
+  }
+  if (scan.certifiable > 0) {
+    scan.alpha_box = {std::exp(std::max(lower_[0], lower_[0] + (imin - 1) * da)),
+                      std::exp(std::min(upper_[0], lower_[0] + (imax + 1) * da))};
+    scan.k_box = {std::exp(std::max(lower_[1], lower_[1] + (jmin - 1) * dk)),
+                  std::exp(std::min(upper_[1], lower_[1] + (jmax + 1) * dk))};
+  }
+  return scan;
+}
+
+void TuningProblem::RestrictTo(const CertifiableScan& scan) {
+  if (scan.certifiable == 0) return;
+  lower_[0] = std::max(lower_[0], std::log(scan.alpha_box.lower));
+  upper_[0] = std::min(upper_[0], std::log(scan.alpha_box.upper));
+  lower_[1] = std::max(lower_[1], std::log(scan.k_box.lower));
+  upper_[1] = std::min(upper_[1], std::log(scan.k_box.upper));
+}
+
+Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) const {
+  Gains g = base_gains();
+  g.alpha = std::exp(x[0]);  // decision vector in log space
+  const double k = std::exp(x[1]);
+  if (options_.tune_adaptation) {
+    g.gamma_w = {std::exp(x[2])};
+    g.gamma_v1 = {std::exp(x[3])};
+    g.gamma_v2 = {std::exp(x[4])};
+  }
+  if (!certificate_unavailable_.empty()) {
+    // No certificate possible: an even split (it does not change the simulation).
+    g.k3 = options_.k3_fraction * k;
+    g.k1 = g.k2 = 0.5 * (k - g.k3);
+    if (margin) *margin = BestMargin{-std::numeric_limits<double>::infinity(), false, g.omega, g.psi.value_or(0.0), {}};
+    return g;
+  }
+  BestSplit split = ComputeBestSplit(g.alpha, k, delay_set_, options_);
+  g.k1 = split.k1;
+  g.k2 = split.k2;
+  g.k3 = split.k3;
+  if (std::isfinite(split.margin.omega) && split.margin.omega > 0.0) g.omega = split.margin.omega;
+  if (std::isfinite(split.margin.psi) && split.margin.psi > 0.0) g.psi = split.margin.psi;
+  if (margin) *margin = split.margin;
+  return g;
+}
+
+double TuningProblem::CertificateConstraint(const std::vector<double>& x) const {
+  BestSplit split = ComputeBestSplit(std::exp(x[0]), std::exp(x[1]), delay_set_, options_);
+  double m = SafeMargin(split.margin);
+  // c(x) = min_margin - margin(21) <= 0; capped so that optimisers never see an infinity.
+  return std::min(options_.min_margin - m, 1.0e6);
+}
+
+CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int threads, bool full) const {
+  CandidateEvaluation e;
+  e.x = x;
+  BestMargin bm;
+  e.gains = GainsAt(x, &bm);
+  e.margin = SafeMargin(bm);
+  e.certifiable = e.margin >= options_.min_margin;
+  const auto& set = full ? scenarios_ : search_scenarios_;
+  std::vector<Scenario> runs = set;
+  for (auto& s : runs) s.gains = e.gains;
+  if (!full && options_.aggregation == Aggregation::kWorst && options_.divergence_probe_fraction > 0.0) {
+    // Divergence probe: the first part of every run, on the full run's time grid.
+    std::vector<Scenario> probe = runs;
+    bool usable = true;
+    for (auto& s : probe) {
+      if (s.integrator.method != "rk4") usable = false;
+      const double T = s.duration_s;
+      const double step = s.integrator.step_s > 0.0 ? s.integrator.step_s : DefaultStep(s);
+      const double h = T / std::max(1.0, std::ceil(T / step - 1e-9));  // the full run's uniform step
+      const double m = std::max(1.0, std::round(options_.divergence_probe_fraction * T / h));
+      s.integrator.step_s = h;
+      s.duration_s = m * h;
+    }
+    if (usable) {
+      std::vector<SimulationSummary> probed = SimulateBatch(probe, threads);
+      bool diverged = false;
+      for (const auto& r : probed) diverged = diverged || r.status != SimulationStatus::kCompleted;
+      if (diverged) {
+        // max over the set = the penalty of the earliest divergence: survivors of the probe can
+        // only diverge later (smaller penalty) or not at all (a stable cost << the penalty).
+        e.runs = std::move(probed);
+        return Aggregate(std::move(e), set);  // penalties normalised by the full duration T
+      }
+    }
+  }
+  e.runs = SimulateBatch(runs, threads);
+  return Aggregate(std::move(e), set);
+}
+
+CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads, double duration_factor) const {
+  CandidateEvaluation e;
+  e.gains = gains;
+  e.margin = MarginOf(gains);
+  e.certifiable = e.margin >= options_.min_margin;
+  std::vector<Scenario> runs = scenarios_;
+  for (auto& s : runs) {
+    s.gains = gains;
+    s.duration_s *= duration_factor;
+  }
+  e.runs = SimulateBatch(runs, threads);
+  return Aggregate(std::move(e), runs);
+}
+
+std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
+    const std::vector<std::pair<std::optional<Gains>, double>>& requests, int threads) const {
+  // Longest runs first: with dynamic scheduling the last tasks to start are the short ones.
+  std::vector<size_t> order(requests.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return requests[a].second > requests[b].second; });
+  std::vector<Scenario> all;
+  std::vector<std::vector<Scenario>> sets(requests.size());
+  for (size_t r : order) {
+    for (Scenario s : scenarios_) {
+      if (requests[r].first) s.gains = *requests[r].first;
+      s.duration_s *= requests[r].second;
+      sets[r].push_back(s);
+      all.push_back(s);
+    }
+  }
+  std::vector<SimulationSummary> runs = SimulateBatch(all, threads);
+  std::vector<CandidateEvaluation> out(requests.size());
+  size_t at = 0;
+  for (size_t r : order) {
+    CandidateEvaluation e;
+    e.gains = requests[r].first.value_or(base_gains());
+    e.margin = MarginOf(e.gains);
+    e.certifiable = e.margin >= options_.min_margin;
+    e.runs.assign(runs.begin() + at, runs.begin() + at + scenarios_.size());
+    at += scenarios_.size();
+    out[r] = Aggregate(std::move(e), sets[r]);
+  }
+  return out;
+}
+
+double TuningProblem::MarginOf(const Gains& gains) const {
+  if (!certificate_unavailable_.empty()) return -std::numeric_limits<double>::infinity();
+  return SafeMargin(ComputeBestMargin(gains, delay_set_, CertificateOptionsFor(options_)));  // best margin of (21) over (omega, psi)
+}
+
+CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const {
+  double sum = 0.0, worst = -std::numeric_limits<double>::infinity();
+  e.torque_violation = -1.0;
+  for (size_t i = 0; i < set.size(); ++i) {
+    std::vector<double> limit = set[i].plant.torque_limit;
+    if (options_.max_torque_Nm) limit.assign(set[i].dof(), *options_.max_torque_Nm);
+    double violation = 0.0;
+    double c = ScenarioCost(e.runs[i], set[i], options_, limit, &violation);
+    e.scenario_costs.push_back(c);
+    e.any_diverged = e.any_diverged || e.runs[i].status != SimulationStatus::kCompleted;
+    e.torque_violation = std::max(e.torque_violation, violation);
+    sum += c;
+    worst = std::max(worst, c);
+  }
+  // Aggregation over the set, in set order (independent of the thread count).
+  e.cost = options_.aggregation == Aggregation::kWorst ? worst : sum / static_cast<double>(set.size());
+  return e;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,155 @@
+#pragma once
+// The tuning problem of `ofbtune tune` (issue 4), independent of any optimiser:
+//  - the decision vector x = [ln alpha, ln k, (ln Gamma_w, ln Gamma_v1, ln Gamma_v2)] with bounds;
+//  - the gains a point stands for: k split into k1, k2, k3 and (omega, psi) chosen to maximise
+//    the margin of (21) (they do not change the simulation, only the certificate);
+//  - the scenario set (base scenarios + Table II plant-delay mismatch variants);
+//  - the cost of a candidate (simulations, aggregated) and the certificate constraint
+//    best-margin(21) >= min_margin (fast evaluator, no simulation).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/certificate/certificate.h"
+#include "ofbtune/model/scenario.h"
+#include "ofbtune/simulation/simulator.h"
+#include "ofbtune/tuning/options.h"
+
+namespace ofbtune {
+
+/// Replaces the controller delay of every scenario by `profile` (the plant sees the same delay:
+/// tau_p = tau_c, the nominal case of the paper). Validates the profile over each duration.
+std::vector<Scenario> WithDelay(std::vector<Scenario> scenarios, const DelayProfile& profile);
+
+/// Parses a delay spec of the command line: "sinusoid:AMPLITUDE_MS,FREQUENCY_RAD_S,OFFSET_MS"
+/// or "constant:OFFSET_MS" (tau(t) = amplitude sin(frequency t) + offset, design.md §4).
+DelayProfile ParseDelaySpec(const std::string& spec);
+
+/// Checks that the base scenarios may be tuned together: same plant model and dof, same
+/// trajectory, same observer size, and (unless allow_plant_variants) the same plant parameters.
+/// Throws InputError naming both files and the first field that differs.
+void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_variants);
+
+/// The scenario set: every base scenario (durations overridden by `duration_s` if given), then
+/// for each base scenario one plant-delay variant per magnitude fraction, then per offset
+/// fraction (paper Table II: tau_p = tau_c.Scaled(m, 0) or tau_c.Scaled(0, o)).
+std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const TuningOptions& options,
+                                       std::optional<double> duration_s);
+
+/// The delay set of the certificate: a box with phi1 = max tau_c, phi2 = max |d tau_c/dt| over
+/// every base scenario's run (or options.phi1_s / phi2), or the curve of the (single) controller
+/// delay profile. Throws InputError if phi2 >= 1/3 (Assumption 3) or a curve is asked for while
+/// the base scenarios have different controller delays.
+DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options);
+
+/// The certificate options of the tuner: L1, L3 from `options`, CertificateOptions defaults
+/// elsewhere (the fast evaluator, the best split and the final Ipopt certificate all use them).
+CertificateOptions CertificateOptionsFor(const TuningOptions& options);
+
+/// The gains for (alpha, k) whose split k1 + k2 + k3 = k and (omega, psi) maximise the best
+/// margin of (21) (design.md §3): k3 = k3_fraction * k, k1 = f (k - k3), k2 = (1 - f)(k - k3),
+/// with f from ComputeBestSplitMargin (certificate.h; the same search as `ofbverify region`),
+/// under the tuner's L1, L3.
+struct BestSplit {
+  double k1 = 0.0, k2 = 0.0, k3 = 0.0;
+  BestMargin margin;  ///< at the split; omega, psi are the ones to export
+};
+BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options);
+
+/// The pre-scan of the certified region over the (alpha, k) bounds (log-spaced grid, best split
+/// at every point). Cheap: no simulation.
+struct CertifiableScan {
+  int points = 0;            ///< grid points evaluated
+  int certifiable = 0;       ///< of which best margin >= min_margin
+  double best_margin = 0.0;  ///< the largest margin found anywhere
+  double best_alpha = 0.0, best_k = 0.0;  ///< where it is
+  /// The bounding box of the certifiable grid points, padded by one grid cell (only if any).
+  ParameterBounds alpha_box, k_box;
+  /// The certifiable grid point with the largest alpha * k (the start of a certified search).
+  double start_alpha = 0.0, start_k = 0.0;
+};
+
+/// The figures of one candidate.
+struct CandidateEvaluation {
+  std::vector<double> x;  ///< the decision vector
+  Gains gains;            ///< what x stands for (split and omega, psi from ComputeBestSplit)
+  double cost = 0.0;      ///< aggregate over the scenario set
+  std::vector<double> scenario_costs;
+  std::vector<SimulationSummary> runs;  ///< one per scenario, in set order
+  bool any_diverged = false;
+  double torque_violation = 0.0;  ///< max over scenarios of max_j peak_j / limit_j - 1 (<= 0 ok)
+  double margin = 0.0;            ///< best margin of (21) at gains
+  bool certifiable = false;       ///< margin >= min_margin
+};
+
+/// Cost of one run (see TuningOptions): design.md §2 figures weighted, or the divergence
+/// penalty; `torque_limit` empty = no torque constraint. Sets *violation (may be null).
+double ScenarioCost(const SimulationSummary& run, const Scenario& scenario, const TuningOptions& options,
+                    const std::vector<double>& torque_limit, double* violation);
+
+class TuningProblem {
+ public:
+  /// `base`: the base scenarios (files and/or a delay spec already applied), at least one.
+  /// Validates options, checks that the scenarios agree and builds the set. Throws InputError.
+  TuningProblem(std::vector<Scenario> base, const TuningOptions& options);
+
+  const TuningOptions& options() const { return options_; }
+  const std::vector<Scenario>& base() const { return base_; }
+  /// The set at full duration (final re-simulation) and at the search duration.
+  const std::vector<Scenario>& scenarios() const { return scenarios_; }
+  const std::vector<Scenario>& search_scenarios() const { return search_scenarios_; }
+  const DelaySet& delay_set() const { return delay_set_; }
+  /// Empty when condition (21) can be evaluated over the delay set; otherwise why not (e.g. the
+  /// delay's rate breaks Assumption 3). Only possible without --certify (then it is an error);
+  /// the gains get an even split and the base omega, psi, and no certificate is issued.
+  const std::string& certificate_unavailable() const { return certificate_unavailable_; }
+
+  int dimension() const { return static_cast<int>(names_.size()); }
+  const std::vector<std::string>& parameter_names() const { return names_; }  ///< "ln alpha", ...
+  const std::vector<double>& lower() const { return lower_; }
+  const std::vector<double>& upper() const { return upper_; }
+  /// The first base scenario's gains, clipped into the bounds.
+  std::vector<double> StartPoint() const;
+  /// The gains of the first base scenario (the "before" gains and the source of untuned ones).
+  const Gains& base_gains() const { return base_.front().gains; }
+
+  /// Scans the certified region; does not change the problem.
+  CertifiableScan ScanCertifiable() const;
+  /// Shrinks the (alpha, k) bounds to the scan's certifiable box (intersected with the bounds).
+  void RestrictTo(const CertifiableScan& scan);
+  /// A point at (alpha, k) with the other coordinates from `like` (clipped into the bounds).
+  std::vector<double> PointAt(double alpha, double k, const std::vector<double>& like) const;
+
+  /// The gains x stands for (split, omega, psi of the best margin; untuned gains from the base).
+  Gains GainsAt(const std::vector<double>& x, BestMargin* margin = nullptr) const;
+  /// Certificate constraint c(x) = min_margin - best margin(21) <= 0.
+  double CertificateConstraint(const std::vector<double>& x) const;
+  /// Simulates the set (search duration, or full when `full`) with `threads` threads and
+  /// aggregates. The result does not depend on `threads`.
+  CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false) const;
+  /// Simulates `gains` as they are on the full set (for the before / after table).
+  /// `duration_factor` stretches every run (the long-run stability check of the final gains).
+  CandidateEvaluation EvaluateGains(const Gains& gains, int threads, double duration_factor = 1.0) const;
+  /// Several EvaluateGains requests (gains, duration factor) in one batch of simulations, longest
+  /// first, so that the threads stay busy; results in request order. Gains absent = every
+  /// scenario with its own [gains] (the "before" of the summary table).
+  std::vector<CandidateEvaluation> EvaluateGainsBatch(
+      const std::vector<std::pair<std::optional<Gains>, double>>& requests, int threads) const;
+
+ private:
+  CandidateEvaluation Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const;
+
+  TuningOptions options_;
+  std::vector<Scenario> base_;
+  std::vector<Scenario> scenarios_;
+  std::vector<Scenario> search_scenarios_;
+  /// The best margin of (21) at gains (-inf when the certificate is unavailable).
+  double MarginOf(const Gains& gains) const;
+
+  DelaySet delay_set_;
+  std::string certificate_unavailable_;
+  std::vector<std::string> names_;
+  std::vector<double> lower_, upper_;
+};
+
+}  // namespace ofbtune

@@ -1,0 +1,258 @@
+#include "ofbtune/tuning/summary.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include "ofbtune/error.h"
+#include <sstream>
+
+#ifndef OFBTUNE_VERSION
+#define OFBTUNE_VERSION "unknown"
+#endif
+
+namespace ofbtune {
+namespace {
+
+std::string Fixed(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "nan";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+std::string Joints(const std::vector<double>& v, int digits = 4) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? " " : "") + Fixed(v[i], digits);
+  return out;
+}
+
+std::string RunCell(const SimulationSummary& run, const std::vector<double>& values) {
+  if (run.status != SimulationStatus::kCompleted) {
+    char b[64];
+    std::snprintf(b, sizeof b, "DIVERGED@%.2fs", run.diverged_at_s.value_or(0.0));
+    return b;
+  }
+  return Joints(values);
+}
+
+std::string Pad(const std::string& s, size_t width) {
+  return s.size() >= width ? s : s + std::string(width - s.size(), ' ');
+}
+
+nlohmann::json RunJson(const SimulationSummary& run, double cost) {
+  nlohmann::json j = {{"status", ToString(run.status)},
+                      {"diverged", run.status != SimulationStatus::kCompleted},
+                      {"cost", cost},
+                      {"rms_tracking_deg", run.rms_tracking_deg},
+                      {"rms_estimation_deg_per_s", run.rms_estimation_deg_per_s},
+                      {"rms_torque_Nm", run.rms_torque_Nm},
+                      {"peak_torque_Nm", run.peak_torque_Nm}};
+  if (run.diverged_at_s) j["diverged_at_s"] = *run.diverged_at_s;
+  return j;
+}
+
+nlohmann::json DelaySetJson(const DelaySet& set) {
+  return {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
+          {"phi1_s", set.phi1_s},
+          {"phi2", set.phi2},
+          {"points", set.points.size()}};
+}
+
+}  // namespace
+
+const char* ToString(TuningTermination t) {
+  switch (t) {
+    case TuningTermination::kConverged: return "converged";
+    case TuningTermination::kMaxEvaluations: return "evaluation budget used";
+    case TuningTermination::kMaxTime: return "time budget used";
+    case TuningTermination::kInterrupted: return "interrupted";
+    case TuningTermination::kNothingCertifiable: return "nothing certifiable";
+    case TuningTermination::kCertificateNotConfirmed: return "certificate not confirmed";
+    case TuningTermination::kFailure: return "failure";
+  }
+  return "?";
+}
+
+bool TuningSummary::exportable() const {
+  if (!found) return false;
+  if (termination == TuningTermination::kNothingCertifiable ||
+      termination == TuningTermination::kCertificateNotConfirmed || termination == TuningTermination::kFailure)
+    return false;
+  return !certify || (certificate.available && certificate.certified);
+}
+
+int TuningSummary::ExitStatus() const {
+  switch (termination) {
+    case TuningTermination::kNothingCertifiable: return 1;
+    case TuningTermination::kCertificateNotConfirmed: return 3;
+    case TuningTermination::kFailure: return 4;  // nothing exported (exportable()), even with a candidate
+    case TuningTermination::kInterrupted: return 130;
+    default: return found ? 0 : 4;
+  }
+}
+
+std::string TuningSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "ofbtune tune: " << ToString(termination) << ", " << evaluations << "/" << budget << " evaluations, "
+    << Fixed(wall_time_s, 1) << " s";
+  if (found)
+    s << ", cost " << Fixed(cost_before) << " -> " << Fixed(cost_after) << " (" << ToString(aggregation) << ")";
+  if (certificate.available) s << ", certificate: " << certificate.verdict << " (margin " << FormatNumber(certificate.margin) << ")";
+  return s.str();
+}
+
+std::string TuningSummary::FullReport() const {
+  std::ostringstream s;
+  s << "ofbtune tune: " << ToString(termination) << (message.empty() ? "" : ": " + message) << "\n";
+  s << "search: " << global_algorithm << (local_algorithm.empty() ? "" : " then " + local_algorithm) << ", "
+    << evaluations << "/" << budget << " evaluations, " << Fixed(wall_time_s, 1) << " s, seed " << seed << ", "
+    << threads << " thread(s), aggregation " << ToString(aggregation) << (certify ? ", certified mode" : "")
+    << "\n";
+  if (scan)
+    s << "certified region (pre-scan, " << scan->points << " (alpha, k) points): " << scan->certifiable
+      << " certifiable; best margin " << FormatNumber(scan->best_margin) << " at alpha " << FormatNumber(scan->best_alpha)
+      << ", k " << FormatNumber(scan->best_k) << "\n";
+  if (!found) return s.str();
+  const Gains& g = gains;
+  s << "gains: alpha " << FormatNumber(g.alpha) << ", k " << FormatNumber(g.k()) << " (k1 " << FormatNumber(g.k1)
+    << ", k2 " << FormatNumber(g.k2) << ", k3 " << FormatNumber(g.k3) << "), omega " << FormatNumber(g.omega)
+    << ", psi " << (g.psi ? FormatNumber(*g.psi) : "free") << ", gamma_w " << FormatNumber(g.gamma_w.front())
+    << ", gamma_v1 " << FormatNumber(g.gamma_v1.front()) << ", gamma_v2 " << FormatNumber(g.gamma_v2.front())
+    << "\n";
+  size_t name_width = 8;
+  for (const auto& c : scenarios) name_width = std::max(name_width, c.name.size());
+  s << Pad("scenario", name_width) << " | " << Pad("RMS tracking deg: before", 27) << " after          | "
+    << Pad("RMS estimation deg/s: before", 29) << " after          | cost before -> after\n";
+  for (const auto& c : scenarios) {
+    s << Pad(c.name, name_width) << " | " << Pad(RunCell(c.before, c.before.rms_tracking_deg), 27) << " "
+      << Pad(RunCell(c.after, c.after.rms_tracking_deg), 15) << "| "
+      << Pad(RunCell(c.before, c.before.rms_estimation_deg_per_s), 29) << " "
+      << Pad(RunCell(c.after, c.after.rms_estimation_deg_per_s), 15) << "| " << Fixed(c.cost_before) << " -> "
+      << Fixed(c.cost_after) << "\n";
+  }
+  s << "cost (" << ToString(aggregation) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
+    << ", after " << Fixed(cost_after) << (any_diverged_after ? "  (SOME RUNS DIVERGED)" : "") << "\n";
+  if (long_run_factor > 0.0)
+    s << "long-run check (" << FormatNumber(long_run_factor) << " x duration, every scenario): "
+      << (long_run_diverged ? "DIVERGED: " + long_run_first_divergence +
+                                  " (the gains are too close to the stability edge; widen the mismatch set)"
+                            : std::string("stable"))
+      << "\n";
+  if (has_torque_limit)
+    s << "peak torque / limit: " << Fixed(1.0 + torque_violation_after, 3)
+      << (torque_violation_after > 0 ? "  (LIMIT EXCEEDED)" : " (within the limit)") << "\n";
+  std::string box = delay_set.kind == DelaySet::Kind::kBox
+                        ? "box 0 <= tau <= " + FormatNumber(delay_set.phi1_s * 1e3) + " ms, |tau_dot| <= " +
+                              FormatNumber(delay_set.phi2)
+                        : "curve of the delay profile (tau <= " + FormatNumber(delay_set.phi1_s * 1e3) +
+                              " ms, |tau_dot| <= " + FormatNumber(delay_set.phi2) + ")";
+  if (!certificate_unavailable.empty()) {
+    s << "certificate: none (" << certificate_unavailable << ")\n";
+  } else if (certificate.available) {
+    s << "certificate (Theorem 1, (21), " << box << "): " << (certificate.certified ? "CERTIFIED" : "NOT CERTIFIED")
+      << " by Ipopt (" << certificate.solver_status << "), margin " << FormatNumber(certificate.margin)
+      << ", binding T" << certificate.terms.binding_term << ", worst delay "
+      << FormatNumber(certificate.terms.worst_T1.tau_s * 1e3) << " ms / rate "
+      << FormatNumber(certificate.terms.worst_T1.rate) << "; fast evaluator margin " << FormatNumber(fast_margin)
+      << "\n";
+  } else {
+    s << "certificate (Theorem 1, (21), " << box << "): fast evaluator margin " << FormatNumber(fast_margin)
+      << (fast_margin > 0 ? " (certifiable)" : " (NOT certifiable)") << "\n";
+  }
+  return s.str();
+}
+
+nlohmann::json TuningSummary::GainsFileJson() const {
+  nlohmann::json j = GainsToJson(gains);
+  nlohmann::json scenarios_json = nlohmann::json::array();
+  for (const auto& c : scenarios) {
+    nlohmann::json sj = RunJson(c.after, c.cost_after);
+    sj["name"] = c.name;
+    sj["before"] = RunJson(c.before, c.cost_before);
+    scenarios_json.push_back(sj);
+  }
+  nlohmann::json cert = {{"requested", certify},
+                         {"delay_set", DelaySetJson(delay_set)},
+                         {"fast_margin", fast_margin},
+                         {"verdict", certificate.available ? certificate.verdict
+                                                           : (fast_margin > 0 ? "certifiable (fast evaluator only)"
+                                                                              : "not certifiable (fast evaluator)")}};
+  if (!certificate_unavailable.empty()) {
+    cert["verdict"] = "unavailable";
+    cert["reason"] = certificate_unavailable;
+    cert["fast_margin"] = nullptr;
+    cert["delay_set"] = nullptr;
+  }
+  if (certificate.available) {
+    cert["certified"] = certificate.certified;
+    cert["confirmed_by"] = "ipopt";
+    cert["solver_status"] = certificate.solver_status;
+    cert["margin"] = certificate.margin;
+    cert["omega"] = certificate.omega;
+    cert["psi"] = certificate.psi;
+    cert["binding_term"] = TermName(certificate.terms.binding_term);
+    cert["terms"] = {certificate.terms.T1, certificate.terms.T2, certificate.terms.T3};
+    cert["rhs"] = certificate.terms.rhs;
+    cert["worst_delay_s"] = certificate.terms.worst_T1.tau_s;
+    cert["worst_delay_rate"] = certificate.terms.worst_T1.rate;
+  }
+  j["metadata"] = {{"tool", "ofbtune tune"},
+                   {"version", OFBTUNE_VERSION},
+                   {"termination", ToString(termination)},
+                   {"interrupted", interrupted},
+                   {"scenarios", scenarios_json},
+                   {"aggregation", ToString(aggregation)},
+                   {"cost", cost_after},
+                   {"cost_before", cost_before},
+                   {"long_run_check", long_run_factor > 0.0 ? nlohmann::json{{"duration_factor", long_run_factor},
+                                                                            {"diverged", long_run_diverged},
+                                                                            {"first_divergence", long_run_first_divergence}}
+                                                             : nlohmann::json(nullptr)},
+                   {"peak_torque_over_limit", has_torque_limit ? nlohmann::json(1.0 + torque_violation_after) : nlohmann::json(nullptr)},
+                   {"certificate", cert},
+                   {"algorithm", {{"global", global_algorithm}, {"local", local_algorithm}}},
+                   {"evaluations", evaluations},
+                   {"budget", budget},
+                   {"seed", seed}};
+  return j;
+}
+
+nlohmann::json TuningSummary::ToJson() const {
+  nlohmann::json j = {{"termination", ToString(termination)},
+                      {"message", message},
+                      {"exit_status", ExitStatus()},
+                      {"found", found},
+                      {"exportable", exportable()},
+                      {"evaluations", evaluations},
+                      {"budget", budget},
+                      {"wall_time_s", wall_time_s},
+                      {"start_search_cost", start_search_cost},
+                      {"best_search_cost", best_search_cost}};
+  if (scan)
+    j["certified_region_scan"] = {{"points", scan->points},
+                                  {"certifiable", scan->certifiable},
+                                  {"best_margin", scan->best_margin},
+                                  {"best_alpha", scan->best_alpha},
+                                  {"best_k", scan->best_k}};
+  if (found) j["gains_file"] = GainsFileJson();
+  return j;
+}
+
+std::string TuningSummary::HistoryCsv(const std::vector<std::string>& parameter_names) const {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  s << "evaluation,stage,elapsed_s";
+  for (const auto& n : parameter_names) s << "," << (n.rfind("ln ", 0) == 0 ? n.substr(3) : n);
+  s << ",k1,k2,k3,omega,psi,cost,margin,certifiable,diverged,best_cost\n";
+  for (const auto& r : history) {
+    s << r.index << "," << r.stage << "," << r.elapsed_s;
+    for (double v : r.x) s << "," << std::exp(v);
+    s << "," << r.gains.k1 << "," << r.gains.k2 << "," << r.gains.k3 << "," << r.gains.omega << ","
+      << (r.gains.psi ? *r.gains.psi : 0.0) << "," << r.cost << "," << r.margin << "," << (r.certifiable ? 1 : 0)
+      << "," << (r.diverged ? 1 : 0) << "," << r.best_cost << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace ofbtune

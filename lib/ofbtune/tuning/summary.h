@@ -1,0 +1,115 @@
+#pragma once
+// The result of `ofbtune tune` (issue 4), Ceres-style: why it stopped, what it found, the before /
+// after figures of every scenario and the certificate, with a one-line and a full report, and
+// the gains file (JSON with metadata) it exports.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "ofbtune/certificate/certificate.h"
+#include "ofbtune/model/gains.h"
+#include "ofbtune/simulation/simulator.h"
+#include "ofbtune/tuning/options.h"
+#include "ofbtune/tuning/problem.h"
+
+namespace ofbtune {
+
+enum class TuningTermination {
+  kConverged,               ///< the local stage met its tolerance before the budget
+  kMaxEvaluations,          ///< the evaluation budget was used
+  kMaxTime,                 ///< max_time_s was reached
+  kInterrupted,             ///< SIGINT (or the caller) stopped it; best so far is reported
+  kNothingCertifiable,      ///< certified mode: no candidate meets the margin; nothing exported
+  kCertificateNotConfirmed, ///< certified mode: Ipopt did not confirm the best candidate
+  kFailure,                 ///< the optimiser failed (message says how)
+};
+const char* ToString(TuningTermination termination);
+
+/// One row of the history (every candidate evaluation).
+struct EvaluationRecord {
+  int index = 0;            ///< 1-based
+  std::string stage;        ///< "start", "global", "local"
+  double elapsed_s = 0.0;
+  std::vector<double> x;
+  Gains gains;
+  double cost = 0.0;
+  double margin = 0.0;
+  bool certifiable = false;
+  bool diverged = false;
+  double best_cost = 0.0;   ///< best accepted cost so far (certifiable ones only when certifying)
+};
+
+/// The certificate of the final gains as issued by the Ipopt certifier (filled by the caller's
+/// certifier callback so that the core does not depend on Ipopt).
+struct CertificateRecord {
+  bool available = false;   ///< false: no certifier was run
+  bool certified = false;
+  std::string verdict;      ///< "certified", "not certified", "solver failed"
+  std::string solver_status;
+  std::string reason;
+  double margin = 0.0;
+  double omega = 0.0, psi = 0.0;
+  ConditionTerms terms;
+};
+
+/// Before / after figures of one scenario of the set.
+struct ScenarioComparison {
+  std::string name;
+  SimulationSummary before, after;  ///< the scenario's own gains, the tuned gains (full duration)
+  double cost_before = 0.0, cost_after = 0.0;
+};
+
+struct TuningSummary {
+  TuningTermination termination = TuningTermination::kFailure;
+  std::string message;        ///< human sentence: why it stopped
+  bool interrupted = false;
+  bool certify = false;
+  std::string global_algorithm, local_algorithm;  ///< as run (e.g. "AUGLAG(GN_CRS2_LM)")
+  int evaluations = 0;
+  int budget = 0;
+  double wall_time_s = 0.0;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  Aggregation aggregation = Aggregation::kWorst;
+  DelaySet delay_set;
+  std::optional<CertifiableScan> scan;  ///< certified mode
+  std::vector<EvaluationRecord> history;
+
+  bool found = false;          ///< a candidate to report (certifiable ones only when certifying)
+  Gains start_gains;           ///< the base scenario's gains
+  Gains gains;                 ///< the tuned gains (valid when found)
+  double start_search_cost = 0.0, best_search_cost = 0.0;  ///< at the search duration
+  double cost_before = 0.0, cost_after = 0.0;             ///< full duration, final re-simulation
+  double fast_margin = 0.0;    ///< best margin of (21) at the tuned gains (fast evaluator)
+  std::vector<ScenarioComparison> scenarios;
+  bool any_diverged_after = false;
+  /// Long-run check (TuningOptions::long_run_factor): the tuned gains over factor x duration.
+  double long_run_factor = 0.0;     ///< 0 = not run
+  bool long_run_diverged = false;   ///< some scenario diverged in the long run
+  std::string long_run_first_divergence;  ///< "scenario at t = ... s" when it did
+  bool has_torque_limit = false;       ///< a peak-torque constraint applied (--max-torque or the scenario's)
+  double torque_violation_after = 0.0; ///< max_j peak_j / limit_j - 1 over the set (<= 0: satisfied)
+  CertificateRecord certificate;
+  std::string certificate_unavailable;  ///< why no certificate could be evaluated (empty: it could)
+
+  /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.
+  bool exportable() const;
+  /// Exit status of `ofbtune tune`: 0 ok, 1 nothing certifiable, 3 certificate not confirmed,
+  /// 4 optimiser failure (nothing exported), 130 interrupted (best so far written).
+  int ExitStatus() const;
+
+  std::string BriefReport() const;  ///< one line
+  std::string FullReport() const;   ///< the before/after table and the certificate line
+  /// The machine-readable summary (`--json`).
+  nlohmann::json ToJson() const;
+  /// The gains file: GainsToJson(gains) plus "metadata" (scenarios, aggregation, cost, RMS
+  /// figures, certificate, algorithm, evaluations, seed, tool version, interrupted).
+  nlohmann::json GainsFileJson() const;
+  /// The history as CSV (header + one line per evaluation).
+  std::string HistoryCsv(const std::vector<std::string>& parameter_names) const;
+};
+
+}  // namespace ofbtune

@@ -1,0 +1,62 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "ofbtune/simulation/detail/input_history.h"
+
+using namespace ofbtune;
+
+namespace {
+double Cubic(double t) { return 0.3 - 1.2 * t + 0.7 * t * t - 2.1 * t * t * t; }
+double Quartic(double t) { return t * t * t * t; }
+}  // namespace
+
+TEST_CASE("history is zero before t = 0", "[history]") {
+  InputHistory h(2, 8);
+  double torque[2] = {1, 2}, U[2] = {3, 4};
+  h.Push(0.0, torque, U);
+  h.Push(0.1, torque, U);
+  double a[2], b[2];
+  h.Read(-1e-9, a, b);
+  CHECK(a[0] == 0.0);
+  CHECK(a[1] == 0.0);
+  CHECK(b[0] == 0.0);
+  CHECK(b[1] == 0.0);
+}
+
+TEST_CASE("cubic interpolation is exact for cubics, uniform and non-uniform nodes", "[history]") {
+  for (bool uniform : {true, false}) {
+    InputHistory h(1, 64);
+    double t = 0.0;
+    for (int i = 0; i < 30; ++i) {
+      double v = Cubic(t), w = -Cubic(t);
+      h.Push(t, &v, &w);
+      t += uniform ? 0.05 : 0.03 + 0.02 * ((i * 7) % 5) / 4.0;
+    }
+    for (double s = 0.0; s <= h.last_time(); s += 0.0137) {
+      double a, b;
+      h.Read(s, &a, &b);
+      CHECK(a == Approx(Cubic(s)).margin(1e-12));
+      CHECK(b == Approx(-Cubic(s)).margin(1e-12));
+    }
+  }
+}
+
+TEST_CASE("interpolation error is fourth order in the spacing", "[history]") {
+  // For t^4 the cubic Lagrange error scales like h^4: halving h divides it by ~16.
+  auto max_error = [](double spacing) {
+    InputHistory h(1, 4096);
+    for (int i = 0; i * spacing <= 1.0 + 1e-12; ++i) {
+      double v = Quartic(i * spacing), U = 0.0;
+      h.Push(i * spacing, &v, &U);
+    }
+    double worst = 0.0;
+    for (double s = 0.1; s < 0.9; s += 0.0007) {
+      double a;
+      h.Read(s, &a, nullptr);
+      worst = std::max(worst, std::abs(a - Quartic(s)));
+    }
+    return worst;
+  };
+  double ratio = max_error(0.02) / max_error(0.01);
+  CHECK(ratio == Approx(16.0).epsilon(0.1));
+}

@@ -1,0 +1,257 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "ofbtune/error.h"
+#include "ofbtune/simulation/simulator.h"
+#include "../test_util.h"
+
+using namespace ofbtune;
+using namespace ofbtune::testing;
+
+namespace {
+
+std::vector<double> Figures(const SimulationSummary& r) {
+  std::vector<double> v;
+  for (const auto* f : {&r.rms_tracking_deg, &r.rms_estimation_deg_per_s, &r.rms_torque_Nm}) v.insert(v.end(), f->begin(), f->end());
+  return v;
+}
+
+double MaxRelativeDifference(const SimulationSummary& a, const SimulationSummary& b) {
+  auto x = Figures(a), y = Figures(b);
+  double worst = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - y[i]) / std::abs(y[i]));
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("paper scenario runs and gives sane figures", "[simulator]") {
+  auto r = Simulate(PaperScenario());
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  REQUIRE(r.rms_tracking_deg.size() == 2);
+  for (double v : Figures(r)) {
+    CHECK(std::isfinite(v));
+    CHECK(v > 0.0);
+  }
+  // Tracking 40 / 20 deg amplitudes to within a degree, estimation to within a deg/s.
+  CHECK(r.rms_tracking_deg[0] < 1.0);
+  CHECK(r.rms_estimation_deg_per_s[0] < 1.0);
+  CHECK(r.step_s <= 10e-3);  // never longer than the smallest delay
+}
+
+TEST_CASE("RK4 at 1 ms and CVODE at rtol 1e-8 agree on every RMS figure to 1e-4 on the paper scenarios", "[simulator][cvode]") {
+  for (const char* name : {"paper/table1-row1", "paper/table1-row2", "paper/table1-row3", "paper/table1-row4",
+                           "paper/table2-magnitude-minus30", "paper/table2-magnitude-minus10", "paper/table2-magnitude-plus10",
+                           "paper/table2-magnitude-plus30", "paper/table2-offset-plus10", "paper/table2-offset-plus30",
+                           "paper/table2-magnitude-plus10-offset-plus10"}) {
+    INFO(name);
+    Scenario s = PaperScenario(name);
+    s.integrator.method = "rk4";
+    s.integrator.step_s = 1e-3;
+    auto rk4 = Simulate(s);
+    s.integrator.method = "cvode";
+    s.integrator.step_s = 0.0;
+    s.integrator.rtol = 1e-8;
+    s.integrator.atol = 1e-10;
+    auto cvode = Simulate(s);
+    REQUIRE(rk4.status == SimulationStatus::kCompleted);
+    REQUIRE(cvode.status == SimulationStatus::kCompleted);
+    CHECK(MaxRelativeDifference(rk4, cvode) < 1e-4);
+    // The default (automatic) RK4 step is held to the same standard.
+    s.integrator.method = "rk4";
+    CHECK(MaxRelativeDifference(Simulate(s), cvode) < 1e-4);
+  }
+}
+
+TEST_CASE("RK4 converges with fourth order on a smooth case", "[simulator]") {
+  Scenario s = PaperScenario();
+  s.duration_s = 4.0;
+  s.delay_controller = s.delay_plant = DelayProfile::Constant(8e-3);
+  s.gains.alpha = 20.0;  // faster loop: errors well above round-off at these steps
+  s.gains.k1 = 120.0;
+  s.gains.k2 = 60.0;
+  s.gains.k3 = 20.0;
+  auto run = [&](double h) {
+    s.integrator.step_s = h;
+    auto r = Simulate(s);
+    REQUIRE(r.status == SimulationStatus::kCompleted);
+    return r.rms_tracking_deg[0];
+  };
+  double r1 = run(2e-3), r2 = run(1e-3), r3 = run(0.5e-3);
+  double order = std::log2(std::abs(r1 - r2) / std::abs(r2 - r3));
+  CHECK(order == Approx(4.0).margin(0.5));
+}
+
+TEST_CASE("filter identities hold along a run: eta = nu' + alpha nu (Remark 1), e_z' = u - u(t - tau)(1 - tau')", "[simulator][filter]") {
+  Scenario s = PaperScenario("paper/table1-row3");  // fast-varying delay: tau' matters
+  s.duration_s = 6.0;
+  s.integrator.step_s = 0.5e-3;
+  SimulationOptions options;
+  options.record_state = true;
+  auto r = Simulate(s, options);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  const auto& rows = r.series;
+  const int n = 2;
+  const double alpha = s.gains.alpha, ka = s.gains.k() + alpha, dt = 1.0 / s.sample_rate_hz;
+  auto at = [&](size_t i, int block, int j) { return rows[i].state[block * n + j]; };  // q0 qd1 xh2 xhd3 p4 nu5 U6
+  double worst_eta = 0.0, scale_eta = 0.0, worst_ez = 0.0, scale_ez = 0.0;
+  // U(s) at an arbitrary time from the recorded rows (cubic through 4 samples).
+  auto U_at = [&](double time, int j) {
+    double x = time / dt - 1.0;  // rows[i].t = (i + 1) dt
+    long i = static_cast<long>(std::floor(x));
+    double v = 0.0;
+    for (long a = i - 1; a <= i + 2; ++a) {
+      double w = 1.0;
+      for (long b = i - 1; b <= i + 2; ++b)
+        if (b != a) w *= (x - b) / double(a - b);
+      v += w * at(a, 6, j);
+    }
+    return v;
+  };
+  for (size_t i = 100; i + 100 < rows.size(); ++i) {
+    for (int j = 0; j < n; ++j) {
+      double xtilde = at(i, 0, j) - at(i, 2, j);
+      double eta = at(i, 4, j) - ka * xtilde;                          // (6)
+      double nu_dot = (at(i + 1, 5, j) - at(i - 1, 5, j)) / (2 * dt);  // central difference
+      worst_eta = std::max(worst_eta, std::abs(eta - (nu_dot + alpha * at(i, 5, j))));
+      scale_eta = std::max(scale_eta, std::abs(eta));
+      // e_z = U(t) - U(t - tau(t)) (5); its derivative against u(t) - u(t - tau)(1 - tau')
+      auto e_z = [&](size_t k) { return at(k, 6, j) - U_at(rows[k].t - rows[k].tau_c, j); };
+      double ez_dot = (e_z(i + 1) - e_z(i - 1)) / (2 * dt);
+      double t = rows[i].t, tau = rows[i].tau_c, tau_dot = s.delay_controller.Rate(t);
+      double lag = (t - tau) / dt - 1.0;  // u(t - tau) by linear interpolation of the rows
+      long k = static_cast<long>(std::floor(lag));
+      double u_lag = rows[k].u[j] + (lag - k) * (rows[k + 1].u[j] - rows[k].u[j]);
+      worst_ez = std::max(worst_ez, std::abs(ez_dot - (rows[i].u[j] - u_lag * (1 - tau_dot))));
+      scale_ez = std::max(scale_ez, std::abs(rows[i].u[j]));
+    }
+  }
+  CHECK(worst_eta < 1e-4 * scale_eta);
+  CHECK(worst_ez < 1e-3 * scale_ez);
+}
+
+TEST_CASE("projection keeps the weights within small bounds under huge adaptation gains", "[simulator][projection]") {
+  Scenario s = PaperScenario();
+  s.duration_s = 5.0;
+  s.observer.weight_bound = {0.5, 0.3, 0.2};
+  s.gains.gamma_w = {1e9};
+  s.gains.gamma_v1 = {1e9};
+  s.gains.gamma_v2 = {1e9};
+  auto r = Simulate(s);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  for (int b = 0; b < 3; ++b) CHECK(r.max_weight_norms[b] <= s.observer.weight_bound[b] * (1 + 1e-12));
+  CHECK(r.max_weight_norms[0] > 0.9 * s.observer.weight_bound[0]);  // the bound was actually reached
+  for (double v : Figures(r)) CHECK(std::isfinite(v));
+}
+
+TEST_CASE("a constant delay and a zero-amplitude sinusoid give the same result", "[simulator]") {
+  Scenario a = PaperScenario();
+  a.duration_s = 5.0;
+  a.delay_controller = a.delay_plant = DelayProfile::Constant(9e-3);
+  Scenario b = a;
+  b.delay_controller = b.delay_plant = DelayProfile::Sinusoid(0.0, 0.1, 9e-3);
+  auto ra = Simulate(a), rb = Simulate(b);
+  CHECK(Figures(ra) == Figures(rb));  // bit for bit
+}
+
+TEST_CASE("zero delay reduces to the delay-free loop", "[simulator]") {
+  // The delay-free loop is the limit of vanishing delays: the zero-delay run (which feeds the
+  // current input straight through) must be the limit of constant delays tau -> 0.
+  Scenario s = PaperScenario();
+  s.duration_s = 2.0;
+  s.integrator.step_s = 1e-4;
+  auto with_delay = [&](double tau) {
+    s.delay_controller = s.delay_plant = DelayProfile::Constant(tau);
+    auto r = Simulate(s);
+    REQUIRE(r.status == SimulationStatus::kCompleted);
+    return r.rms_tracking_deg[0];
+  };
+  double r0 = with_delay(0.0), r1 = with_delay(4e-4), r2 = with_delay(2e-4), r3 = with_delay(1e-4);
+  CHECK(std::abs(r3 - r0) < std::abs(r2 - r0));
+  CHECK(std::abs(r2 - r0) < std::abs(r1 - r0));
+  CHECK(std::abs(r3 - r0) < 1e-2 * r0);
+  // e_z vanishes with zero delay, so the estimate drives the loop like a plain PD on x̂.
+  Scenario zero = PaperScenario();
+  zero.delay_controller = zero.delay_plant = DelayProfile::Constant(0.0);
+  CHECK(Simulate(zero).status == SimulationStatus::kCompleted);
+}
+
+TEST_CASE("divergence is reported as diverged, quickly, not as a crash or a good number", "[simulator][divergence]") {
+  Scenario s = PaperScenario();
+  s.gains.alpha = 50.0;
+  s.gains.k1 = 600.0;
+  s.gains.k2 = 300.0;
+  s.gains.k3 = 100.0;
+  s.delay_plant = DelayProfile::Sinusoid(2e-3, 0.1, 16e-3);  // 6 ms above the controller's offset
+  for (const char* method : {"rk4", "cvode"}) {
+    INFO(method);
+    s.integrator.method = method;
+    auto r = Simulate(s);
+    CHECK(r.status == SimulationStatus::kDiverged);
+    CHECK(r.diverged);
+    REQUIRE(r.diverged_at_s.has_value());
+    CHECK(*r.diverged_at_s < s.duration_s);
+    CHECK(r.wall_time_s < 5.0);
+  }
+  // The same gains with a matched delay stay bounded: the detector is not trigger-happy.
+  s.integrator.method = "rk4";
+  s.delay_plant = s.delay_controller;
+  CHECK(Simulate(s).status == SimulationStatus::kCompleted);
+}
+
+TEST_CASE("sensor noise and saturation options work and are reproducible", "[simulator][options]") {
+  Scenario s = PaperScenario();
+  s.duration_s = 5.0;
+  auto clean = Simulate(s);
+  s.sensor.noise_std_rad = {1e-4, 1e-4};
+  s.sensor.seed = 7;
+  auto noisy = Simulate(s), again = Simulate(s);
+  CHECK(Figures(noisy) == Figures(again));
+  CHECK(noisy.rms_estimation_deg_per_s[0] > clean.rms_estimation_deg_per_s[0]);
+  s.sensor.seed = 8;
+  CHECK(Figures(Simulate(s)) != Figures(noisy));
+  s.sensor = SensorSpec{};
+  s.sensor.quantization_rad = 1e-4;
+  CHECK(Simulate(s).status == SimulationStatus::kCompleted);
+  s.sensor = SensorSpec{};
+  s.plant.torque_limit = {3.0, 3.0};
+  auto saturated = Simulate(s);
+  CHECK(saturated.peak_torque_Nm[0] <= 3.0 + 1e-12);
+  CHECK(clean.peak_torque_Nm[0] > 3.0);
+}
+
+TEST_CASE("the pendulum runs through the same loop", "[simulator]") {
+  Scenario s = ParseScenario("[plant]\nmodel = \"pendulum\"\n[delay.controller]\nkind = \"constant\"\noffset_ms = 5.0\n", "pendulum");
+  auto r = Simulate(s);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  REQUIRE(r.rms_tracking_deg.size() == 1);
+  CHECK(r.rms_tracking_deg[0] < 2.0);
+}
+
+TEST_CASE("batch results are in order and independent of the thread count", "[simulator][batch]") {
+  std::vector<Scenario> set;
+  for (const char* name : {"paper/table1-row1", "paper/table1-row2", "paper/table1-row3", "paper/table2-offset-plus30"}) {
+    set.push_back(PaperScenario(name));
+    set.back().duration_s = 3.0;
+  }
+  auto one = SimulateBatch(set, 1), two = SimulateBatch(set, 2);
+  REQUIRE(one.size() == set.size());
+  for (size_t i = 0; i < set.size(); ++i) {
+    CHECK(one[i].scenario == set[i].name);
+    CHECK(Figures(one[i]) == Figures(two[i]));
+  }
+}
+
+TEST_CASE("explicit steps that break the delay or stability rule are refused", "[simulator][bad-input]") {
+  Scenario s = PaperScenario();
+  s.integrator.step_s = 11e-3;  // smallest delay over 20 s is 10 ms
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("longer than the smallest delay"));
+  s.integrator.method = "cvode";
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("longer than the smallest delay"));
+  s.integrator.method = "rk4";
+  s.integrator.step_s = 5e-3;
+  s.gains.k1 = 600.0;  // k + 3 alpha = 650: 5 ms is far beyond RK4's reach
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("too long for RK4"));
+  s.integrator.step_s = 0.0;  // automatic: fine
+  CHECK(Simulate(s).step_s * (s.gains.k() + 3 * s.gains.alpha) <= 0.5 + 1e-12);
+}

@@ -1,0 +1,28 @@
+#pragma once
+#include <string>
+
+#include "ofbtune/io/files.h"
+#include "ofbtune/io/scenario_file.h"
+
+namespace ofbtune::testing {
+
+inline std::string SourcePath(const std::string& relative) { return std::string(OFBTUNE_SOURCE_DIR) + "/" + relative; }
+inline std::string BinaryPath(const std::string& name) { return std::string(OFBTUNE_BINARY_DIR) + "/bin/" + name; }
+
+/// The text of a shipped scenario file.
+inline std::string ScenarioText(const std::string& name = "paper/table1-row2") {
+  return ReadFile(SourcePath("scenarios/" + name + ".toml"));
+}
+
+/// `text` with the first occurrence of `from` replaced by `to` (which must exist).
+inline std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  auto at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("test setup: '" + from + "' not in scenario text");
+  return text.replace(at, from.size(), to);
+}
+
+inline Scenario PaperScenario(const std::string& name = "paper/table1-row2") {
+  return LoadScenarioFile(SourcePath("scenarios/" + name + ".toml"));
+}
+
+}  // namespace ofbtune::testing
