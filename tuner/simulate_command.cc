@@ -14,30 +14,10 @@
 #include "ofbtune_cli/gnuplot.h"
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/simulation/simulator.h"
+#include "ofbtune/simulation/summary_json.h"
 
 namespace ofbtune {
 namespace {
-
-nlohmann::json OptionalNumber(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-
-nlohmann::json SummaryJson(const SimulationSummary& s) {
-  // A diverged or failed run has no figures of merit: null, never numbers that look good.
-  auto figures = [&](const std::vector<double>& v) { return s.diverged ? nlohmann::json(nullptr) : nlohmann::json(v); };
-  return {{"scenario", s.scenario},
-          {"status", ToString(s.status)},
-          {"message", s.message},
-          {"diverged", s.diverged},
-          {"diverged_at_s", OptionalNumber(s.diverged_at_s)},
-          {"rms_tracking_deg", figures(s.rms_tracking_deg)},
-          {"rms_estimation_deg_per_s", figures(s.rms_estimation_deg_per_s)},
-          {"rms_torque_Nm", figures(s.rms_torque_Nm)},
-          {"peak_torque_Nm", figures(s.peak_torque_Nm)},
-          {"integrator", s.method},
-          {"step_s", s.step_s},
-          {"steps", s.steps},
-          {"rhs_evaluations", s.rhs_evaluations},
-          {"wall_time_s", s.wall_time_s}};
-}
 
 std::string Cells(const std::vector<double>& v, int width, int precision, bool invalid = false) {
   std::string out;
@@ -174,7 +154,7 @@ int RunSimulate(int argc, char** argv) {
     if (!plot_path.empty()) Plot(results[0], plot_path);
     if (json) {
       nlohmann::json out = nlohmann::json::array();
-      for (const auto& r : results) out.push_back(SummaryJson(r));
+      for (const auto& r : results) out.push_back(SimulationSummaryJson(r));
       std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
     } else {
       std::cout << Table(results);

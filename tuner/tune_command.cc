@@ -20,7 +20,7 @@
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/gnuplot.h"
-#include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/ipopt/certificate_output.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/io/number_list.h"
 #include "ofbtune/io/scenario_file.h"
@@ -111,26 +111,6 @@ class Progress {
   double last_print_ = -1e9;
   bool dirty_ = false;
 };
-
-CertificateRecord RunCertifier(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
-  CertificateOptions co = CertificateOptionsFor(o);
-  co.omega_start = gains.omega;
-  if (gains.psi) co.psi_start = *gains.psi;
-  CertificateSummary c = Certify(gains, set, co);
-  CertificateRecord r;
-  r.available = true;
-  r.certified = c.certified();
-  r.verdict = c.status == CertificateSummary::Status::kCertified
-                  ? "certified"
-                  : (c.status == CertificateSummary::Status::kNotCertified ? "not certified" : "solver failed");
-  r.solver_status = c.solver_status;
-  r.reason = c.reason;
-  r.margin = c.margin;
-  r.omega = c.omega;
-  r.psi = c.psi;
-  r.terms = c.terms;
-  return r;
-}
 
 std::string PlotScript(const TuningSummary& s) {
   std::ostringstream d;
@@ -225,12 +205,7 @@ int RunTune(int argc, char** argv) {
   if (!k_bounds.empty()) o.k = ParseBounds(k_bounds, "--k");
   if (!gamma_w_bounds.empty()) o.gamma_w = ParseBounds(gamma_w_bounds, "--gamma-w");
   if (!gamma_v_bounds.empty()) o.gamma_v = ParseBounds(gamma_v_bounds, "--gamma-v");
-  if (app.count("--mismatch")) {
-    Require(std::isfinite(mismatch) && mismatch > 0.0 && mismatch < 1.0,
-            "--mismatch " + FormatNumber(mismatch) + ": must be a fraction in (0, 1), e.g. 0.3");
-    o.magnitude_variants = {-mismatch, mismatch};
-    o.offset_variants = {mismatch};
-  }
+  if (app.count("--mismatch")) SetTableIIMismatch(mismatch, "--mismatch", &o);
   if (!magnitude_variants.empty()) o.magnitude_variants = ParseList(magnitude_variants, "--magnitude-variants");
   if (!offset_variants.empty()) o.offset_variants = ParseList(offset_variants, "--offset-variants");
   if (app.count("--duration")) o.duration_s = duration;
@@ -239,24 +214,12 @@ int RunTune(int argc, char** argv) {
   if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
   if (app.count("--phi2")) o.phi2 = phi2;
   o.aggregation = ParseAggregation(aggregation, "--aggregation");
-  Require(delay_set == "box" || delay_set == "curve", "--delay-set '" + delay_set + "': allowed box, curve");
-  o.delay_set = delay_set == "box" ? CertificateDelaySet::kBox : CertificateDelaySet::kCurve;
+  o.delay_set = ParseCertificateDelaySet(delay_set, "--delay-set");
   o.Validate();
 
-  std::vector<Scenario> base;
-  for (const auto& f : files) base.push_back(LoadScenarioFile(f));
-  if (!delay_spec.empty()) {
-    DelayProfile profile = ParseDelaySpec(delay_spec);
-    if (base.empty()) {
-      Scenario s;  // the paper's plant, trajectory and observer (scenario.h defaults)
-      s.name = "delay " + profile.Describe();
-      s.source = "--delay " + delay_spec;
-      base.push_back(s);
-    }
-    base = WithDelay(base, profile);
-  }
-  for (const auto& s : base)
-    Require(s.has_delay_section, "scenario '" + s.source + "' has no [delay.controller] section: give --delay");
+  std::vector<Scenario> files_read;
+  for (const auto& f : files) files_read.push_back(LoadScenarioFile(f));
+  const std::vector<Scenario> base = TuningBaseScenarios(std::move(files_read), delay_spec);
   TuningProblem problem(base, o);
 
   // One file per output, and none of them an input (a scenario file would be overwritten).
@@ -283,7 +246,7 @@ int RunTune(int argc, char** argv) {
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
   callbacks.should_stop = [] { return g_interrupted.load(); };
-  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return RunCertifier(g, set, o); };
+  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyForTuning(g, set, o); };
   g_interrupted.store(false);
   struct sigaction action {}, previous {};
   action.sa_handler = OnSigint;

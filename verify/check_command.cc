@@ -6,6 +6,8 @@
 #include "commands.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/gains.h"
+#include "ofbtune/certificate/scenario_delay_set.h"
+#include "ofbtune/ipopt/certificate_output.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/io/scenario_file.h"
 
@@ -24,16 +26,7 @@ ofbtune::DelaySet DelaySetFromArgs(const CheckArgs& a) {
   if (!a.scenario_file.empty()) {
     Require(!a.delay_max_ms && !a.delay_rate_max,
             "give either --scenario or --delay-max-ms with --delay-rate-max, not both");
-    const ofbtune::Scenario s = ofbtune::LoadScenarioFile(a.scenario_file);
-    Require(s.has_delay_section, a.scenario_file + ": the scenario has no [delay.controller] section, so it sets no "
-                                                   "delay bounds to certify; give --delay-max-ms and --delay-rate-max");
-    if (a.profile) return ofbtune::DelaySet::Curve(s.delay_controller, s.duration_s);
-    const double phi1 = s.delay_controller.MaxValue(s.duration_s), phi2 = s.delay_controller.MaxAbsRate(s.duration_s);
-    try {
-      return ofbtune::DelaySet::Box(phi1, phi2);
-    } catch (const InputError& e) {
-      throw InputError(a.scenario_file + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
-    }
+    return ofbtune::ScenarioDelaySet(ofbtune::LoadScenarioFile(a.scenario_file), a.profile, a.scenario_file);
   }
   Require(!a.profile, "--profile needs --scenario (the delay curve comes from the scenario's controller delay)");
   Require(a.delay_max_ms && a.delay_rate_max,
@@ -43,13 +36,6 @@ ofbtune::DelaySet DelaySetFromArgs(const CheckArgs& a) {
   Require(std::isfinite(*a.delay_rate_max) && *a.delay_rate_max >= 0.0,
           "--delay-rate-max = " + ofbtune::FormatNumber(*a.delay_rate_max) + " is not allowed: phi2 must be >= 0");
   return ofbtune::DelaySet::Box(*a.delay_max_ms * 1e-3, *a.delay_rate_max);
-}
-
-nlohmann::json ActiveTerms(int mask) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 1; i <= 3; ++i)
-    if (mask & (1 << (i - 1))) a.push_back(ofbtune::TermName(i));
-  return a;
 }
 
 }  // namespace
@@ -66,39 +52,8 @@ int RunCheck(const CheckArgs& a) {
   const ofbtune::CertificateSummary c = ofbtune::Certify(gains, set, options, bounds);
 
   if (a.json) {
-    const auto& t = c.terms;
-    const bool t3_finite = std::isfinite(t.T3);
-    nlohmann::json j = {
-        {"certified", c.certified()},
-        {"status", ofbtune::StatusName(c.status)},
-        {"reason", c.reason},
-        {"margin", JsonNumber(c.margin)},
-        {"terms", {JsonNumber(t.T1), JsonNumber(t.T2), JsonNumber(t.T3)}},
-        {"rhs", JsonNumber(t.rhs)},
-        {"zeta1", JsonNumber(t.zeta1)},
-        {"zeta3", JsonNumber(t.zeta3)},
-        {"omega", JsonNumber(c.omega)},
-        {"omega_fixed", c.omega_fixed},
-        {"psi", JsonNumber(c.psi)},
-        {"worst_delay_s", {t.worst_T1.tau_s, nullptr, t3_finite ? nlohmann::json(t.worst_T3.tau_s) : nlohmann::json()}},
-        {"worst_delay_rate", {t.worst_T1.rate, nullptr, t3_finite ? nlohmann::json(t.worst_T3.rate) : nlohmann::json()}},
-        {"binding_term", ofbtune::TermName(t.binding_term)},
-        {"active_terms", ActiveTerms(t.active_mask)},
-        {"beta", JsonNumber(c.beta)},
-        {"beta2", JsonNumber(c.beta2)},
-        {"lambda", c.lambda ? JsonNumber(*c.lambda) : nlohmann::json()},
-        {"ultimate_bound", c.ultimate_bound ? JsonNumber(*c.ultimate_bound) : nlohmann::json()},
-        {"solver_status", c.solver_status},
-        {"solver_iterations", c.iterations},
-        {"fast_margin", JsonNumber(c.fast_margin)},
-        {"gains_file", a.gains_file},
-        {"delay_set",
-         {{"kind", set.kind == ofbtune::DelaySet::Kind::kBox ? "box" : "curve"},
-          {"phi1_s", set.phi1_s},
-          {"phi2", set.phi2},
-          {"points", set.points.size()},
-          {"description", c.delay_set}}},
-    };
+    nlohmann::json j = ofbtune::CertificateJson(c, set);
+    j["gains_file"] = a.gains_file;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << c.FullReport();

@@ -59,9 +59,7 @@ int RunMargin(const MarginArgs& a) {
   if (failure.empty() && above && above->summary.certified())
     failure = "the Ipopt certifier certifies just above the bracket (" + FormatNumber(above->phi1_s * 1e3) + " ms)";
 
-  const char* status = r.status == ofbtune::DelayMarginResult::Status::kFound           ? "found"
-                       : r.status == ofbtune::DelayMarginResult::Status::kAboveCap      ? "above_cap"
-                                                                                        : "none_at_zero_delay";
+  const char* status = ofbtune::ToString(r.status);
   if (a.json) {
     nlohmann::json j = {{"status", failure.empty() ? status : "solver_failed"},
                         {"certifiable", r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay},

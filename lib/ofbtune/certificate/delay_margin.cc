@@ -66,4 +66,13 @@ std::string DelayMarginResult::BriefReport() const {
   return reason;
 }
 
+const char* ToString(DelayMarginResult::Status status) {
+  switch (status) {
+    case DelayMarginResult::Status::kFound: return "found";
+    case DelayMarginResult::Status::kNoneAtZeroDelay: return "none_at_zero_delay";
+    case DelayMarginResult::Status::kAboveCap: return "above_cap";
+  }
+  return "unknown";
+}
+
 }  // namespace ofbtune

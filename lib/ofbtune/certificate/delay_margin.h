@@ -38,6 +38,9 @@ struct DelayMarginResult {
   std::string BriefReport() const;
 };
 
+/// "found", "none_at_zero_delay" or "above_cap" (the status of `ofbverify margin --json`).
+const char* ToString(DelayMarginResult::Status status);
+
 DelayMarginResult ComputeDelayMargin(const Gains& gains, const DelayMarginOptions& options);
 
 }  // namespace ofbtune

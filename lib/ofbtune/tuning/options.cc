@@ -45,6 +45,12 @@ Aggregation ParseAggregation(const std::string& text, const std::string& where) 
   throw InputError(where + ": aggregation '" + text + "' is not known (allowed: worst, mean)");
 }
 
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where) {
+  if (text == "box") return CertificateDelaySet::kBox;
+  if (text == "curve") return CertificateDelaySet::kCurve;
+  throw InputError(where + " '" + text + "': allowed box, curve");
+}
+
 const std::vector<AlgorithmInfo>& TuningAlgorithms() {
   static const std::vector<AlgorithmInfo> algorithms{
       {"GN_CRS2_LM", "crs2", true, false},    {"GN_DIRECT_L", "direct", true, false},

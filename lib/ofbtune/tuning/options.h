@@ -31,6 +31,8 @@ enum class CertificateDelaySet {
   kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
   kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
 };
+/// "box" or "curve"; throws InputError naming `where` otherwise.
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {

@@ -44,6 +44,30 @@ std::vector<Scenario> WithDelay(std::vector<Scenario> scenarios, const DelayProf
   return scenarios;
 }
 
+std::vector<Scenario> TuningBaseScenarios(std::vector<Scenario> base, const std::string& delay_spec) {
+  Require(!base.empty() || !delay_spec.empty(), "give scenario files and/or --delay SPEC (see --help)");
+  if (!delay_spec.empty()) {
+    DelayProfile profile = ParseDelaySpec(delay_spec);
+    if (base.empty()) {
+      Scenario s;  // the paper's plant, trajectory and observer (scenario.h defaults)
+      s.name = "delay " + profile.Describe();
+      s.source = "--delay " + delay_spec;
+      base.push_back(s);
+    }
+    base = WithDelay(base, profile);
+  }
+  for (const auto& s : base)
+    Require(s.has_delay_section, "scenario '" + s.source + "' has no [delay.controller] section: give --delay");
+  return base;
+}
+
+void SetTableIIMismatch(double fraction, const std::string& where, TuningOptions* options) {
+  Require(std::isfinite(fraction) && fraction > 0.0 && fraction < 1.0,
+          where + " " + FormatNumber(fraction) + ": must be a fraction in (0, 1), e.g. 0.3");
+  options->magnitude_variants = {-fraction, fraction};
+  options->offset_variants = {fraction};
+}
+
 DelayProfile ParseDelaySpec(const std::string& spec) {
   const std::string allowed =
       " (allowed: sinusoid:AMPLITUDE_MS,FREQUENCY_RAD_S,OFFSET_MS or constant:OFFSET_MS, e.g. "

@@ -1,0 +1,78 @@
+#include "ofbtune/ipopt/certificate_output.h"
+
+#include <cmath>
+
+#include "ofbtune/tuning/options.h"
+#include "ofbtune/tuning/problem.h"
+#include "ofbtune/tuning/summary.h"
+
+namespace ofbtune {
+namespace {
+
+nlohmann::json FiniteOrNull(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr); }
+
+nlohmann::json ActiveTerms(int mask) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 1; i <= 3; ++i)
+    if (mask & (1 << (i - 1))) a.push_back(TermName(i));
+  return a;
+}
+
+}  // namespace
+
+nlohmann::json CertificateJson(const CertificateSummary& c, const DelaySet& set) {
+  const auto& t = c.terms;
+  const bool t3_finite = std::isfinite(t.T3);
+  return {
+      {"certified", c.certified()},
+      {"status", StatusName(c.status)},
+      {"reason", c.reason},
+      {"margin", FiniteOrNull(c.margin)},
+      {"terms", {FiniteOrNull(t.T1), FiniteOrNull(t.T2), FiniteOrNull(t.T3)}},
+      {"rhs", FiniteOrNull(t.rhs)},
+      {"zeta1", FiniteOrNull(t.zeta1)},
+      {"zeta3", FiniteOrNull(t.zeta3)},
+      {"omega", FiniteOrNull(c.omega)},
+      {"omega_fixed", c.omega_fixed},
+      {"psi", FiniteOrNull(c.psi)},
+      {"worst_delay_s", {t.worst_T1.tau_s, nullptr, t3_finite ? nlohmann::json(t.worst_T3.tau_s) : nlohmann::json()}},
+      {"worst_delay_rate", {t.worst_T1.rate, nullptr, t3_finite ? nlohmann::json(t.worst_T3.rate) : nlohmann::json()}},
+      {"binding_term", TermName(t.binding_term)},
+      {"active_terms", ActiveTerms(t.active_mask)},
+      {"beta", FiniteOrNull(c.beta)},
+      {"beta2", FiniteOrNull(c.beta2)},
+      {"lambda", c.lambda ? FiniteOrNull(*c.lambda) : nlohmann::json()},
+      {"ultimate_bound", c.ultimate_bound ? FiniteOrNull(*c.ultimate_bound) : nlohmann::json()},
+      {"solver_status", c.solver_status},
+      {"solver_iterations", c.iterations},
+      {"fast_margin", FiniteOrNull(c.fast_margin)},
+      {"delay_set",
+       {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
+        {"phi1_s", set.phi1_s},
+        {"phi2", set.phi2},
+        {"points", set.points.size()},
+        {"description", c.delay_set}}},
+  };
+}
+
+CertificateRecord CertifyForTuning(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
+  CertificateOptions co = CertificateOptionsFor(o);
+  co.omega_start = gains.omega;
+  if (gains.psi) co.psi_start = *gains.psi;
+  const CertificateSummary c = Certify(gains, set, co);
+  CertificateRecord r;
+  r.available = true;
+  r.certified = c.certified();
+  r.verdict = c.status == CertificateSummary::Status::kCertified
+                  ? "certified"
+                  : (c.status == CertificateSummary::Status::kNotCertified ? "not certified" : "solver failed");
+  r.solver_status = c.solver_status;
+  r.reason = c.reason;
+  r.margin = c.margin;
+  r.omega = c.omega;
+  r.psi = c.psi;
+  r.terms = c.terms;
+  return r;
+}
+
+}  // namespace ofbtune

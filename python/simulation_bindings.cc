@@ -1,0 +1,188 @@
+// simulate / simulate_batch: the C++ simulator with the GIL released; the figures of
+// `ofbtune simulate --json` as attributes, and the recorded time series as NumPy arrays of shape
+// (samples,) or (samples, joints). The simulator records rows (TimeSeriesRow); each series is
+// copied once from them into a std::vector that the NumPy array then owns (a capsule), so the
+// array is not copied again.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+
+#include "bindings.h"
+#include "ofbtune/error.h"
+#include "ofbtune/simulation/simulator.h"
+#include "ofbtune/simulation/summary_json.h"
+
+namespace ofbtune::python {
+namespace {
+
+/// The series names, in the order of `ofbtune simulate --csv` (tau_u is the row's torque).
+constexpr const char* kJointSeries[] = {"q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u"};
+constexpr int kJointSeriesCount = 7;
+
+/// The recorded series as columns: t, tau_c, tau_p (one value per sample) and the per-joint ones
+/// (samples x joints, row-major). Built without the GIL; the rows are freed as they are copied.
+struct Columns {
+  size_t samples = 0, joints = 0;
+  std::vector<double> t, tau_c, tau_p;
+  std::vector<double> joint[kJointSeriesCount];
+};
+
+Columns TakeColumns(SimulationSummary& s) {
+  Columns c;
+  c.samples = s.series.size();
+  c.joints = s.rms_tracking_deg.size();
+  c.t.reserve(c.samples);
+  c.tau_c.reserve(c.samples);
+  c.tau_p.reserve(c.samples);
+  for (auto& v : c.joint) v.reserve(c.samples * c.joints);
+  for (const TimeSeriesRow& row : s.series) {
+    c.t.push_back(row.t);
+    c.tau_c.push_back(row.tau_c);
+    c.tau_p.push_back(row.tau_p);
+    const std::vector<double>* values[kJointSeriesCount] = {&row.q, &row.x_d, &row.xhat, &row.xhatdot,
+                                                            &row.qdot, &row.u, &row.torque};
+    for (int k = 0; k < kJointSeriesCount; ++k) c.joint[k].insert(c.joint[k].end(), values[k]->begin(), values[k]->end());
+  }
+  std::vector<TimeSeriesRow>().swap(s.series);
+  return c;
+}
+
+/// A read-only NumPy array that owns `values` (moved into a capsule; no copy).
+py::array Adopt(std::vector<double>&& values, const std::vector<py::ssize_t>& shape) {
+  auto* owned = new std::vector<double>(std::move(values));
+  py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  py::array a(py::dtype::of<double>(), shape, {}, owned->data(), owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+struct RunOutput {
+  SimulationSummary summary;  ///< series moved out into `columns`
+  std::optional<Columns> columns;
+};
+
+/// The Python view of one run: the figures (as `ofbtune simulate --json`) and the series.
+class SimulationResult {
+ public:
+  explicit SimulationResult(RunOutput run)
+      : json_(SimulationSummaryJson(run.summary)), figures_(ToPython(json_)) {
+    for (const char* key : {"rms_tracking_deg", "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"})
+      if (!figures_[key].is_none()) figures_[key] = py::array_t<double>::ensure(py::object(figures_[key]));
+    if (!run.columns) return;
+    Columns& c = *run.columns;
+    const auto m = static_cast<py::ssize_t>(c.samples), n = static_cast<py::ssize_t>(c.joints);
+    series_["t"] = Adopt(std::move(c.t), {m});
+    for (int k = 0; k < kJointSeriesCount; ++k) series_[kJointSeries[k]] = Adopt(std::move(c.joint[k]), {m, n});
+    series_["tau_c"] = Adopt(std::move(c.tau_c), {m});
+    series_["tau_p"] = Adopt(std::move(c.tau_p), {m});
+  }
+  py::object Figure(const char* key) const { return figures_[key]; }
+  py::object Series(const std::string& key) const {
+    if (!series_.contains(key.c_str()))
+      throw py::attribute_error("series '" + key + "' was not recorded: simulate(..., series=True) records it");
+    return series_[key.c_str()];
+  }
+  py::object ToDict() const { return ToPython(json_); }
+  const py::dict& series() const { return series_; }
+
+ private:
+  nlohmann::json json_;
+  py::dict figures_;
+  py::dict series_;
+};
+
+/// The scenario a run simulates: the argument, with `gains`, `integrator` and `step_s` applied
+/// the way `ofbtune simulate --gains --integrator --step-s` applies them, then validated.
+Scenario PrepareScenario(const py::handle& scenario, const std::optional<Gains>& gains,
+                         const std::optional<std::string>& integrator, std::optional<double> step_s,
+                         const std::string& where) {
+  Scenario s = ScenarioArgument(scenario, where);
+  if (gains) s.gains = *gains;
+  if (integrator) s.integrator.method = *integrator;
+  if (step_s) {
+    Require(*step_s > 0.0, where + ": step_s = " + FormatNumber(*step_s) + " is not allowed: it must be > 0 (or None)");
+    s.integrator.step_s = *step_s;
+  }
+  s.Validate();
+  return s;
+}
+
+std::optional<Gains> OptionalGains(const py::object& gains) {
+  if (gains.is_none()) return std::nullopt;
+  return GainsArgument(gains, "gains");
+}
+
+RunOutput Finish(SimulationSummary summary, bool series) {
+  RunOutput out{std::move(summary), std::nullopt};
+  if (series) out.columns = TakeColumns(out.summary);
+  return out;
+}
+
+SimulationResult SimulateOne(const py::object& scenario, const py::object& gains, const std::optional<std::string>& integrator,
+                             std::optional<double> step_s, bool series) {
+  const Scenario s = PrepareScenario(scenario, OptionalGains(gains), integrator, step_s, "scenario");
+  SimulationOptions options;
+  options.record_series = series;
+  RunOutput run;
+  {
+    py::gil_scoped_release release;
+    run = Finish(Simulate(s, options), series);
+  }
+  return SimulationResult(std::move(run));
+}
+
+std::vector<SimulationResult> SimulateMany(const py::sequence& scenarios, const py::object& gains,
+                                           const std::optional<std::string>& integrator, std::optional<double> step_s,
+                                           int threads, bool series) {
+  Require(threads >= 0, "threads = " + std::to_string(threads) + " is not allowed: it must be >= 0 (0 = all cores)");
+  const std::optional<Gains> g = OptionalGains(gains);
+  std::vector<Scenario> set;
+  for (size_t i = 0; i < scenarios.size(); ++i)
+    set.push_back(PrepareScenario(scenarios[i], g, integrator, step_s, "scenarios[" + std::to_string(i) + "]"));
+  SimulationOptions options;
+  options.record_series = series;
+  std::vector<RunOutput> runs;
+  {
+    py::gil_scoped_release release;
+    for (auto& summary : SimulateBatch(set, threads, options)) runs.push_back(Finish(std::move(summary), series));
+  }
+  std::vector<SimulationResult> results;
+  for (auto& run : runs) results.emplace_back(std::move(run));
+  return results;
+}
+
+}  // namespace
+
+void RegisterSimulation(py::module_& m) {
+  auto result = py::class_<SimulationResult>(
+      m, "SimulationResult",
+      "One run: the figures of `ofbtune simulate --json` (None for a diverged or failed run) and, when "
+      "recorded, the time series as read-only NumPy arrays (SI units; (samples,) or (samples, joints)).");
+  for (const char* key : {"scenario", "status", "message", "diverged", "diverged_at_s", "rms_tracking_deg",
+                          "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm", "integrator", "step_s", "steps",
+                          "rhs_evaluations", "wall_time_s"})
+    result.def_property_readonly(key, [key](const SimulationResult& r) { return r.Figure(key); });
+  for (const char* key : {"t", "q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u", "tau_c", "tau_p"})
+    result.def_property_readonly(key, [key](const SimulationResult& r) { return r.Series(key); });
+  result.def_property_readonly("series", &SimulationResult::series, "all recorded series by name (empty if not recorded)")
+      .def("to_dict", &SimulationResult::ToDict, "The figures as `ofbtune simulate --json` prints them (lists, no series).")
+      .def("__repr__", [](const SimulationResult& r) {
+        return "<ofbtune.SimulationResult '" + r.Figure("scenario").cast<std::string>() + "' " +
+               r.Figure("status").cast<std::string>() + ">";
+      });
+
+  m.def("simulate", &SimulateOne, py::arg("scenario"), py::arg("gains") = py::none(), py::kw_only(),
+        py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("series") = true,
+        "Simulates one scenario (a Scenario, a dict with the scenario file's keys, or a path). gains: a Gains, "
+        "a dict or a gains file path, replacing the scenario's [gains]; integrator: 'rk4' or 'cvode'; step_s: "
+        "the RK4 step (CVODE max step), default chosen from the scenario; series: record the time series. "
+        "Runs without the GIL.");
+  m.def("simulate_batch", &SimulateMany, py::arg("scenarios"), py::arg("gains") = py::none(), py::kw_only(),
+        py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("threads") = 0,
+        py::arg("series") = true,
+        "Simulates several scenarios on `threads` threads (0 = all cores); results in input order, independent "
+        "of the thread count. Same arguments as simulate.");
+}
+
+}  // namespace ofbtune::python
