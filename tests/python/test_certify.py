@@ -1,0 +1,93 @@
+"""certify / delay_margin / region: the fields and numbers of `ofbverify check|margin|region --json`;
+gains files shared with the CLI."""
+import numpy as np
+import pytest
+
+import ofbtune
+from conftest import ROW2, cli_json
+
+
+def test_certify_is_ofbverify_check_json(certifiable_gains, tmp_path):
+    path = tmp_path / "gains.json"
+    ofbtune.write_gains(certifiable_gains, path)
+    py = ofbtune.certify(str(path), 12e-3, 2e-4)
+    cli = cli_json("ofbverify", "check", path, "--delay-max-ms", 12, "--delay-rate-max", 2e-4, "--json")
+    assert py == cli
+    assert py["certified"] and py["status"] == "certified" and py["margin"] > 0
+    # the gains object gives the same certificate, without a file name
+    obj = ofbtune.certify(certifiable_gains, delay_max_s=12e-3, delay_rate_max=2e-4)
+    assert obj["gains_file"] is None and obj["margin"] == py["margin"]
+
+
+def test_certify_over_a_scenario_box_and_curve(certifiable_gains, tmp_path):
+    path = tmp_path / "gains.json"
+    ofbtune.write_gains(certifiable_gains, path)
+    for profile, flags in ((False, []), (True, ["--profile"])):
+        py = ofbtune.certify(path, scenario=ROW2, profile=profile)
+        cli = cli_json("ofbverify", "check", path, "--scenario", ROW2, *flags, "--json", expect=(0, 1))
+        assert py == cli
+    assert ofbtune.certify(path, scenario=ROW2, profile=True)["delay_set"]["kind"] == "curve"
+
+
+def test_uncertifiable_gains_are_not_certified(row2):
+    c = ofbtune.certify(row2.gains, scenario=row2)  # the baseline gains: not certifiable at 12 ms
+    assert not c["certified"] and c["status"] == "not_certified" and c["margin"] < 0
+
+
+def test_certify_bad_input_raises_value_error(certifiable_gains):
+    with pytest.raises(ValueError, match="not both"):
+        ofbtune.certify(certifiable_gains, 12e-3, 2e-4, scenario=ROW2)
+    with pytest.raises(ValueError, match="give the delay set"):
+        ofbtune.certify(certifiable_gains, 12e-3)
+    with pytest.raises(ValueError, match="Assumption 3"):
+        ofbtune.certify(certifiable_gains, 12e-3, 0.5)
+    with pytest.raises(ValueError, match="cannot read"):
+        ofbtune.certify("/nonexistent/gains.json", 12e-3, 2e-4)
+    with pytest.raises(ValueError, match="psi"):
+        ofbtune.Gains(psi=-1.0)
+
+
+def test_gains_round_trip_and_errors(certifiable_gains, tmp_path):
+    path = tmp_path / "g.json"
+    ofbtune.write_gains(certifiable_gains, path, metadata={"note": "test"})
+    back = ofbtune.read_gains(path)
+    assert back == certifiable_gains and back.k == 150 and back.psi == 1
+    assert ofbtune.Gains.from_dict(certifiable_gains.to_dict()) == certifiable_gains
+    assert "[gains]" in certifiable_gains.to_toml()
+    with pytest.raises(ValueError, match="unknown key 'beta'|'beta'"):
+        ofbtune.Gains(beta=1.0)
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"alpha": 1}')
+    with pytest.raises(ValueError) as e:
+        ofbtune.read_gains(bad)
+    assert str(bad) in str(e.value)
+
+
+def test_delay_margin_is_ofbverify_margin(certifiable_gains, tmp_path):
+    path = tmp_path / "gains.json"
+    ofbtune.write_gains(certifiable_gains, path)
+    py = ofbtune.delay_margin(path, 2e-4)
+    cli = cli_json("ofbverify", "margin", path, "--delay-rate-max", 2e-4, "--json")
+    assert py["status"] == cli["status"] == "found"
+    assert py["phi1_star_s"] == pytest.approx(cli["phi1_star_ms"] * 1e-3, rel=1e-12)
+    # just below phi1* the Ipopt certificate holds, just above it does not
+    assert ofbtune.certify(path, py["phi1_star_s"] * (1 - 1e-4), 2e-4)["certified"]
+    assert not ofbtune.certify(path, py["phi1_rejected_s"] * (1 + 1e-4), 2e-4)["certified"]
+    with pytest.raises(ValueError):
+        ofbtune.delay_margin(path, 0.5)
+
+
+def test_region_arrays_are_ofbverify_region():
+    r = ofbtune.region(12e-3, 2e-4, alpha=(0.5, 5.0, 7), k=(50.0, 300.0, 5))
+    cli = cli_json("ofbverify", "region", "--delay-max-ms", 12, "--delay-rate-max", 2e-4, "--alpha", "0.5:5:7",
+                   "--k", "50:300:5", "--json", expect=(0, 1))
+    assert r["alpha"].shape == (7,) and r["k"].shape == (5,) and r["margin"].shape == (5, 7)
+    assert r["certified"].dtype == np.bool_ and r["certified_count"] == cli["certified_count"]
+    for p in cli["points"]:
+        i = int(np.argmin(np.abs(r["k"] - p["k"])))
+        j = int(np.argmin(np.abs(r["alpha"] - p["alpha"])))
+        assert r["margin"][i, j] == pytest.approx(p["margin"], rel=1e-12, abs=1e-12)
+        assert bool(r["certified"][i, j]) == p["certified"]
+    assert r["best"]["margin"] == pytest.approx(cli["best"]["margin"])
+    with pytest.raises(ValueError, match="empty grid"):
+        ofbtune.region(12e-3, 2e-4, alpha=(5.0, 0.5, 7))
