@@ -66,7 +66,8 @@ std::string ScenarioDictToml(const py::dict& dict) {
 
 Gains GainsFromKeywords(const py::kwargs& kwargs) {
   nlohmann::json j = GainsToJson(Gains{});
-  for (const auto& [key, value] : FromPython(kwargs, "Gains()").items()) j[key] = value;
+  const nlohmann::json given = FromPython(kwargs, "Gains()");
+  for (const auto& [key, value] : given.items()) j[key] = value;
   return GainsFromJson(j, "Gains()");
 }
 

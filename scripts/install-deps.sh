@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Installs every Debian package the build, the tests and the plots need. Idempotent.
+# Installs every Debian package the build, the tests, the plots and the Python module need. Idempotent.
 set -euo pipefail
 packages=(build-essential cmake pkg-config libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev
-          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox)
+          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

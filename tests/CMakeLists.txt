@@ -29,3 +29,19 @@ ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
 ofbtune_add_test(cli ofbtune::core ofbtune::ipopt)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs
+
+# The Python module's pytest suite (tests/python, with the example of examples/python), run with
+# the interpreter the module was built for. Needs python3-pytest, -numpy and -matplotlib.
+if(TARGET ofbtune_python)
+  execute_process(COMMAND ${OFBTUNE_PYTHON_EXECUTABLE} -c "import pytest, numpy, matplotlib"
+                  RESULT_VARIABLE python_test_modules_missing OUTPUT_QUIET ERROR_QUIET)
+  if(python_test_modules_missing)
+    message(STATUS "ofbtune: Python tests skipped (${OFBTUNE_PYTHON_EXECUTABLE} needs pytest, numpy and matplotlib: "
+                   "./scripts/install-deps.sh, or sudo apt-get install python3-pytest python3-numpy python3-matplotlib)")
+  else()
+    add_test(NAME python_tests
+             COMMAND ${OFBTUNE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_tests PROPERTIES TIMEOUT 600 ENVIRONMENT
+      "PYTHONPATH=${OFBTUNE_PYTHON_DIR};OFBTUNE_BIN=${CMAKE_BINARY_DIR}/bin;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  endif()
+endif()
