@@ -6,6 +6,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cassert>
 #include <optional>
 
 #include "bindings.h"
@@ -30,19 +32,24 @@ struct Columns {
 
 Columns TakeColumns(SimulationSummary& s) {
   Columns c;
-  c.samples = s.series.size();
-  c.joints = s.rms_tracking_deg.size();
-  c.t.reserve(c.samples);
-  c.tau_c.reserve(c.samples);
-  c.tau_p.reserve(c.samples);
-  for (auto& v : c.joint) v.reserve(c.samples * c.joints);
-  for (const TimeSeriesRow& row : s.series) {
-    c.t.push_back(row.t);
-    c.tau_c.push_back(row.tau_c);
-    c.tau_p.push_back(row.tau_p);
+  const size_t m = s.series.size(), n = s.rms_tracking_deg.size();
+  c.samples = m;
+  c.joints = n;
+  c.t.resize(m);
+  c.tau_c.resize(m);
+  c.tau_p.resize(m);
+  for (auto& v : c.joint) v.resize(m * n);
+  for (size_t i = 0; i < m; ++i) {
+    const TimeSeriesRow& row = s.series[i];
+    c.t[i] = row.t;
+    c.tau_c[i] = row.tau_c;
+    c.tau_p[i] = row.tau_p;
     const std::vector<double>* values[kJointSeriesCount] = {&row.q, &row.x_d, &row.xhat, &row.xhatdot,
                                                             &row.qdot, &row.u, &row.torque};
-    for (int k = 0; k < kJointSeriesCount; ++k) c.joint[k].insert(c.joint[k].end(), values[k]->begin(), values[k]->end());
+    for (int k = 0; k < kJointSeriesCount; ++k) {
+      assert(values[k]->size() == n);
+      std::copy(values[k]->begin(), values[k]->end(), c.joint[k].begin() + i * n);
+    }
   }
   std::vector<TimeSeriesRow>().swap(s.series);
   return c;
