@@ -40,7 +40,7 @@ Columns TakeColumns(SimulationSummary& s) {
   c.tau_p.resize(m);
   for (auto& v : c.joint) v.resize(m * n);
   for (size_t i = 0; i < m; ++i) {
-    const TimeSeriesRow& row = s.series[i];
+    const TimeSeriesRow row = std::move(s.series[i]);  // freed right after its copy, while in cache
     c.t[i] = row.t;
     c.tau_c[i] = row.tau_c;
     c.tau_p[i] = row.tau_p;
