@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   g.psi = 1.0;
   const ofbtune::DelaySet box = ofbtune::DelaySet::Box(0.012, 2e-4);
   const ofbtune::DelaySet curve =
-      ofbtune::DelaySet::Curve(ofbtune::DelayProfile::Sinusoid(0.002, 0.1, 0.010), 20.0);
+      ofbtune::DelaySet::ProfileCurve(ofbtune::DelayProfile::Sinusoid(0.002, 0.1, 0.010));
   ofbtune::CertificateOptions fixed;
   fixed.omega_fixed = 0.05;
   volatile double sink = 0.0;

@@ -112,26 +112,6 @@ class Progress {
   bool dirty_ = false;
 };
 
-CertificateRecord RunCertifier(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
-  CertificateOptions co = CertificateOptionsFor(o);
-  co.omega_start = gains.omega;
-  if (gains.psi) co.psi_start = *gains.psi;
-  CertificateSummary c = Certify(gains, set, co);
-  CertificateRecord r;
-  r.available = true;
-  r.certified = c.certified();
-  r.verdict = c.status == CertificateSummary::Status::kCertified
-                  ? "certified"
-                  : (c.status == CertificateSummary::Status::kNotCertified ? "not certified" : "solver failed");
-  r.solver_status = c.solver_status;
-  r.reason = c.reason;
-  r.margin = c.margin;
-  r.omega = c.omega;
-  r.psi = c.psi;
-  r.terms = c.terms;
-  return r;
-}
-
 std::string PlotScript(const TuningSummary& s) {
   std::ostringstream d;
   d.precision(12);
@@ -191,6 +171,9 @@ int RunTune(int argc, char** argv) {
   app.add_flag("--certify", o.certify, "Only accept gains that Theorem 1 certifies; confirm with Ipopt");
   app.add_option("--min-margin", o.min_margin, "Required margin of (21) in --certify mode (default 1e-3)");
   app.add_option("--delay-set", delay_set, "Certificate delay set: box (default) or curve (the profile's curve)");
+  app.add_flag("--run-window-only", o.certify_run_window_only,
+               "Certify over the delays the runs reach in [0, duration] only, not the controller delay's whole range "
+               "(the report says \"certified over the first T s only\")");
   app.add_option("--phi1-ms", phi1_ms, "Certificate box: max delay, ms (default: from the controller delay)");
   app.add_option("--phi2", phi2, "Certificate box: max |d tau/dt| (default: from the controller delay)");
   app.add_option("--algorithm", o.algorithm,
@@ -283,7 +266,7 @@ int RunTune(int argc, char** argv) {
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
   callbacks.should_stop = [] { return g_interrupted.load(); };
-  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return RunCertifier(g, set, o); };
+  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
   g_interrupted.store(false);
   struct sigaction action {}, previous {};
   action.sa_handler = OnSigint;

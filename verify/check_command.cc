@@ -18,23 +18,30 @@ nlohmann::json JsonNumber(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
+ofbtune::Scenario LoadDelayScenario(const std::string& scenario_file) {
+  ofbtune::Scenario s = ofbtune::LoadScenarioFile(scenario_file);
+  Require(s.has_delay_section, scenario_file + ": the scenario has no [delay.controller] section, so it sets no "
+                                               "delay bounds to certify; give the delay flags instead");
+  return s;
+}
+
 namespace {
 
 ofbtune::DelaySet DelaySetFromArgs(const CheckArgs& a) {
   if (!a.scenario_file.empty()) {
     Require(!a.delay_max_ms && !a.delay_rate_max,
             "give either --scenario or --delay-max-ms with --delay-rate-max, not both");
-    const ofbtune::Scenario s = ofbtune::LoadScenarioFile(a.scenario_file);
-    Require(s.has_delay_section, a.scenario_file + ": the scenario has no [delay.controller] section, so it sets no "
-                                                   "delay bounds to certify; give --delay-max-ms and --delay-rate-max");
-    if (a.profile) return ofbtune::DelaySet::Curve(s.delay_controller, s.duration_s);
-    const double phi1 = s.delay_controller.MaxValue(s.duration_s), phi2 = s.delay_controller.MaxAbsRate(s.duration_s);
+    const ofbtune::Scenario s = LoadDelayScenario(a.scenario_file);
+    const ofbtune::DelayProfile& delay = s.delay_controller;
+    // The profile's whole range (design.md §3), or the run's window when asked for explicitly.
+    const std::optional<double> window = a.run_window_only ? std::optional<double>(s.duration_s) : std::nullopt;
     try {
-      return ofbtune::DelaySet::Box(phi1, phi2);
+      return a.profile ? ofbtune::DelaySet::ProfileCurve(delay, window) : ofbtune::DelaySet::ProfileBox(delay, window);
     } catch (const InputError& e) {
-      throw InputError(a.scenario_file + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
+      throw InputError(a.scenario_file + ": controller delay " + delay.Describe() + ": " + e.what());
     }
   }
+  Require(!a.run_window_only, "--run-window-only needs --scenario (the window is the scenario's duration_s)");
   Require(!a.profile, "--profile needs --scenario (the delay curve comes from the scenario's controller delay)");
   Require(a.delay_max_ms && a.delay_rate_max,
           "give the delay set: --scenario S.toml, or both --delay-max-ms X and --delay-rate-max Y");
@@ -91,12 +98,16 @@ int RunCheck(const CheckArgs& a) {
         {"solver_status", c.solver_status},
         {"solver_iterations", c.iterations},
         {"fast_margin", JsonNumber(c.fast_margin)},
+        {"solve_note", c.solve_note},
         {"gains_file", a.gains_file},
         {"delay_set",
          {{"kind", set.kind == ofbtune::DelaySet::Kind::kBox ? "box" : "curve"},
           {"phi1_s", set.phi1_s},
           {"phi2", set.phi2},
           {"points", set.points.size()},
+          {"source", ofbtune::SourceName(set.source)},
+          {"window_s", set.source == ofbtune::DelaySet::Source::kRunWindow ? nlohmann::json(set.window_s)
+                                                                            : nlohmann::json()},
           {"description", c.delay_set}}},
     };
     std::cout << j.dump(2) << "\n";

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ofbtune/model/scenario.h"
+
 namespace ofbverify {
 
 constexpr int kExitCertified = 0;
@@ -18,6 +20,7 @@ struct CheckArgs {
   std::optional<double> delay_max_ms;   ///< --delay-max-ms
   std::optional<double> delay_rate_max; ///< --delay-rate-max
   bool profile = false;                 ///< --profile: the scenario's curve instead of its box
+  bool run_window_only = false;         ///< --run-window-only: [0, duration_s] instead of the whole range
   bool omega_fixed = false;             ///< --omega-fixed: omega of the gains file is fixed
   std::string bounds_file;              ///< --bounds
   bool json = false;
@@ -26,7 +29,9 @@ int RunCheck(const CheckArgs& args);
 
 struct MarginArgs {
   std::string gains_file;
-  double delay_rate_max = 0.0;
+  std::optional<double> delay_rate_max;  ///< --delay-rate-max (else --scenario)
+  std::string scenario_file;             ///< --scenario: phi2 from its controller delay
+  bool run_window_only = false;          ///< --run-window-only
   bool json = false;
 };
 int RunMargin(const MarginArgs& args);
@@ -44,5 +49,9 @@ int RunRegion(const RegionArgs& args);
 
 /// A double for JSON: +-inf and nan become null (JSON has no infinity).
 nlohmann::json JsonNumber(double value);
+
+/// A scenario file whose controller delay sets a certificate's delay set; throws InputError
+/// (naming the file) if it has no [delay.controller] section.
+ofbtune::Scenario LoadDelayScenario(const std::string& scenario_file);
 
 }  // namespace ofbverify

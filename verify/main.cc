@@ -19,11 +19,16 @@ int main(int argc, char** argv) {
   c->add_option("GAINS.json", check.gains_file, "Gains file (as from `ofbtune tune`; its omega, psi are the start)")
       ->required();
   auto* scenario = c->add_option("--scenario", check.scenario_file,
-                                 "Take phi1 = max tau, phi2 = max |d tau/dt| from this scenario's controller delay");
+                                 "Take the delay set from this scenario's controller delay: its whole range (phi1 = "
+                                 "max tau, phi2 = max |d tau/dt| for t >= 0), not the run's window");
   auto* dmax = c->add_option("--delay-max-ms", check.delay_max_ms, "phi1: max delay in ms (with --delay-rate-max)");
   auto* drate = c->add_option("--delay-rate-max", check.delay_rate_max, "phi2: max |d tau/dt|, must be < 1/3");
   scenario->excludes(dmax)->excludes(drate);
   c->add_flag("--profile", check.profile, "Certify over the scenario profile's (tau, tau_dot) curve, not its box")
+      ->needs(scenario);
+  c->add_flag("--run-window-only", check.run_window_only,
+              "With --scenario: only the delays the run reaches in [0, duration_s] (\"certified over the first T s "
+              "only\")")
       ->needs(scenario);
   c->add_flag("--omega-fixed", check.omega_fixed, "Fix omega at the gains file's value; optimise psi only");
   c->add_option("--bounds", check.bounds_file,
@@ -33,7 +38,13 @@ int main(int argc, char** argv) {
   MarginArgs margin;
   CLI::App* m = app.add_subcommand("margin", "Delay margin phi1*: the largest certifiable max delay at a rate bound");
   m->add_option("GAINS.json", margin.gains_file, "Gains file")->required();
-  m->add_option("--delay-rate-max", margin.delay_rate_max, "phi2: max |d tau/dt|, must be < 1/3")->required();
+  auto* mrate = m->add_option("--delay-rate-max", margin.delay_rate_max, "phi2: max |d tau/dt|, must be < 1/3");
+  auto* mscenario = m->add_option("--scenario", margin.scenario_file,
+                                  "Take phi2 from this scenario's controller delay (its whole range, t >= 0)");
+  mscenario->excludes(mrate);
+  m->add_flag("--run-window-only", margin.run_window_only,
+              "With --scenario: phi2 over the run's [0, duration_s] only")
+      ->needs(mscenario);
   m->add_flag("--json", margin.json, "Print one JSON object");
 
   RegionArgs region;

@@ -34,21 +34,44 @@ nlohmann::json ConfirmationJson(const Confirmation& c) {
 
 int RunMargin(const MarginArgs& a) {
   const ofbtune::Gains gains = ofbtune::ReadGainsFile(a.gains_file);
-  Require(std::isfinite(a.delay_rate_max) && a.delay_rate_max >= 0.0,
-          "--delay-rate-max = " + FormatNumber(a.delay_rate_max) + " is not allowed: phi2 must be >= 0");
+  // phi2: given, or the scenario's controller delay over its whole range (design.md §3) or,
+  // when asked for explicitly, over the run's window.
+  ofbtune::DelaySet::Source source = ofbtune::DelaySet::Source::kGiven;
+  double phi2 = 0.0, window_s = 0.0;
+  if (!a.scenario_file.empty()) {
+    Require(!a.delay_rate_max, "give either --scenario or --delay-rate-max, not both");
+    const ofbtune::Scenario s = LoadDelayScenario(a.scenario_file);
+    std::optional<double> window;
+    if (a.run_window_only) window = s.duration_s;
+    try {
+      const ofbtune::DelaySet box = ofbtune::DelaySet::ProfileBox(s.delay_controller, window);
+      phi2 = box.phi2;
+      source = box.source;
+      window_s = box.window_s;
+    } catch (const ofbtune::InputError& e) {
+      throw ofbtune::InputError(a.scenario_file + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
+    }
+  } else {
+    Require(!a.run_window_only, "--run-window-only needs --scenario (the window is the scenario's duration_s)");
+    Require(a.delay_rate_max.has_value(), "give the rate bound: --delay-rate-max Y, or --scenario S.toml");
+    phi2 = *a.delay_rate_max;
+    Require(std::isfinite(phi2) && phi2 >= 0.0,
+            "--delay-rate-max = " + FormatNumber(phi2) + " is not allowed: phi2 must be >= 0");
+  }
   ofbtune::DelayMarginOptions options;
-  options.phi2 = a.delay_rate_max;
+  options.phi2 = phi2;
   options.Validate();
   const ofbtune::DelayMarginResult r = ofbtune::ComputeDelayMargin(gains, options);
 
   // Confirm the bracket with the Ipopt certifier: certified just below phi1*, not just above.
   auto certify = [&](double phi1) {
-    return Confirmation{phi1, ofbtune::Certify(gains, ofbtune::DelaySet::Box(phi1, a.delay_rate_max))};
+    return Confirmation{phi1, ofbtune::Certify(gains, ofbtune::DelaySet::Box(phi1, phi2))};
   };
   std::optional<Confirmation> below, above;
   if (r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) below = certify(r.phi1_certified_s * (1.0 - kConfirmOffset));
   if (r.status == ofbtune::DelayMarginResult::Status::kFound) above = certify(r.phi1_rejected_s * (1.0 + kConfirmOffset));
   if (r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) above = certify(0.0);
+  // kOnlyZeroDelay claims nothing beyond phi1 = 0: the certificate there (below) is all it needs.
   std::string failure;
   for (const auto* c : {below ? &*below : nullptr, above ? &*above : nullptr}) {
     if (c && c->summary.status == ofbtune::CertificateSummary::Status::kSolverFailed)
@@ -59,15 +82,16 @@ int RunMargin(const MarginArgs& a) {
   if (failure.empty() && above && above->summary.certified())
     failure = "the Ipopt certifier certifies just above the bracket (" + FormatNumber(above->phi1_s * 1e3) + " ms)";
 
-  const char* status = r.status == ofbtune::DelayMarginResult::Status::kFound           ? "found"
-                       : r.status == ofbtune::DelayMarginResult::Status::kAboveCap      ? "above_cap"
-                                                                                        : "none_at_zero_delay";
+  const char* status = ofbtune::StatusName(r.status);
   if (a.json) {
     nlohmann::json j = {{"status", failure.empty() ? status : "solver_failed"},
                         {"certifiable", r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay},
                         {"phi1_star_ms", r.phi1_star_s * 1e3},
                         {"phi1_rejected_ms", r.phi1_rejected_s * 1e3},
-                        {"delay_rate_max", a.delay_rate_max},
+                        {"delay_rate_max", phi2},
+                        {"delay_rate_source", ofbtune::SourceName(source)},
+                        {"window_s", source == ofbtune::DelaySet::Source::kRunWindow ? nlohmann::json(window_s)
+                                                                                    : nlohmann::json()},
                         {"margin_at_zero_delay", JsonNumber(r.margin_at_zero)},
                         {"evaluations", r.evaluations},
                         {"method", "bisection on phi1 with the fast evaluator; Ipopt certifier confirms the bracket"},
@@ -78,7 +102,12 @@ int RunMargin(const MarginArgs& a) {
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << r.BriefReport() << "\n";
-    std::cout << "  delay rate bound   |tau_dot| <= " << FormatNumber(a.delay_rate_max) << "\n";
+    std::cout << "  delay rate bound   |tau_dot| <= " << FormatNumber(phi2)
+              << (source == ofbtune::DelaySet::Source::kGiven ? std::string()
+                  : source == ofbtune::DelaySet::Source::kRunWindow
+                      ? "   from " + a.scenario_file + ", the first " + FormatNumber(window_s) + " s of the run only"
+                      : "   from " + a.scenario_file + ", the controller delay's whole range")
+              << "\n";
     std::cout << "  margin at 0 delay  " << FormatNumber(r.margin_at_zero) << "\n";
     if (r.status == ofbtune::DelayMarginResult::Status::kFound)
       std::cout << "  bracket            certified at " << FormatNumber(r.phi1_certified_s * 1e3) << " ms, not at "
@@ -95,7 +124,9 @@ int RunMargin(const MarginArgs& a) {
     std::cerr << "ofbverify margin: " << failure << "\n";
     return kExitError;
   }
-  return r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay ? kExitNotCertified : kExitCertified;
+  const bool positive = r.status == ofbtune::DelayMarginResult::Status::kFound ||
+                        r.status == ofbtune::DelayMarginResult::Status::kAboveCap;
+  return positive ? kExitCertified : kExitNotCertified;
 }
 
 }  // namespace ofbverify

@@ -99,19 +99,19 @@ TEST_CASE("delay sets reject what Assumption 3 and the signs forbid") {
   CHECK_NOTHROW(DelaySet::Box(0.0, 0.0));
   CHECK_NOTHROW(DelaySet::Box(0.01, 0.333));
   // A sinusoid with rate amplitude 0.4 >= 1/3.
-  CHECK_THROWS_WITH(DelaySet::Curve(DelayProfile::Sinusoid(0.004, 100.0, 0.01), 10.0), Catch::Contains("Assumption 3"));
+  CHECK_THROWS_WITH(DelaySet::ProfileCurve(DelayProfile::Sinusoid(0.004, 100.0, 0.01), 10.0), Catch::Contains("Assumption 3"));
 }
 
 TEST_CASE("curve of a sinusoid: one period, bounds of the run, exact table pieces") {
   const DelayProfile sine = DelayProfile::Sinusoid(0.002, 0.5, 0.010);  // period 12.57 s
-  const DelaySet curve = DelaySet::Curve(sine, 100.0, 2001);
+  const DelaySet curve = DelaySet::ProfileCurve(sine, 100.0, 2001);
   REQUIRE(curve.points.size() >= 2001);
   CHECK(curve.phi1_s == Approx(0.012).epsilon(1e-14));  // exact peak added
   CHECK(curve.phi2 == Approx(0.001).epsilon(1e-6));
   CHECK(curve.phi1_s <= sine.MaxValue(100.0));
   // A table: 0 -> 10 ms over 1 s, then held: pieces (0, 0.01), the end points are exact.
   const DelayProfile table = DelayProfile::Table({0.0, 1.0, 3.0}, {0.0, 0.010, 0.004});
-  const DelaySet tc = DelaySet::Curve(table, 5.0);
+  const DelaySet tc = DelaySet::ProfileCurve(table, 5.0);
   CHECK(tc.phi1_s == Approx(0.010).epsilon(1e-15));
   CHECK(tc.phi2 == Approx(0.010).epsilon(1e-15));  // 10 ms per second
   bool has_peak_with_rising_rate = false;
@@ -195,7 +195,7 @@ TEST_CASE("fast evaluator: monotone in phi1 and phi2, and a curve never worse th
     const DelayProfile sine = DelayProfile::Sinusoid(0.005 * u(rng), 0.05 + 5 * u(rng), 0.005 + 0.01 * u(rng));
     if (sine.MaxAbsRate(30.0) >= 1.0 / 3.0) continue;
     const double box = ComputeBestMargin(g, DelaySet::Box(sine.MaxValue(30.0), sine.MaxAbsRate(30.0))).margin;
-    const double curve = ComputeBestMargin(g, DelaySet::Curve(sine, 30.0)).margin;
+    const double curve = ComputeBestMargin(g, DelaySet::ProfileCurve(sine, 30.0)).margin;
     CHECK(curve >= box - 1e-12 * std::abs(box));
   }
 }
@@ -264,7 +264,7 @@ TEST_CASE("T1 envelope and T3 worst point: same infima as every point, for any o
       if (p.tau_s > 0.0) CHECK((1 - pts[t3].rate) / (2 * pts[t3].tau_s) <= (1 - p.rate) / (2 * p.tau_s));
   }
   // A curve's worst-case index gives exactly the terms of all its points.
-  const DelaySet curve = DelaySet::Curve(DelayProfile::Sinusoid(0.003, 0.7, 0.008), 30.0);
+  const DelaySet curve = DelaySet::ProfileCurve(DelayProfile::Sinusoid(0.003, 0.7, 0.008), 30.0);
   DelaySet all = curve;
   all.worst_case = {};
   for (double omega : {1e-6, 0.001, 0.01, 0.03, 0.1, 1.0, 100.0}) {

@@ -115,7 +115,7 @@ TEST_CASE("Ipopt's derivative checker passes on the certifier NLP (first and sec
       options.psi_start = 0.6;
       if (fixed) options.omega_fixed = 0.04;
       // A curve (sinusoid) as well as a box: many constraint rows with distinct points.
-      const DelaySet curve = DelaySet::Curve(DelayProfile::Sinusoid(0.002, 1.0, 0.010), 10.0, 51);
+      const DelaySet curve = DelaySet::ProfileCurve(DelayProfile::Sinusoid(0.002, 1.0, 0.010), 10.0, 51);
       for (const DelaySet& set : {DelaySet::Box(0.012, 0.01), curve}) {
         const CertificateSummary c = CertifyWithSettings(kGood, set, options, std::nullopt, settings);
         const std::string text = ReadAll(log);
@@ -163,7 +163,7 @@ TEST_CASE("profile mode: never more conservative than the box, strictly less for
   // peak rate 2e-4 at t = 0 where tau = 10 ms. The box pairs them, the curve does not.
   const DelayProfile sine = DelayProfile::Sinusoid(0.002, 0.1, 0.010);
   const DelaySet box = DelaySet::Box(sine.MaxValue(20.0), sine.MaxAbsRate(20.0));
-  const DelaySet curve = DelaySet::Curve(sine, 20.0);
+  const DelaySet curve = DelaySet::ProfileCurve(sine, 20.0);
   const CertificateSummary b = Certify(kGood, box), c = Certify(kGood, curve);
   REQUIRE(b.status != CertificateSummary::Status::kSolverFailed);
   REQUIRE(c.status != CertificateSummary::Status::kSolverFailed);
@@ -181,11 +181,11 @@ TEST_CASE("profile mode: never more conservative than the box, strictly less for
     const double T = 10.0;
     if (p.MaxAbsRate(T) >= 1.0 / 3.0) continue;
     const CertificateSummary pb = Certify(g, DelaySet::Box(p.MaxValue(T), p.MaxAbsRate(T)));
-    const CertificateSummary pc = Certify(g, DelaySet::Curve(p, T));
+    const CertificateSummary pc = Certify(g, DelaySet::ProfileCurve(p, T));
     REQUIRE(pb.status != CertificateSummary::Status::kSolverFailed);
     REQUIRE(pc.status != CertificateSummary::Status::kSolverFailed);
     CHECK(pc.margin >= pb.margin - 1e-9 * std::abs(pb.margin));
-    CHECK(MarginsAgree(pc.margin, ComputeBestMargin(g, DelaySet::Curve(p, T)).margin));
+    CHECK(MarginsAgree(pc.margin, ComputeBestMargin(g, DelaySet::ProfileCurve(p, T)).margin));
   }
 }
 
@@ -292,7 +292,7 @@ TEST_CASE("certifier vs fast evaluator over extreme ranges: boxes, curves, fixed
       const double offset = lu(1e-4, 0.05), amplitude = offset * u(rng);
       double w = lu(0.01, 5);
       if (amplitude * w > 0.33) w = 0.3 / amplitude;
-      set = DelaySet::Curve(DelayProfile::Sinusoid(amplitude, w, offset), lu(1, 100), 201);
+      set = DelaySet::ProfileCurve(DelayProfile::Sinusoid(amplitude, w, offset), lu(1, 100), 201);
     } else {
       set = DelaySet::Box(t % 7 == 0 ? 0.0 : lu(1e-5, 0.2), t % 6 == 0 ? 0.0 : 0.3333 * u(rng));
     }

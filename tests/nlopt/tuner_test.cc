@@ -30,22 +30,7 @@ TuningOptions Small(int evaluations, int threads) {
   return o;
 }
 
-CertificateRecord IpoptCertifier(const Gains& g, const DelaySet& set) {
-  CertificateOptions co;
-  co.omega_start = g.omega;
-  if (g.psi) co.psi_start = *g.psi;
-  CertificateSummary c = Certify(g, set, co);
-  CertificateRecord r;
-  r.available = true;
-  r.certified = c.certified();
-  r.verdict = c.certified() ? "certified" : "not certified";
-  r.solver_status = c.solver_status;
-  r.margin = c.margin;
-  r.omega = c.omega;
-  r.psi = c.psi;
-  r.terms = c.terms;
-  return r;
-}
+CertificateRecord IpoptCertifier(const Gains& g, const DelaySet& set) { return CertifyRecord(g, set); }
 
 }  // namespace
 

@@ -100,8 +100,10 @@ ReducedSet Reduce(const DelaySet& set) {
 }
 
 // The point of the envelope that is the max at x = 4 K omega (curve), or the box corner.
+// A sinusoid curve's worst point is found exactly on its arc, not among the samples.
 DelayPoint WorstT1Point(const DelaySet& set, const DelaySet::WorstCaseIndex& index, double x) {
   if (set.kind == DelaySet::Kind::kBox) return {set.phi1_s, set.phi2};
+  if (set.arc) return WorstT1PointOnArc(*set.arc, x);
   const size_t i = std::upper_bound(index.t1_breaks.begin(), index.t1_breaks.end(), x) - index.t1_breaks.begin();
   return set.points[index.t1_envelope[i]];
 }
@@ -215,32 +217,61 @@ DelaySet DelaySet::Box(double phi1_s, double phi2) {
   return set;
 }
 
-DelaySet DelaySet::Curve(const DelayProfile& profile, double duration_s, int samples) {
-  Require(std::isfinite(duration_s) && duration_s > 0.0,
-          "delay curve: duration = " + FormatNumber(duration_s) + " s must be a finite number > 0");
+DelaySet DelaySet::ProfileBox(const DelayProfile& profile, std::optional<double> window_s) {
+  const double window = window_s.value_or(profile.RangeWindow());
+  const std::string what = "delay box of " + profile.Describe() +
+                           (window_s ? " over the first " + FormatNumber(window) + " s" : std::string());
+  Require(std::isfinite(window) && window > 0.0, what + ": the window " + FormatNumber(window) + " s must be > 0");
+  profile.Validate(window, what);
+  const double phi1 = profile.MaxValue(window), phi2 = profile.MaxAbsRate(window);  // design.md §3
+  RequirePhi(phi1, phi2, what);
+  DelaySet set = Box(phi1, phi2);
+  set.source = window_s ? Source::kRunWindow : Source::kProfileRange;
+  set.window_s = window_s.value_or(0.0);
+  return set;
+}
+
+DelaySet DelaySet::ProfileCurve(const DelayProfile& profile, std::optional<double> window_s, int samples) {
+  const double window = window_s.value_or(profile.RangeWindow());
+  const std::string what = "delay curve (" + profile.Describe() + ")";
+  Require(std::isfinite(window) && window > 0.0,
+          "delay curve: window = " + FormatNumber(window) + " s must be a finite number > 0");
   Require(samples >= 2, "delay curve: samples = " + std::to_string(samples) + " must be >= 2");
-  profile.Validate(duration_s, "delay curve (" + profile.Describe() + ")");
+  profile.Validate(window, what);
   DelaySet set;
   set.kind = Kind::kCurve;
+  set.source = window_s ? Source::kRunWindow : Source::kProfileRange;
+  set.window_s = window_s.value_or(0.0);
   switch (profile.kind()) {
     case DelayProfile::Kind::kConstant:
       set.points.push_back({profile.offset_s(), 0.0});
       break;
     case DelayProfile::Kind::kSinusoid: {
-      // One period is the whole curve (it is periodic); a shorter run sees only its part.
+      // One period is the whole curve (it is periodic); a shorter window sees only its part.
       const double w = std::abs(profile.frequency_rad_s());
-      const double end = w > 0.0 ? std::min(duration_s, 2.0 * kPi / w) : duration_s;
+      const double end = w > 0.0 ? std::min(window, 2.0 * kPi / w) : window;
       for (int i = 0; i < samples; ++i) {
         const double t = end * i / (samples - 1);
         set.points.push_back({profile.Value(t), profile.Rate(t)});
       }
       // Plus the exact extremes of tau and tau_dot inside the window (w t = m pi/2), so phi1 and
-      // phi2 of the curve are exact; between samples the infima are within O((2 pi/samples)^2).
+      // phi2 of the curve are exact.
       if (w > 0.0)
         for (int m = 1; m * kPi / 2 < w * end; ++m) {
           const double t = m * kPi / 2 / w;
           set.points.push_back({profile.Value(t), profile.Rate(t)});
         }
+      // The exact arc: A sin(w t) = A' sin(|w| t) with A' = sign(w) A; tau_dot = A w cos(|w| t).
+      if (w > 0.0 && profile.amplitude_s() != 0.0) {
+        Arc arc;
+        arc.amplitude_s = profile.frequency_rad_s() < 0.0 ? -profile.amplitude_s() : profile.amplitude_s();
+        arc.rate_amplitude = profile.amplitude_s() * profile.frequency_rad_s();
+        arc.offset_s = profile.offset_s();
+        arc.theta_end = window >= 2.0 * kPi / w ? 2.0 * kPi : w * end;  // a full period: exactly 2 pi
+        set.arc = arc;
+        const DelayPoint t3 = WorstT3PointOnArc(arc);
+        if (t3.tau_s > 0.0) set.points.push_back(t3);
+      }
       break;
     }
     case DelayProfile::Kind::kTable: {
@@ -250,7 +281,7 @@ DelaySet DelaySet::Curve(const DelayProfile& profile, double duration_s, int sam
       const auto& v = profile.table_delays_s();
       auto add_piece = [&](double lo, double hi, double rate) {
         lo = std::max(lo, 0.0);
-        hi = std::min(hi, duration_s);
+        hi = std::min(hi, window);
         if (lo > hi) return;
         set.points.push_back({profile.Value(lo), rate});
         set.points.push_back({profile.Value(hi), rate});
@@ -265,9 +296,60 @@ DelaySet DelaySet::Curve(const DelayProfile& profile, double duration_s, int sam
     set.phi1_s = std::max(set.phi1_s, p.tau_s);
     set.phi2 = std::max(set.phi2, std::abs(p.rate));
   }
-  RequirePhi(set.phi1_s, set.phi2, "delay curve (" + profile.Describe() + ")");
+  RequirePhi(set.phi1_s, set.phi2, what);
   set.IndexWorstCases();
   return set;
+}
+
+DelayPoint WorstT1PointOnArc(const DelaySet::Arc& arc, double x) {
+  const double A = arc.amplitude_s, a = arc.rate_amplitude, c = arc.offset_s;
+  if (arc.theta_end - arc.theta_begin >= 2.0 * kPi) {
+    // Full period: max_theta |a cos| + x A sin = R = sqrt(a^2 + x^2 A^2), at cos = |a|/R >= 0.
+    const double R = std::hypot(a, x * A);
+    if (!(R > 0.0)) return {c, 0.0};
+    return {c + x * A * A / R, a * std::abs(a) / R};
+  }
+  auto value = [&](double th) { return std::abs(a * std::cos(th)) + x * (A * std::sin(th) + c); };
+  double best_theta = arc.theta_begin, best = value(best_theta);
+  auto consider = [&](double th) {
+    const double v = value(th);
+    if (v > best) best = v, best_theta = th;
+  };
+  consider(arc.theta_end);
+  for (double sign : {1.0, -1.0}) {
+    // Peak of sign a cos + x A sin; a candidate even where cos has the other sign (value() then
+    // reads a point of the curve all the same, so the max over candidates stays exact).
+    const double peak = std::atan2(x * A, sign * a);
+    for (double th = peak + 2.0 * kPi * std::ceil((arc.theta_begin - peak) / (2.0 * kPi)); th <= arc.theta_end;
+         th += 2.0 * kPi)
+      consider(th);
+  }
+  return {A * std::sin(best_theta) + c, a * std::cos(best_theta)};
+}
+
+DelayPoint WorstT3PointOnArc(const DelaySet::Arc& arc) {
+  const double A = arc.amplitude_s, a = arc.rate_amplitude, c = arc.offset_s;
+  DelayPoint worst{0.0, 0.0};
+  double worst_c = kInf;
+  auto consider = [&](double th) {
+    const DelayPoint p{A * std::sin(th) + c, a * std::cos(th)};
+    if (!(p.tau_s > 0.0)) return;
+    const double v = (1.0 - p.rate) / (2.0 * p.tau_s);  // T3 = omega v - 1/(2 psi^2)
+    if (v < worst_c) worst_c = v, worst = p;
+  };
+  consider(arc.theta_begin);
+  consider(arc.theta_end);
+  // d/dtheta (1 - a cos)/(A sin + c) = 0  <=>  a c sin - A cos = -a A  <=>  R sin(theta - phi) = -a A
+  // with R = sqrt((a c)^2 + A^2), phi = atan2(A, a c).
+  const double R = std::hypot(a * c, A);
+  if (R > 0.0 && std::abs(a * A) <= R) {
+    const double phi = std::atan2(A, a * c), s = std::asin(-a * A / R);
+    for (double base : {phi + s, phi + kPi - s})
+      for (double th = base + 2.0 * kPi * std::ceil((arc.theta_begin - base) / (2.0 * kPi)); th <= arc.theta_end;
+           th += 2.0 * kPi)
+        consider(th);
+  }
+  return worst;
 }
 
 void DelaySet::IndexWorstCases() {
@@ -298,9 +380,20 @@ std::string DelaySet::Describe() const {
   if (kind == Kind::kBox)
     s << "box 0 <= tau <= " << Ms(phi1_s) << ", |tau_dot| <= " << FormatNumber(phi2);
   else
-    s << "curve of " << points.size() << " (tau, tau_dot) points, max tau " << Ms(phi1_s) << ", max |tau_dot| "
-      << FormatNumber(phi2);
+    s << "curve of " << points.size() << " (tau, tau_dot) points" << (arc ? " of a sinusoid (infima exact)" : "")
+      << ", max tau " << Ms(phi1_s) << ", max |tau_dot| " << FormatNumber(phi2);
+  if (source == Source::kProfileRange) s << " (the profile's whole range)";
+  if (source == Source::kRunWindow) s << " (the first " << FormatNumber(window_s) << " s of the run only)";
   return s.str();
+}
+
+std::string SourceName(DelaySet::Source source) {
+  switch (source) {
+    case DelaySet::Source::kGiven: return "flags";
+    case DelaySet::Source::kProfileRange: return "profile range";
+    case DelaySet::Source::kRunWindow: return "run window";
+  }
+  return "flags";
 }
 
 void CertificateOptions::Validate() const {
@@ -340,29 +433,35 @@ ConditionTerms EvaluateCondition(const Gains& gains, double omega, double psi, c
   t.T2 = model::T2(gains, psi);                       // (21) T2
   t.T1 = kInf;
   t.T3 = kInf;
-  auto visit = [&](const DelayPoint& p) {
+  auto visit_t1 = [&](const DelayPoint& p) {
     const double t1 = model::T1(gains, omega, p);  // (21) T1 at p
     if (t1 < t.T1) t.T1 = t1, t.worst_T1 = p;
-    if (p.tau_s > 0.0) {
-      const double t3 = model::T3(omega, psi, p);  // (21) T3 at p
-      if (t3 < t.T3) t.T3 = t3, t.worst_T3 = p;
-    }
   };
+  auto visit_t3 = [&](const DelayPoint& p) {
+    if (!(p.tau_s > 0.0)) return;
+    const double t3 = model::T3(omega, psi, p);  // (21) T3 at p
+    if (t3 < t.T3) t.T3 = t3, t.worst_T3 = p;
+  };
+  const double x = 4.0 * model::KPlusAlpha(gains) * omega;
   if (set.kind == DelaySet::Kind::kBox) {
-    visit({set.phi1_s, set.phi2});  // both infima sit at the corner (phi1, +phi2)
+    visit_t1({set.phi1_s, set.phi2});  // both infima sit at the corner (phi1, +phi2)
+    visit_t3({set.phi1_s, set.phi2});
     if (!(set.phi1_s > 0.0)) t.worst_T3 = {set.phi1_s, set.phi2};
   } else if (!set.worst_case.empty()) {
-    // The index gives both worst cases directly: the envelope line on top at x = 4 K omega, and
-    // the point of the smallest (1 - tau_dot)/(2 tau).
-    visit(WorstT1Point(set, set.worst_case, 4.0 * model::KPlusAlpha(gains) * omega));
-    if (set.worst_case.t3_worst >= 0) visit(set.points[set.worst_case.t3_worst]);
+    // The index gives both worst cases directly: the envelope line on top at x = 4 K omega (on a
+    // sinusoid's arc: its exact worst point), and the point of the smallest (1 - tau_dot)/(2 tau).
+    visit_t1(WorstT1Point(set, set.worst_case, x));
+    if (set.worst_case.t3_worst >= 0) visit_t3(set.points[set.worst_case.t3_worst]);
   } else {
-    for (const auto& p : set.points) visit(p);
+    if (set.arc) visit_t1(WorstT1PointOnArc(*set.arc, x));
+    for (const auto& p : set.points) visit_t1(p), visit_t3(p);
   }
   const double lowest = std::min({t.T1, t.T2, t.T3});
   t.binding_term = lowest == t.T1 ? 1 : (lowest == t.T2 ? 2 : 3);
-  const double tie = 1e-6 * std::max(1.0, std::abs(lowest));
-  t.active_mask = (t.T1 - lowest <= tie ? 1 : 0) | (t.T2 - lowest <= tie ? 2 : 0) | (t.T3 - lowest <= tie ? 4 : 0);
+  // Terms tie within 1e-6 relative; an infinite lowest term ties only with itself.
+  const double tie = std::isfinite(lowest) ? 1e-6 * std::max(1.0, std::abs(lowest)) : 0.0;
+  auto active = [&](double term) { return term == lowest || term - lowest <= tie; };
+  t.active_mask = (active(t.T1) ? 1 : 0) | (active(t.T2) ? 2 : 0) | (active(t.T3) ? 4 : 0);
   t.margin = 0.5 * lowest - t.rhs;  // (21) margin = 1/2 min(T1, T2, T3) - rhs
   return t;
 }
@@ -436,11 +535,20 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
   return best;
 }
 
-BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, double k3_fraction,
-                                  const CertificateOptions& options, Gains* split) {
+Gains BestSplit::AsGains() const {
   Gains g;
   g.alpha = alpha;
-  g.k3 = k3_fraction * k;
+  g.k1 = k1;
+  g.k2 = k2;
+  g.k3 = k3;
+  return g;
+}
+
+BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
+                           const CertificateOptions& options) {
+  Gains g;
+  g.alpha = alpha;
+  g.k3 = k3_fraction * k;        // k = k1 + k2 + k3, after (6)
   const double rest = k - g.k3;  // k1 + k2
   auto eval = [&](double x) {    // x = k1 / (k1 + k2)
     g.k1 = x * rest;
@@ -463,9 +571,14 @@ BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, d
       b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = value(x1);
     }
   }
-  const BestMargin best = eval(0.5 * (a + b));
-  if (split) *split = g;
-  return best;
+  BestSplit out;
+  out.margin = eval(0.5 * (a + b));
+  out.alpha = alpha;
+  out.k = k;
+  out.k1 = g.k1;
+  out.k2 = g.k2;
+  out.k3 = g.k3;
+  return out;
 }
 
 double Beta(const ConditionTerms& terms) { return 0.5 * std::min({terms.T1, terms.T2, terms.T3}); }  // (28)

@@ -25,8 +25,8 @@ struct DelaySet {
   double phi1_s = 0.0;  ///< max tau (box: 0 <= tau <= phi1)
   double phi2 = 0.0;    ///< max |tau_dot| (box: |tau_dot| <= phi2 < 1/3, Assumption 3)
   std::vector<DelayPoint> points;  ///< curve: the reachable pairs (tau(t), tau_dot(t))
-  /// Added by issue 3. Curve: where the worst cases of (21) can sit, for any gains and (omega,
-  /// psi); gain-independent, so Curve() fills it once and every evaluation of the curve is
+  /// Curve: which of `points` can hold the worst cases of (21), for any gains and (omega, psi);
+  /// gain-independent, so ProfileCurve() fills it once and every evaluation of the curve is
   /// O(log n). Empty (the default) = search every point. Reset it (`worst_case = {}`) or call
   /// IndexWorstCases() after editing `points`.
   struct WorstCaseIndex {
@@ -39,23 +39,65 @@ struct DelaySet {
   /// Fills worst_case from points (curve only).
   void IndexWorstCases();
 
+  /// Where the set comes from (design.md §3; the tools report it): bounds given as such
+  /// (kGiven, e.g. command-line flags), the delay profile's whole range (kProfileRange, what a
+  /// certificate of a profile covers: the controller runs for ever), or only what a run of
+  /// window_s seconds reaches (kRunWindow, asked for explicitly: "certified over the first
+  /// window_s s only").
+  enum class Source { kGiven, kProfileRange, kRunWindow };
+  Source source = Source::kGiven;
+  double window_s = 0.0;  ///< kRunWindow: the window [0, window_s] of the run
+
+  /// A sinusoid's curve, exactly: tau = amplitude_s sin(theta) + offset_s, tau_dot =
+  /// rate_amplitude cos(theta), theta in [theta_begin, theta_end] (at most one period). `points`
+  /// then holds samples of it plus its exact extremes and its exact worst point of T3; the worst
+  /// point of T1 depends on the gains and is found exactly by WorstT1PointOnArc. Unset for boxes
+  /// and for table and constant curves (their points are exact: T1 and T3 take their infima at
+  /// the ends of each linear piece).
+  struct Arc {
+    double amplitude_s = 0.0, rate_amplitude = 0.0, offset_s = 0.0;
+    double theta_begin = 0.0, theta_end = 0.0;
+  };
+  std::optional<Arc> arc;
+
   /// {0 <= tau <= phi1, |tau_dot| <= phi2}; throws InputError if phi1 < 0, phi2 < 0 or
-  /// phi2 >= 1/3 (Assumption 3), or either is not finite.
+  /// phi2 >= 1/3 (Assumption 3), or either is not finite. Source kGiven.
   static DelaySet Box(double phi1_s, double phi2);
-  /// The curve {(tau(t), tau_dot(t))} of a profile over one period (sinusoid) or [0, duration_s]
-  /// (table, constant), sampled at `samples` points; phi1, phi2 are its bounds.
-  /// (Issue 3 details: a sinusoid covers min(one period, duration_s), `samples` equally spaced
-  /// points plus the exact extremes of tau and tau_dot inside; a table gives the exact end points
-  /// of each linear piece, a constant one point. Throws InputError if the profile is invalid over
-  /// the run or its phi2 >= 1/3, Assumption 3.)
-  static DelaySet Curve(const DelayProfile& profile, double duration_s, int samples = 2001);
+  /// The box of a profile: phi1 = max tau, phi2 = max |tau_dot| over the profile's whole range
+  /// (DelayProfile::Range*, source kProfileRange), or over [0, *window_s] only (kRunWindow).
+  /// Throws InputError (naming the profile) as Box does, or if the profile is invalid there.
+  static DelaySet ProfileBox(const DelayProfile& profile, std::optional<double> window_s = std::nullopt);
+  /// The curve {(tau(t), tau_dot(t))} of a profile over its whole range (kProfileRange) or over
+  /// [0, *window_s] only (kRunWindow); phi1, phi2 are its bounds. A sinusoid is one period (or
+  /// the part of it inside the window) with `samples` equally spaced points, its exact extremes,
+  /// and its exact description `arc`; a table gives the ends of each linear piece (with the holds
+  /// before its first and after its last point), a constant one point. Throws InputError if the
+  /// profile is invalid there or its phi2 >= 1/3 (Assumption 3).
+  static DelaySet ProfileCurve(const DelayProfile& profile, std::optional<double> window_s = std::nullopt,
+                               int samples = 2001);
 
   /// Throws InputError unless the set is usable: finite, phi1 >= 0, 0 <= phi2 < 1/3
   /// (Assumption 3); a curve needs >= 1 point, every tau >= 0 and |tau_dot| <= phi2.
   void Validate() const;
-  /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...".
+  /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...", followed by
+  /// the source: "(the profile's whole range)" or "(the first 10 s of the run only)".
   std::string Describe() const;
 };
+
+/// "flags" (kGiven), "profile range" or "run window": the `source` of the JSON outputs.
+std::string SourceName(DelaySet::Source source);
+
+/// The point of a sinusoid's arc where |tau_dot| + x tau is largest, exactly: there inf T1 of
+/// (21) sits at x = 4 (k + alpha) omega. Full period: the closed form max = x c + sqrt(a^2 +
+/// x^2 A^2) at cos(theta) = |a|/R, sin(theta) = x A/R; a shorter arc: the arc's ends and, on each
+/// stretch where cos(theta) keeps its sign s, the peak theta = atan2(x A, s a) of the sinusoid
+/// s a cos(theta) + x A sin(theta).
+DelayPoint WorstT1PointOnArc(const DelaySet::Arc& arc, double x);
+/// The point of the arc with the smallest (1 - tau_dot)/(2 tau), tau > 0 (inf T3 of (21) sits
+/// there for every omega, psi), exactly: the arc's ends and the stationary points of
+/// (1 - a cos theta)/(A sin theta + c), where a c sin(theta) - A cos(theta) = -a A.
+/// tau_s = 0 if no point has tau > 0.
+DelayPoint WorstT3PointOnArc(const DelaySet::Arc& arc);
 
 /// Indices of the points that can attain inf T1 for SOME gains and omega > 0. T1 at p is
 /// k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x) with x = 4 K omega >= 0, so only the upper envelope
@@ -100,7 +142,8 @@ struct ConditionTerms {
   double margin = 0.0;                  ///< 1/2 min(T1, T2, T3) - rhs
   int binding_term = 0;                 ///< 1, 2 or 3: the smallest of T1, T2, T3
   DelayPoint worst_T1, worst_T3;        ///< where the infima are attained
-  /// Added by issue 3: bit (i-1) set when Ti is within 1e-6 max(1, |min|) of the smallest term.
+  /// Bit (i-1) set when Ti is within 1e-6 max(1, |min|) of the smallest term (when the smallest
+  /// is -inf: the terms that are -inf).
   /// At a free optimum T1 = T2 = T3 (all three bind); binding_term is the strict argmin.
   int active_mask = 0;
 };
@@ -119,14 +162,40 @@ struct BestMargin {
 };
 BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const CertificateOptions& options = {});
 
-/// The best split of k = k1 + k2 + k3 at (alpha, k), shared by `ofbverify region` and the tuner:
-/// k3 = k3_fraction * k (it enters (21) only through k and must stay > 0), and f = k1 / (k1 + k2)
+/// The default k3 of the best split, as a fraction of k: k3 = 0.01 k. One default for
+/// `ofbverify region`, the tuner's pre-scan and its candidates, so that they certify the same
+/// region. (21) sees k3 only through k, so a small k3 leaves the most for k1, k2; it must stay > 0
+/// (lambda = (zeta2^2 + zeta4^2)/(4 k3) of (31)).
+constexpr double kDefaultK3Fraction = 0.01;
+
+/// The best split of k = k1 + k2 + k3 at (alpha, k): k3 = k3_fraction k, and f = k1 / (k1 + k2)
 /// maximises ComputeBestMargin, found by golden-section search on (0, 1) to 1e-11 (the margin is
 /// unimodal in f: T1 grows with k1, the right-hand side (zeta1^2 + zeta3^2)/(4 k2) with 1/k2).
-/// Returns the best margin at the split; *split (if given) gets alpha, k1, k2, k3 and default
-/// values elsewhere. A non-finite margin counts as -infinity in the search.
-BestMargin ComputeBestSplitMargin(double alpha, double k, const DelaySet& set, double k3_fraction,
-                                  const CertificateOptions& options = {}, Gains* split = nullptr);
+/// A non-finite margin counts as -infinity in the search.
+struct BestSplit {
+  double alpha = 0.0, k = 0.0;
+  double k1 = 0.0, k2 = 0.0, k3 = 0.0;
+  BestMargin margin;  ///< at the split: margin, certified, omega, psi (the ones to export), terms
+  /// The gains of the split (other fields: Gains defaults).
+  Gains AsGains() const;
+};
+BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction = kDefaultK3Fraction,
+                           const CertificateOptions& options = {});
+
+/// A certificate as the tuner reports and exports it (gains-file metadata). Filled from the
+/// Ipopt certifier by CertifyRecord (ofbtune/ipopt/certifier.h), so that the core does not
+/// depend on Ipopt.
+struct CertificateRecord {
+  bool available = false;   ///< false: no certifier was run
+  bool certified = false;
+  std::string verdict;      ///< "certified", "not certified", "solver failed"
+  std::string solver_status;
+  std::string reason;
+  double margin = 0.0;
+  double omega = 0.0, psi = 0.0;
+  ConditionTerms terms;
+  std::string solve_note;   ///< CertificateSummary::solve_note (e.g. the exchange method's fallback)
+};
 
 /// beta of (28): 1/2 min(T1, T2, T3) at the terms' (omega, psi).
 double Beta(const ConditionTerms& terms);

@@ -49,6 +49,15 @@ DelayMarginResult ComputeDelayMargin(const Gains& gains, const DelayMarginOption
     if (!(mid > lo && mid < hi)) break;
     (margin(mid) > 0.0 ? lo : hi) = mid;
   }
+  if (!(lo > 0.0)) {
+    r.status = DelayMarginResult::Status::kOnlyZeroDelay;
+    r.phi1_star_s = r.phi1_certified_s = 0.0;
+    r.phi1_rejected_s = hi;
+    r.reason = "condition (21) holds at phi1 = 0 (margin " + FormatNumber(r.margin_at_zero) +
+               ") but at no phi1 > 0, down to " + FormatNumber(hi) + " s (bisection on the fast evaluator, " +
+               std::to_string(r.evaluations) + " evaluations)";
+    return r;
+  }
   r.status = DelayMarginResult::Status::kFound;
   r.phi1_star_s = r.phi1_certified_s = lo;
   r.phi1_rejected_s = hi;
@@ -62,8 +71,19 @@ std::string DelayMarginResult::BriefReport() const {
     case Status::kFound: return "delay margin phi1* = " + FormatNumber(phi1_star_s * 1e3) + " ms: " + reason;
     case Status::kNoneAtZeroDelay: return "no delay margin: " + reason;
     case Status::kAboveCap: return "delay margin phi1* >= " + FormatNumber(phi1_star_s * 1e3) + " ms: " + reason;
+    case Status::kOnlyZeroDelay: return "no delay margin, certified at zero delay only: " + reason;
   }
   return reason;
+}
+
+const char* StatusName(DelayMarginResult::Status status) {
+  switch (status) {
+    case DelayMarginResult::Status::kFound: return "found";
+    case DelayMarginResult::Status::kNoneAtZeroDelay: return "none_at_zero_delay";
+    case DelayMarginResult::Status::kAboveCap: return "above_cap";
+    case DelayMarginResult::Status::kOnlyZeroDelay: return "only_zero_delay";
+  }
+  return "none_at_zero_delay";
 }
 
 }  // namespace ofbtune

@@ -27,6 +27,7 @@ struct DelayMarginResult {
     kFound,             ///< 0 < phi1* < phi1_max_s
     kNoneAtZeroDelay,   ///< (21) fails even with phi1 = 0: phi1* = 0
     kAboveCap,          ///< still certified at phi1_max_s: phi1* >= phi1_max_s
+    kOnlyZeroDelay,     ///< certified at phi1 = 0 but at no phi1 > 0 down to the smallest double: phi1* = 0
   };
   Status status = Status::kNoneAtZeroDelay;
   std::string reason;
@@ -37,6 +38,9 @@ struct DelayMarginResult {
   int evaluations = 0;
   std::string BriefReport() const;
 };
+
+/// "found", "none_at_zero_delay", "above_cap" or "only_zero_delay" (the `status` of the JSON).
+const char* StatusName(DelayMarginResult::Status status);
 
 DelayMarginResult ComputeDelayMargin(const Gains& gains, const DelayMarginOptions& options);
 

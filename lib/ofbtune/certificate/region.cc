@@ -41,21 +41,18 @@ void RegionOptions::Validate() const {
   certificate.Validate();
 }
 
-RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
-                      const CertificateOptions& options) {
-  Gains g;
-  const BestMargin best = ComputeBestSplitMargin(alpha, k, set, k3_fraction, options, &g);
+RegionPoint ToRegionPoint(const BestSplit& split) {
   RegionPoint p;
-  p.alpha = alpha;
-  p.k = k;
-  p.k1 = g.k1;
-  p.k2 = g.k2;
-  p.k3 = g.k3;
-  p.margin = best.margin;
-  p.omega = best.omega;
-  p.psi = best.psi;
-  p.binding_term = best.terms.binding_term;
-  p.certified = best.certified;
+  p.alpha = split.alpha;
+  p.k = split.k;
+  p.k1 = split.k1;
+  p.k2 = split.k2;
+  p.k3 = split.k3;
+  p.margin = split.margin.margin;
+  p.omega = split.margin.omega;
+  p.psi = split.margin.psi;
+  p.binding_term = split.margin.terms.binding_term;
+  p.certified = split.margin.certified;
   return p;
 }
 
@@ -67,7 +64,7 @@ RegionResult ComputeRegion(const RegionOptions& options) {
   out.k_n = options.k.n;
   for (double k : options.k.Values())
     for (double alpha : options.alpha.Values()) {
-      RegionPoint p = BestSplit(alpha, k, set, options.k3_fraction, options.certificate);
+      const RegionPoint p = ToRegionPoint(ComputeBestSplit(alpha, k, set, options.k3_fraction, options.certificate));
       out.certified_count += p.certified;
       if (out.points.empty() || p.margin > out.best.margin) out.best = p;
       out.points.push_back(p);

@@ -4,7 +4,7 @@
 // through k, and costs margin (it is taken from k1 or k2), so k3 is held at a small fixed fraction
 // of k (it must stay > 0: lambda = (zeta2^2 + zeta4^2)/(4 k3) of (31)); the k1 : k2 split is then
 // optimised by golden-section search (the best margin is unimodal in k1 at fixed k, alpha; see
-// ComputeBestSplitMargin in certificate.h, which the tuner uses too).
+// ComputeBestSplit in certificate.h, which the tuner uses too, with the same default k3).
 #include <string>
 #include <vector>
 
@@ -29,7 +29,7 @@ struct RegionOptions {
   GridAxis k{10.0, 400.0, 40};     ///< k = k1 + k2 + k3 axis (default 10:400:40)
   double phi1_s = 0.0;             ///< max delay of the box, s (default 0)
   double phi2 = 0.0;               ///< max |tau_dot| of the box (default 0; < 1/3)
-  double k3_fraction = 1e-3;       ///< k3 = k3_fraction * k (default 1e-3); in (0, 0.5)
+  double k3_fraction = kDefaultK3Fraction;  ///< k3 = k3_fraction * k (default 0.01, as the tuner); in (0, 0.5)
   CertificateOptions certificate;  ///< L1, L3, omega ranges (defaults of CertificateOptions)
   void Validate() const;           ///< throws InputError naming the field, value and rule
 };
@@ -42,9 +42,8 @@ struct RegionPoint {
   bool certified = false;  ///< margin > 0
 };
 
-/// Best split of k at one (alpha, k) for the delay set (ComputeBestSplitMargin, as a grid point).
-RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
-                      const CertificateOptions& options = {});
+/// A grid point from the best split at it (ComputeBestSplit).
+RegionPoint ToRegionPoint(const BestSplit& split);
 
 struct RegionResult {
   std::vector<RegionPoint> points;  ///< alpha varies fastest: index = i_k * alpha.n + i_alpha

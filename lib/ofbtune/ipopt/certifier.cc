@@ -14,6 +14,8 @@ namespace {
 
 // Curves with more T1 candidates than this are solved by the exchange method (see Certify).
 constexpr size_t kExchangeThreshold = 64;
+// Rounds of the exact refinement of a sinusoid's curve (see CertifyWithSettings).
+constexpr int kArcRefinementRounds = 5;
 
 std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
 std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
@@ -44,7 +46,7 @@ bool SolverWorst(const CertifierProblem& problem, const std::vector<double>& g, 
 // One certifier solve from x0; a long curve goes through the exchange method.
 IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, const BestMargin& fast,
                                    const IpoptSettings& settings, CertifierProblem* problem, std::vector<double> x0,
-                                   int* iterations) {
+                                   int* iterations, std::string* note) {
   IpoptSolveResult solve;
   const std::vector<int> candidates = problem->t1_candidates();
   if (candidates.size() <= kExchangeThreshold) {
@@ -77,11 +79,17 @@ IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, cons
           const double slack = model::T1(gains, omega, set.points[p]) - m;  // (21) T1 at p
           if (slack < -tol) violated.push_back({slack, p});
         }
-      if (violated.empty()) break;
-      if (round == 20) {  // should not happen; fall back to every candidate
+      if (violated.empty()) {
+        *note = "exchange method: " + std::to_string(round + 1) + " round(s), working set of " +
+                std::to_string(working.size()) + " of " + std::to_string(candidates.size()) + " T1 candidates";
+        break;
+      }
+      if (round >= settings.exchange_max_rounds) {  // not seen in practice; said in the report
         problem->RestrictT1(candidates);
         solve = SolveWithIpopt(*problem, x0, settings);
         *iterations += std::max(solve.iterations, 0);
+        *note = "exchange method: no convergence in " + std::to_string(round + 1) +
+                " round(s); FELL BACK to one solve with all " + std::to_string(candidates.size()) + " T1 candidates";
         break;
       }
       std::sort(violated.begin(), violated.end());
@@ -113,6 +121,29 @@ double UltimateBoundInputs::Lambda(double k3) const {
   return (zeta2() * zeta2() + zeta4() * zeta4()) / (4.0 * k3);  // lambda after (31)
 }
 
+CertificateRecord ToCertificateRecord(const CertificateSummary& c) {
+  CertificateRecord r;
+  r.available = true;
+  r.certified = c.certified();
+  r.verdict = c.status == CertificateSummary::Status::kCertified      ? "certified"
+              : c.status == CertificateSummary::Status::kNotCertified ? "not certified"
+                                                                       : "solver failed";
+  r.solver_status = c.solver_status;
+  r.reason = c.reason;
+  r.margin = c.margin;
+  r.omega = c.omega;
+  r.psi = c.psi;
+  r.terms = c.terms;
+  r.solve_note = c.solve_note;
+  return r;
+}
+
+CertificateRecord CertifyRecord(const Gains& gains, const DelaySet& set, CertificateOptions options) {
+  options.omega_start = gains.omega;
+  if (gains.psi) options.psi_start = *gains.psi;
+  return ToCertificateRecord(Certify(gains, set, options));
+}
+
 std::string StatusName(CertificateSummary::Status status) {
   switch (status) {
     case CertificateSummary::Status::kCertified: return "certified";
@@ -141,8 +172,20 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   const BestMargin fast = ComputeBestMargin(gains, set, options);
   out.fast_margin = fast.margin;
 
-  CertifierProblem problem(gains, set, options);
-  problem.set_scale(std::max(1.0, std::abs(2.0 * (fast.margin + fast.terms.rhs))));  // |min(T1, T2, T3)|
+  // A sinusoid's curve: the NLP runs over its samples plus the exact worst point of T1 at the
+  // fast evaluator's omega; after a solve, the exact worst point at the solver's omega joins them
+  // when the solution violates it (rarely more than one round), so the solver's optimum is that
+  // of the exact curve. The verdict re-evaluates (21) exactly anyway (below).
+  DelaySet work = set;
+  const double x_scale = 4.0 * model::KPlusAlpha(gains);  // x = 4 K omega of WorstT1PointOnArc
+  auto add_exact_point = [&](double omega) {
+    work.points.push_back(WorstT1PointOnArc(*work.arc, x_scale * omega));
+    work.IndexWorstCases();
+  };
+  if (work.arc) add_exact_point(fast.omega);
+  const double scale = std::max(1.0, std::abs(2.0 * (fast.margin + fast.terms.rhs)));  // |min(T1, T2, T3)|
+  CertifierProblem problem(gains, work, options);
+  problem.set_scale(scale);
   std::vector<double> x0(problem.num_variables());
   // Attempts: from the given start (the gains file's omega, psi in ofbverify), then from the
   // fast evaluator's optimum, then with Ipopt's monotone barrier strategy. Each is a full solve;
@@ -161,7 +204,21 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
     const bool own_start = a == 0 && given_start;
     problem.StartPoint(own_start ? options.omega_start.value_or(fast.omega) : fast.omega,
                        own_start ? options.psi_start.value_or(fast.psi) : fast.psi, x0.data());
-    solve = SolveCertifierNlp(gains, set, fast, attempts[a].second, &problem, x0, &out.iterations);
+    solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &out.solve_note);
+    for (int round = 1; solve.solved && work.arc && round <= kArcRefinementRounds; ++round) {
+      const double omega = problem.omega_at(solve.x.data()), m = problem.m_at(solve.x.data());
+      const DelayPoint exact = WorstT1PointOnArc(*work.arc, x_scale * omega);
+      if (model::T1(gains, omega, exact) >= m - attempts[a].second.constr_viol_tol * std::max(1.0, std::abs(m))) break;
+      add_exact_point(omega);  // (21) T1 at the exact worst point is violated: add it, re-solve
+      const double psi = problem.psi_at(solve.x.data());
+      problem = CertifierProblem(gains, work, options);
+      problem.set_scale(scale);
+      x0.assign(problem.num_variables(), 0.0);
+      problem.StartPoint(omega, psi, x0.data());
+      solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &out.solve_note);
+      out.solve_note = "exact refinement of the sinusoid's curve: " + std::to_string(round) + " round(s)" +
+                       (out.solve_note.empty() ? "" : "; " + out.solve_note);
+    }
     if (solve.solved) {
       if (a > 0) history = " (after " + history + ")";
       break;
@@ -181,6 +238,7 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
     out.psi = fast.psi;
     out.terms = fast.terms;
     out.margin = fast.margin;
+    out.beta = out.beta2 = std::numeric_limits<double>::quiet_NaN();  // no certificate: no beta
     return out;
   }
 
@@ -203,6 +261,9 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
     out.reason = "condition (21) holds over the delay set with margin " + FormatNumber(out.margin) +
                  " at omega = " + FormatNumber(out.omega) + ", psi = " + FormatNumber(out.psi) +
                  "; " + where;
+    if (set.source == DelaySet::Source::kRunWindow)
+      out.reason += "; certified over the first " + FormatNumber(set.window_s) +
+                    " s only (not the delay profile's whole range)";
   } else {
     out.status = CertificateSummary::Status::kNotCertified;
     out.reason = "condition (21) fails for every (omega, psi)" + std::string(out.omega_fixed ? " (omega fixed)" : "") +
@@ -247,13 +308,14 @@ std::string CertificateSummary::FullReport() const {
   row("zeta1, zeta3", FormatNumber(terms.zeta1) + ", " + FormatNumber(terms.zeta3));
   row("omega*", FormatNumber(omega), omega_fixed ? "fixed" : "optimised");
   row("psi*", FormatNumber(psi), "optimised");
-  row("beta (28)", FormatNumber(beta));
-  row("beta2 (31)", FormatNumber(beta2));
+  row("beta (28)", std::isnan(beta) ? "none (no certificate)" : FormatNumber(beta));
+  row("beta2 (31)", std::isnan(beta2) ? "none (no certificate)" : FormatNumber(beta2));
   if (lambda) row("lambda", FormatNumber(*lambda), "(zeta2^2 + zeta4^2)/(4 k3)");
   if (ultimate_bound) row("ultimate bound", FormatNumber(*ultimate_bound), "|y| <= sqrt(2 lambda/beta2) as t -> inf (32)");
   else if (lambda) row("ultimate bound", "none", "beta2 <= 0: (32) gives no bound");
   row("solver", "Ipopt " + solver_status + attempts_note + ", " + std::to_string(iterations) + " iterations",
       "fast evaluator margin " + FormatNumber(fast_margin));
+  if (!solve_note.empty()) row("solve", solve_note);
   return s.str();
 }
 

@@ -32,16 +32,19 @@ struct CertificateSummary {
   double margin = 0.0;
   double omega = 0.0, psi = 0.0;
   ConditionTerms terms;        ///< at the optimum (zeta1, zeta3, worst-case delays, binding term)
-  double beta = 0.0;           ///< (28)
-  double beta2 = 0.0;          ///< after (31)
+  double beta = 0.0;           ///< (28); NaN when the solver failed (no certificate, no beta)
+  double beta2 = 0.0;          ///< after (31); NaN when the solver failed
   std::optional<double> lambda;          ///< (zeta2^2 + zeta4^2)/(4 k3), when bounds are given
   std::optional<double> ultimate_bound;  ///< sqrt(2 lambda / beta2), (32)
-  // --- Added by issue 3 ---
   double fast_margin = 0.0;    ///< ComputeBestMargin's margin (the two must agree, see tests)
   int iterations = -1;         ///< Ipopt iterations (all attempts)
   /// Empty when the first Ipopt attempt succeeded; else which attempts failed and how (Certify
   /// retries from the fast evaluator's optimum, then with a monotone barrier).
   std::string attempts_note;
+  /// How the solve went beyond one Ipopt call, or empty: the exchange method of a long curve
+  /// (its rounds, and whether it fell back to every candidate after
+  /// IpoptSettings::exchange_max_rounds), and the exact refinement of a sinusoid's curve.
+  std::string solve_note;
   bool omega_fixed = false;
   std::string delay_set;       ///< DelaySet::Describe()
   /// Note: terms.worst_T1 / worst_T3 are where the solver placed the worst case (the delay
@@ -60,6 +63,13 @@ CertificateSummary Certify(const Gains& gains, const DelaySet& set, const Certif
 CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, const CertificateOptions& options,
                                        const std::optional<UltimateBoundInputs>& bounds,
                                        const IpoptSettings& settings);
+/// The record of a certificate (verdict "certified", "not certified" or "solver failed").
+CertificateRecord ToCertificateRecord(const CertificateSummary& summary);
+/// Certifies `gains` starting from their own omega, psi (options.omega_start / psi_start) and
+/// returns the record that the tune report and the gains-file metadata carry: the certifier of
+/// `ofbtune tune` (and of its tests).
+CertificateRecord CertifyRecord(const Gains& gains, const DelaySet& set, CertificateOptions options = {});
+
 /// "certified", "not_certified" or "solver_failed".
 std::string StatusName(CertificateSummary::Status status);
 

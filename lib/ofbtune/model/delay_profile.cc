@@ -179,6 +179,18 @@ double DelayProfile::MaxAbsRate(double duration_s) const {
   return std::max(std::abs(lo), std::abs(hi));
 }
 
+double DelayProfile::RangeWindow() const {
+  switch (kind_) {
+    case Kind::kConstant:
+      return 1.0;
+    case Kind::kSinusoid:
+      return frequency_rad_s_ != 0.0 ? 2.0 * kPi / std::abs(frequency_rad_s_) : 1.0;  // one period
+    case Kind::kTable:
+      return std::max(times_s_.back(), 0.0) + 1.0;  // every piece, then the hold after the last point
+  }
+  return 1.0;
+}
+
 void DelayProfile::Validate(double duration_s, const std::string& where) const {
   bool finite = std::isfinite(amplitude_s_) && std::isfinite(frequency_rad_s_) && std::isfinite(offset_s_);
   for (double v : times_s_) finite = finite && std::isfinite(v);

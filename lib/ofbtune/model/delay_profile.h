@@ -32,6 +32,16 @@ class DelayProfile {
   /// max |d tau/dt| over [0, duration_s]  (phi2 of Assumption 3 for this run).
   double MaxAbsRate(double duration_s) const;
 
+  /// The whole range of the profile, t >= 0 (design.md §3: the delay set of a certificate, which
+  /// covers the controller running for ever, never one run's window). RangeWindow() is a window
+  /// [0, T] that reaches every (tau, d tau/dt) the profile ever takes: one period 2 pi/|w| of a
+  /// sinusoid (1 s if w = 0), the table's last time plus 1 s of the hold after it, 1 s for a
+  /// constant. The Range* values are the bounds over that window.
+  double RangeWindow() const;
+  double RangeMaxValue() const { return MaxValue(RangeWindow()); }      ///< phi1 = c + |A| for a sinusoid
+  double RangeMinValue() const { return MinValue(RangeWindow()); }
+  double RangeMaxAbsRate() const { return MaxAbsRate(RangeWindow()); }  ///< phi2 = |A w| for a sinusoid
+
   /// Throws InputError (naming `where`) if tau < 0 or d tau/dt >= 1 anywhere in [0, duration_s]
   /// (the input would arrive before it was sent), or a parameter is not finite.
   void Validate(double duration_s, const std::string& where) const;

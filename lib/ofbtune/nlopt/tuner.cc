@@ -178,6 +178,7 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   summary.seed = o.seed;
   summary.aggregation = o.aggregation;
   summary.delay_set = problem.delay_set();
+  summary.mismatch_variants = CountMismatchVariants(problem.scenarios());
   summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   summary.start_gains = problem.base_gains();
   summary.global_algorithm = !o.algorithm.empty() ? FindTuningAlgorithm(o.algorithm)->name
@@ -203,9 +204,7 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
     if (scan.certifiable == 0) {
       summary.termination = TuningTermination::kNothingCertifiable;
       summary.message = "no gains in the bounds satisfy condition (21) with margin >= " + FormatNumber(o.min_margin) +
-                        " over " + (summary.delay_set.kind == DelaySet::Kind::kBox ? "the box" : "the curve") +
-                        " phi1 = " + FormatNumber(summary.delay_set.phi1_s * 1e3) + " ms, phi2 = " +
-                        FormatNumber(summary.delay_set.phi2) + " (best margin " + FormatNumber(scan.best_margin) +
+                        " over the " + summary.delay_set.Describe() + " (best margin " + FormatNumber(scan.best_margin) +
                         " at alpha " + FormatNumber(scan.best_alpha) + ", k " + FormatNumber(scan.best_k) +
                         "); nothing exported";
       summary.wall_time_s = s.Elapsed();

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/certificate/certificate.h"
 #include "ofbtune/model/delay_profile.h"
 
 namespace ofbtune {
@@ -67,8 +68,9 @@ struct TuningOptions {
   /// Gamma_v1 and Gamma_v2 of (8), each its own decision variable. Default [1, 1e4].
   ParameterBounds gamma_v{1.0, 1.0e4};
   /// k3 = k3_fraction * k. The margin of (21) does not depend on k3 except through k, so a small
-  /// k3 leaves the most for k1, k2; (32)'s lambda would want it larger. Default 0.01, in (0, 0.5).
-  double k3_fraction = 0.01;
+  /// k3 leaves the most for k1, k2; (32)'s lambda would want it larger. Default 0.01
+  /// (kDefaultK3Fraction, the same as `ofbverify region`), in (0, 0.5).
+  double k3_fraction = kDefaultK3Fraction;
 
   // ---------------------------------------------------------------------------------------
   // Scenario set: every base scenario (file or delay spec), plus for each one a plant-delay
@@ -123,6 +125,10 @@ struct TuningOptions {
   /// Required best margin of (21) in certified mode. Default 1e-3; must be > 0 when certifying.
   double min_margin = 1.0e-3;
   CertificateDelaySet delay_set = CertificateDelaySet::kBox;  ///< Default box (the theorem's).
+  /// Certify over the part of the controller delay that the runs reach ([0, duration]) instead
+  /// of the profile's whole range (design.md §3). Default false: a certificate covers the
+  /// controller running for ever; with true the report says "certified over the first T s only".
+  bool certify_run_window_only = false;
   /// Override phi1 (s) / phi2 of the certificate box. Default: from the controller delay(s).
   std::optional<double> phi1_s;
   std::optional<double> phi2;

@@ -118,24 +118,42 @@ std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const 
 
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options) {
   Require(!base.empty(), "tune: no scenario");
+  // The whole range of the profile (design.md §3), or each run's window when asked for.
+  auto window = [&](const Scenario& s) -> std::optional<double> {
+    if (!options.certify_run_window_only) return std::nullopt;
+    return options.duration_s.value_or(s.duration_s);
+  };
   if (options.delay_set == CertificateDelaySet::kCurve) {
-    const DelayProfile& p = base.front().delay_controller;
-    for (const auto& s : base)
-      Require(s.delay_controller.Describe() == p.Describe(),
-              "tune: --delay-set curve needs one controller delay, but '" + base.front().name + "' has " +
-                  p.Describe() + " and '" + s.name + "' has " + s.delay_controller.Describe());
-    double duration = options.duration_s.value_or(base.front().duration_s);
-    return DelaySet::Curve(p, duration);
+    const Scenario& first = base.front();
+    for (const auto& s : base) {
+      Require(s.delay_controller.SameAs(first.delay_controller),
+              "tune: --delay-set curve needs one controller delay, but '" + first.name + "' has " +
+                  first.delay_controller.Describe() + " and '" + s.name + "' has " + s.delay_controller.Describe() +
+                  (s.delay_controller.Describe() == first.delay_controller.Describe()
+                       ? " (they differ beyond the printed digits)"
+                       : ""));
+      Require(window(s) == window(first), "tune: --delay-set curve with the run window only needs one duration, but '" +
+                                              first.name + "' and '" + s.name + "' differ");
+    }
+    return DelaySet::ProfileCurve(first.delay_controller, window(first));
   }
-  double phi1 = 0.0, phi2 = 0.0;
+  DelaySet box;
   for (const auto& s : base) {
-    double duration = options.duration_s.value_or(s.duration_s);
-    phi1 = std::max(phi1, s.delay_controller.MaxValue(duration));    // phi1 = max tau, Assumption 3
-    phi2 = std::max(phi2, s.delay_controller.MaxAbsRate(duration));  // phi2 = max |tau_dot|
+    const DelaySet b = DelaySet::ProfileBox(s.delay_controller, window(s));
+    box.phi1_s = std::max(box.phi1_s, b.phi1_s);  // phi1 = max tau, Assumption 3
+    box.phi2 = std::max(box.phi2, b.phi2);        // phi2 = max |tau_dot|
+    box.source = b.source;
+    box.window_s = std::max(box.window_s, b.window_s);
   }
-  if (options.phi1_s) phi1 = *options.phi1_s;
-  if (options.phi2) phi2 = *options.phi2;
-  return DelaySet::Box(phi1, phi2);
+  if (!options.phi1_s && !options.phi2) return box;
+  DelaySet given = DelaySet::Box(options.phi1_s.value_or(box.phi1_s), options.phi2.value_or(box.phi2));
+  return given;  // source kGiven: the flags decide (at least in part)
+}
+
+int CountMismatchVariants(const std::vector<Scenario>& set) {
+  int n = 0;
+  for (const auto& s : set) n += s.delay_plant.SameAs(s.delay_controller) ? 0 : 1;
+  return n;
 }
 
 CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
@@ -145,15 +163,8 @@ CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
   return co;
 }
 
-BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
-  Gains g;
-  BestSplit out;
-  // k = k1 + k2 + k3, after (6)
-  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options), &g);
-  out.k1 = g.k1;
-  out.k2 = g.k2;
-  out.k3 = g.k3;
-  return out;
+BestSplit TunerBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
+  return ComputeBestSplit(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options));
 }
 
 double ScenarioCost(const SimulationSummary& run, const Scenario& scenario, const TuningOptions& options,
@@ -246,7 +257,7 @@ CertifiableScan TuningProblem::ScanCertifiable() const {
     double alpha = std::exp(lower_[0] + i * da);
     for (int j = 0; j < n; ++j) {
       double k = std::exp(lower_[1] + j * dk);
-      BestSplit split = ComputeBestSplit(alpha, k, delay_set_, options_);
+      BestSplit split = TunerBestSplit(alpha, k, delay_set_, options_);
       double m = SafeMargin(split.margin);
       ++scan.points;
       if (m > scan.best_margin) scan.best_margin = m, scan.best_alpha = alpha, scan.best_k = k;
@@ -292,7 +303,7 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
     if (margin) *margin = BestMargin{-std::numeric_limits<double>::infinity(), false, g.omega, g.psi.value_or(0.0), {}};
     return g;
   }
-  BestSplit split = ComputeBestSplit(g.alpha, k, delay_set_, options_);
+  BestSplit split = TunerBestSplit(g.alpha, k, delay_set_, options_);
   g.k1 = split.k1;
   g.k2 = split.k2;
   g.k3 = split.k3;
@@ -303,7 +314,7 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
 }
 
 double TuningProblem::CertificateConstraint(const std::vector<double>& x) const {
-  BestSplit split = ComputeBestSplit(std::exp(x[0]), std::exp(x[1]), delay_set_, options_);
+  BestSplit split = TunerBestSplit(std::exp(x[0]), std::exp(x[1]), delay_set_, options_);
   double m = SafeMargin(split.margin);
   // c(x) = min_margin - margin(21) <= 0; capped so that optimisers never see an infinity.
   return std::min(options_.min_margin - m, 1.0e6);

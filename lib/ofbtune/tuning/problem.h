@@ -36,25 +36,25 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
 std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const TuningOptions& options,
                                        std::optional<double> duration_s);
 
-/// The delay set of the certificate: a box with phi1 = max tau_c, phi2 = max |d tau_c/dt| over
-/// every base scenario's run (or options.phi1_s / phi2), or the curve of the (single) controller
-/// delay profile. Throws InputError if phi2 >= 1/3 (Assumption 3) or a curve is asked for while
-/// the base scenarios have different controller delays.
+/// The delay set of the certificate (design.md §3): a box with phi1 = max tau_c, phi2 = max
+/// |d tau_c/dt| over the whole range of every base scenario's controller delay (or over each run,
+/// [0, duration], with options.certify_run_window_only; or options.phi1_s / phi2), or the curve
+/// of the (single) controller delay profile. Throws InputError if phi2 >= 1/3 (Assumption 3) or a
+/// curve is asked for while the base scenarios have different controller delays (compared with
+/// DelayProfile::SameAs) or, with the window only, different durations.
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options);
 
 /// The certificate options of the tuner: L1, L3 from `options`, CertificateOptions defaults
 /// elsewhere (the fast evaluator, the best split and the final Ipopt certificate all use them).
 CertificateOptions CertificateOptionsFor(const TuningOptions& options);
 
-/// The gains for (alpha, k) whose split k1 + k2 + k3 = k and (omega, psi) maximise the best
-/// margin of (21) (design.md §3): k3 = k3_fraction * k, k1 = f (k - k3), k2 = (1 - f)(k - k3),
-/// with f from ComputeBestSplitMargin (certificate.h; the same search as `ofbverify region`),
-/// under the tuner's L1, L3.
-struct BestSplit {
-  double k1 = 0.0, k2 = 0.0, k3 = 0.0;
-  BestMargin margin;  ///< at the split; omega, psi are the ones to export
-};
-BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options);
+/// The best split at (alpha, k) under the tuner's options (design.md §3): ComputeBestSplit
+/// (certificate.h, the same search and default k3 as `ofbverify region`) with k3_fraction, L1, L3.
+BestSplit TunerBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options);
+
+/// The number of scenarios of `set` whose plant delay differs from the controller's (Table II
+/// mismatch variants): Theorem 1 assumes tau_p = tau_c, so a certificate covers none of them.
+int CountMismatchVariants(const std::vector<Scenario>& set);
 
 /// The pre-scan of the certified region over the (alpha, k) bounds (log-spaced grid, best split
 /// at every point). Cheap: no simulation.
@@ -72,7 +72,7 @@ struct CertifiableScan {
 /// The figures of one candidate.
 struct CandidateEvaluation {
   std::vector<double> x;  ///< the decision vector
-  Gains gains;            ///< what x stands for (split and omega, psi from ComputeBestSplit)
+  Gains gains;            ///< what x stands for (split and omega, psi from TunerBestSplit)
   double cost = 0.0;      ///< aggregate over the scenario set
   std::vector<double> scenario_costs;
   std::vector<SimulationSummary> runs;  ///< one per scenario, in set order

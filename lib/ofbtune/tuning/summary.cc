@@ -56,7 +56,39 @@ nlohmann::json DelaySetJson(const DelaySet& set) {
   return {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
           {"phi1_s", set.phi1_s},
           {"phi2", set.phi2},
-          {"points", set.points.size()}};
+          {"points", set.points.size()},
+          {"source", SourceName(set.source)},
+          {"window_s", set.source == DelaySet::Source::kRunWindow ? nlohmann::json(set.window_s) : nlohmann::json()},
+          {"description", set.Describe()}};
+}
+
+// The worst-case delay of the binding term(s): T1's and/or T3's, never T1's when T3 binds.
+const DelayPoint* BindingWorstCase(const ConditionTerms& t) {
+  if (t.binding_term == 1) return &t.worst_T1;
+  if (t.binding_term == 3) return &t.worst_T3;
+  return nullptr;  // T2 has no delay
+}
+
+std::string WorstCaseText(const DelayPoint& p) {
+  return FormatNumber(p.tau_s * 1e3) + " ms / rate " + FormatNumber(p.rate);
+}
+
+// "T3, worst delay 12 ms / rate 0", or "T1 = T2 = T3, worst delay T1 ... , T3 ..." when they tie.
+std::string BindingWithWorstCase(const ConditionTerms& t) {
+  const bool several = (t.active_mask & (t.active_mask - 1)) != 0;
+  if (!several) {
+    const DelayPoint* w = BindingWorstCase(t);
+    return TermName(t.binding_term) + (w ? ", worst delay " + WorstCaseText(*w) : std::string(" (no delay)"));
+  }
+  std::string out = ActiveTermsName(t.active_mask) + ", worst delay";
+  if (t.active_mask & 1) out += " T1 " + WorstCaseText(t.worst_T1);
+  if (t.active_mask & 4) out += std::string(t.active_mask & 1 ? "," : "") + " T3 " + WorstCaseText(t.worst_T3);
+  return out;
+}
+
+std::string MismatchNote(int variants) {
+  return "the certificate covers the nominal delay (plant delay = controller delay, Theorem 1) only, not the " +
+         std::to_string(variants) + " plant-delay mismatch variant(s) of the set";
 }
 
 }  // namespace
@@ -142,24 +174,22 @@ std::string TuningSummary::FullReport() const {
   if (has_torque_limit)
     s << "peak torque / limit: " << Fixed(1.0 + torque_violation_after, 3)
       << (torque_violation_after > 0 ? "  (LIMIT EXCEEDED)" : " (within the limit)") << "\n";
-  std::string box = delay_set.kind == DelaySet::Kind::kBox
-                        ? "box 0 <= tau <= " + FormatNumber(delay_set.phi1_s * 1e3) + " ms, |tau_dot| <= " +
-                              FormatNumber(delay_set.phi2)
-                        : "curve of the delay profile (tau <= " + FormatNumber(delay_set.phi1_s * 1e3) +
-                              " ms, |tau_dot| <= " + FormatNumber(delay_set.phi2) + ")";
+  const std::string set = delay_set.Describe();
   if (!certificate_unavailable.empty()) {
     s << "certificate: none (" << certificate_unavailable << ")\n";
   } else if (certificate.available) {
-    s << "certificate (Theorem 1, (21), " << box << "): " << (certificate.certified ? "CERTIFIED" : "NOT CERTIFIED")
-      << " by Ipopt (" << certificate.solver_status << "), margin " << FormatNumber(certificate.margin)
-      << ", binding T" << certificate.terms.binding_term << ", worst delay "
-      << FormatNumber(certificate.terms.worst_T1.tau_s * 1e3) << " ms / rate "
-      << FormatNumber(certificate.terms.worst_T1.rate) << "; fast evaluator margin " << FormatNumber(fast_margin)
-      << "\n";
+    s << "certificate (Theorem 1, (21), " << set << "): " << (certificate.certified ? "CERTIFIED" : "NOT CERTIFIED")
+      << " by Ipopt (" << certificate.solver_status << "), margin " << FormatNumber(certificate.margin) << ", binding "
+      << BindingWithWorstCase(certificate.terms) << "; fast evaluator margin " << FormatNumber(fast_margin) << "\n";
+    if (!certificate.solve_note.empty()) s << "certificate solve: " << certificate.solve_note << "\n";
   } else {
-    s << "certificate (Theorem 1, (21), " << box << "): fast evaluator margin " << FormatNumber(fast_margin)
+    s << "certificate (Theorem 1, (21), " << set << "): fast evaluator margin " << FormatNumber(fast_margin)
       << (fast_margin > 0 ? " (certifiable)" : " (NOT certifiable)") << "\n";
   }
+  if (delay_set.source == DelaySet::Source::kRunWindow && certificate.certified)
+    s << "certified over the first " << FormatNumber(delay_set.window_s)
+      << " s only: not the controller delay's whole range (--run-window-only)\n";
+  if (certificate_unavailable.empty() && mismatch_variants > 0) s << MismatchNote(mismatch_variants) << "\n";
   return s.str();
 }
 
@@ -194,8 +224,16 @@ nlohmann::json TuningSummary::GainsFileJson() const {
     cert["binding_term"] = TermName(certificate.terms.binding_term);
     cert["terms"] = {certificate.terms.T1, certificate.terms.T2, certificate.terms.T3};
     cert["rhs"] = certificate.terms.rhs;
-    cert["worst_delay_s"] = certificate.terms.worst_T1.tau_s;
-    cert["worst_delay_rate"] = certificate.terms.worst_T1.rate;
+    cert["binding_terms"] = ActiveTermsName(certificate.terms.active_mask);
+    const DelayPoint* worst = BindingWorstCase(certificate.terms);
+    cert["worst_delay_s"] = worst ? nlohmann::json(worst->tau_s) : nlohmann::json();
+    cert["worst_delay_rate"] = worst ? nlohmann::json(worst->rate) : nlohmann::json();
+    if (!certificate.solve_note.empty()) cert["solve_note"] = certificate.solve_note;
+  }
+  if (certificate_unavailable.empty()) {
+    cert["covers"] = mismatch_variants > 0 ? "nominal delay only" : "nominal delay";
+    cert["mismatch_variants_not_covered"] = mismatch_variants;
+    if (mismatch_variants > 0) cert["note"] = MismatchNote(mismatch_variants);
   }
   j["metadata"] = {{"tool", "ofbtune tune"},
                    {"version", OFBTUNE_VERSION},

@@ -42,19 +42,6 @@ struct EvaluationRecord {
   double best_cost = 0.0;   ///< best accepted cost so far (certifiable ones only when certifying)
 };
 
-/// The certificate of the final gains as issued by the Ipopt certifier (filled by the caller's
-/// certifier callback so that the core does not depend on Ipopt).
-struct CertificateRecord {
-  bool available = false;   ///< false: no certifier was run
-  bool certified = false;
-  std::string verdict;      ///< "certified", "not certified", "solver failed"
-  std::string solver_status;
-  std::string reason;
-  double margin = 0.0;
-  double omega = 0.0, psi = 0.0;
-  ConditionTerms terms;
-};
-
 /// Before / after figures of one scenario of the set.
 struct ScenarioComparison {
   std::string name;
@@ -94,6 +81,10 @@ struct TuningSummary {
   double torque_violation_after = 0.0; ///< max_j peak_j / limit_j - 1 over the set (<= 0: satisfied)
   CertificateRecord certificate;
   std::string certificate_unavailable;  ///< why no certificate could be evaluated (empty: it could)
+  /// Scenarios of the set whose plant delay differs from the controller's (Table II mismatch
+  /// variants). Theorem 1 assumes tau_p = tau_c: the certificate covers the nominal delay only,
+  /// and the report and the metadata say so when this is > 0.
+  int mismatch_variants = 0;
 
   /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.
   bool exportable() const;

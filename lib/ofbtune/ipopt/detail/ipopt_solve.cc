@@ -131,6 +131,8 @@ void IpoptSettings::Validate() const {
           field("point_perturbation_radius", FormatNumber(point_perturbation_radius)) + " must be >= 0");
   Require(file_print_level >= 0 && file_print_level <= 12,
           field("file_print_level", std::to_string(file_print_level)) + " must be in [0, 12]");
+  Require(exchange_max_rounds >= 0,
+          field("exchange_max_rounds", std::to_string(exchange_max_rounds)) + " must be >= 0");
 }
 
 IpoptSolveResult SolveWithIpopt(const CertifierProblem& problem, const std::vector<double>& x0,

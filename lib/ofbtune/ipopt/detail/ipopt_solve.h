@@ -30,10 +30,14 @@ struct IpoptSettings {
   /// Ipopt's log, e.g. for the derivative checker's report ("" = none, the default).
   std::string output_file;
   int file_print_level = 5;           ///< print level of output_file (default 5)
+  /// Exchange method of a long curve (Certify): rounds of adding violated points before it falls
+  /// back to one solve with every candidate (said in the report). Default 20, >= 0.
+  int exchange_max_rounds = 20;
 
   /// Throws InputError naming the field, its value and the rule: tolerances > 0, max_iter >= 0,
   /// hessian_approximation "exact" | "limited-memory", derivative_test "" | "first-order" |
-  /// "second-order", point_perturbation_radius >= 0, file_print_level in [0, 12].
+  /// "second-order", point_perturbation_radius >= 0, file_print_level in [0, 12],
+  /// exchange_max_rounds >= 0.
   void Validate() const;
 };
 
