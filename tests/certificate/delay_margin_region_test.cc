@@ -56,11 +56,16 @@ TEST_CASE("delay margin: terminates when no phi1 > 0 certifies although phi1 = 0
   CHECK(r.margin_at_zero > 0.0);
   CHECK(r.phi1_star_s == 0.0);  // no positive delay margin is claimed
   CHECK(r.evaluations < 2000);
+  // A status of its own, not a "found" margin that reads "certified for phi1 < 0 ms".
+  CHECK(r.status == DelayMarginResult::Status::kOnlyZeroDelay);
+  CHECK(std::string(StatusName(r.status)) == "only_zero_delay");
+  CHECK(r.BriefReport().find("< 0 ms") == std::string::npos);
+  CHECK(r.BriefReport().find("zero delay only") != std::string::npos);
 }
 
 TEST_CASE("region: the best split beats any other split, and matches design.md's planning facts") {
   const DelaySet set = DelaySet::Box(0.012, 2e-4);
-  const RegionPoint p = BestSplit(2.0, 150.0, set, 1e-3);
+  const RegionPoint p = ToRegionPoint(ComputeBestSplit(2.0, 150.0, set, 1e-3));
   CHECK(p.k1 + p.k2 + p.k3 == Approx(150.0));
   CHECK(p.k3 == Approx(0.15));
   for (double f = 0.05; f < 1.0; f += 0.05) {

@@ -82,16 +82,45 @@ TEST_CASE("tune: certified mode returns gains the Ipopt certifier confirms", "[t
   CHECK(s.exportable());
   CHECK(s.ExitStatus() == 0);
   CHECK(s.fast_margin >= o.min_margin);
-  // Confirm independently: a fresh Ipopt certificate of the exported gains over the run's box
-  // (5 s of 2 sin(t/10) + 10 ms: phi1 = 2 sin(0.5) + 10 ms, phi2 = 0.2 ms/s).
-  CHECK(s.delay_set.phi1_s == Approx(2e-3 * std::sin(0.5) + 10e-3));
+  // The delay set is the controller delay's whole range (design.md §3), although the runs last
+  // 5 s only: phi1 = 2 + 10 ms, not 2 sin(0.5) + 10 ms. Confirm independently: a fresh Ipopt
+  // certificate of the exported gains over that box.
+  CHECK(s.delay_set.phi1_s == Approx(12e-3));
   CHECK(s.delay_set.phi2 == Approx(2e-4));
-  CertificateSummary c = Certify(s.gains, DelaySet::Box(2e-3 * std::sin(0.5) + 10e-3, 2e-4));
+  CHECK(s.delay_set.source == DelaySet::Source::kProfileRange);
+  CertificateSummary c = Certify(s.gains, DelaySet::Box(12e-3, 2e-4));
   CHECK(c.certified());
   CHECK(c.margin == Approx(s.certificate.margin).epsilon(1e-6));
+  // The set holds Table II mismatch variants: the report and the metadata say the certificate
+  // does not cover them.
+  CHECK(s.mismatch_variants == 3);
+  CHECK(s.FullReport().find("covers the nominal delay") != std::string::npos);
+  const auto cert = s.GainsFileJson()["metadata"]["certificate"];
+  CHECK(cert["covers"] == "nominal delay only");
+  CHECK(cert["mismatch_variants_not_covered"] == 3);
+  CHECK(cert["delay_set"]["source"] == "profile range");
   // Every history entry accepted as best was certifiable.
   for (const auto& r : s.history)
     if (r.cost == s.best_search_cost) CHECK(r.certifiable);
+}
+
+TEST_CASE("tune: the run window only, when asked for, and said in the report", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(12, 2);
+  o.certify = true;
+  o.certify_run_window_only = true;
+  o.magnitude_variants.clear();
+  o.offset_variants.clear();
+  TuningProblem p({Row(2)}, o);
+  CHECK(p.delay_set().phi1_s == Approx(2e-3 * std::sin(0.5) + 10e-3));  // what 5 s reach
+  CHECK(p.delay_set().source == DelaySet::Source::kRunWindow);
+  TuningCallbacks cb;
+  cb.certifier = IpoptCertifier;
+  TuningSummary s = Tune(p, cb);
+  REQUIRE(s.certificate.certified);
+  CHECK(s.FullReport().find("certified over the first 5 s only") != std::string::npos);
+  CHECK(s.FullReport().find("mismatch") == std::string::npos);  // no variants in this set
+  CHECK(s.GainsFileJson()["metadata"]["certificate"]["delay_set"]["source"] == "run window");
+  CHECK(s.GainsFileJson()["metadata"]["certificate"]["covers"] == "nominal delay");
 }
 
 TEST_CASE("tune: an impossible spec reports nothing certifiable and exports nothing", "[tune][nlopt][certify]") {
