@@ -219,3 +219,49 @@ TEST_CASE("ofbverify bad input: each a clear message and exit 2") {
     CHECK(r.err.find(c.message) != std::string::npos);
   }
 }
+
+TEST_CASE("ofbverify: a scenario's delay set is the profile's whole range, not the run (issue 7)") {
+  // The gains tune --certify used to export for a 10 s run of 2 sin(t/10) + 10 ms: certified over
+  // the 11.68 ms that 10 s reach, not over the 12 ms the delay reaches at t = 5 pi s.
+  const std::string gains = WriteScratch("issue7.json", R"({"alpha": 2.97, "k1": 1497.7, "k2": 379.2, "k3": 18.96,
+      "omega": 0.1, "psi": 1, "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
+  const std::string scenario =
+      WriteScratch("ten.toml", "[scenario]\nname = \"ten\"\nduration_s = 10.0\n\n[delay.controller]\n"
+                               "kind = \"sinusoid\"\namplitude_ms = 2.0\nfrequency = 0.1\noffset_ms = 10.0\n");
+  for (const char* profile : {"", " --profile"}) {
+    const CommandResult r = Ofbverify("check " + gains + " --scenario " + scenario + profile + " --json");
+    INFO(r.out << r.err);
+    CHECK(r.status == 1);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["delay_set"]["phi1_s"].get<double>() == Approx(12e-3));
+    CHECK(j["delay_set"]["source"] == "profile range");
+    CHECK(j["margin"].get<double>() < -0.005);
+  }
+  // The flags agree (the issue's second command).
+  CHECK(Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4").status == 1);
+  const auto flags = nlohmann::json::parse(Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --json").out);
+  CHECK(flags["delay_set"]["source"] == "flags");
+  // Only on request: the run's window, said so.
+  const CommandResult w = Ofbverify("check " + gains + " --scenario " + scenario + " --run-window-only");
+  CHECK(w.status == 0);
+  CHECK(w.out.find("certified over the first 10 s only") != std::string::npos);
+  const auto wj = nlohmann::json::parse(Ofbverify("check " + gains + " --scenario " + scenario + " --run-window-only --json").out);
+  CHECK(wj["delay_set"]["source"] == "run window");
+  CHECK(wj["delay_set"]["window_s"] == 10.0);
+  CHECK(Ofbverify("check " + gains + " --delay-max-ms 12 --delay-rate-max 2e-4 --run-window-only").status == 2);
+  // Table and constant profiles: their whole range too.
+  const std::string table = WriteScratch("table.toml", "[scenario]\nduration_s = 1.0\n\n[delay.controller]\n"
+                                                      "kind = \"table\"\ntimes_s = [0.0, 5.0]\ndelay_ms = [5.0, 12.0]\n");
+  const auto tj = nlohmann::json::parse(Ofbverify("check " + gains + " --scenario " + table + " --profile --json").out);
+  CHECK(tj["delay_set"]["phi1_s"].get<double>() == Approx(12e-3));  // 1 s reaches 6.4 ms only
+  const std::string constant = WriteScratch("constant.toml", "[scenario]\nduration_s = 1.0\n\n[delay.controller]\n"
+                                                            "kind = \"constant\"\noffset_ms = 12.0\n");
+  const auto cj = nlohmann::json::parse(Ofbverify("check " + gains + " --scenario " + constant + " --json").out);
+  CHECK(cj["delay_set"]["phi1_s"].get<double>() == Approx(12e-3));
+  CHECK(cj["delay_set"]["phi2"].get<double>() == 0.0);
+  // margin --scenario: phi2 of the whole range.
+  const auto mj = nlohmann::json::parse(Ofbverify("margin " + gains + " --scenario " + scenario + " --json").out);
+  CHECK(mj["delay_rate_max"].get<double>() == Approx(2e-4));
+  CHECK(mj["delay_rate_source"] == "profile range");
+  CHECK(Ofbverify("margin " + gains + " --scenario " + scenario + " --delay-rate-max 2e-4").status == 2);
+}
