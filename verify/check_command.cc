@@ -18,11 +18,18 @@ nlohmann::json JsonNumber(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
-ofbtune::Scenario LoadDelayScenario(const std::string& scenario_file) {
-  ofbtune::Scenario s = ofbtune::LoadScenarioFile(scenario_file);
+ofbtune::DelaySet ScenarioDelaySet(const std::string& scenario_file, bool curve, bool run_window_only) {
+  const ofbtune::Scenario s = ofbtune::LoadScenarioFile(scenario_file);
   Require(s.has_delay_section, scenario_file + ": the scenario has no [delay.controller] section, so it sets no "
                                                "delay bounds to certify; give the delay flags instead");
-  return s;
+  // The profile's whole range (design.md §3), or the run's window when asked for explicitly.
+  const std::optional<double> window = run_window_only ? std::optional<double>(s.duration_s) : std::nullopt;
+  try {
+    return curve ? ofbtune::DelaySet::ProfileCurve(s.delay_controller, window)
+                 : ofbtune::DelaySet::ProfileBox(s.delay_controller, window);
+  } catch (const InputError& e) {
+    throw InputError(scenario_file + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
+  }
 }
 
 namespace {
@@ -31,15 +38,7 @@ ofbtune::DelaySet DelaySetFromArgs(const CheckArgs& a) {
   if (!a.scenario_file.empty()) {
     Require(!a.delay_max_ms && !a.delay_rate_max,
             "give either --scenario or --delay-max-ms with --delay-rate-max, not both");
-    const ofbtune::Scenario s = LoadDelayScenario(a.scenario_file);
-    const ofbtune::DelayProfile& delay = s.delay_controller;
-    // The profile's whole range (design.md §3), or the run's window when asked for explicitly.
-    const std::optional<double> window = a.run_window_only ? std::optional<double>(s.duration_s) : std::nullopt;
-    try {
-      return a.profile ? ofbtune::DelaySet::ProfileCurve(delay, window) : ofbtune::DelaySet::ProfileBox(delay, window);
-    } catch (const InputError& e) {
-      throw InputError(a.scenario_file + ": controller delay " + delay.Describe() + ": " + e.what());
-    }
+    return ScenarioDelaySet(a.scenario_file, a.profile, a.run_window_only);
   }
   Require(!a.run_window_only, "--run-window-only needs --scenario (the window is the scenario's duration_s)");
   Require(!a.profile, "--profile needs --scenario (the delay curve comes from the scenario's controller delay)");

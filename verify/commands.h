@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ofbtune/model/scenario.h"
+#include "ofbtune/certificate/certificate.h"
 
 namespace ofbverify {
 
@@ -50,8 +50,10 @@ int RunRegion(const RegionArgs& args);
 /// A double for JSON: +-inf and nan become null (JSON has no infinity).
 nlohmann::json JsonNumber(double value);
 
-/// A scenario file whose controller delay sets a certificate's delay set; throws InputError
-/// (naming the file) if it has no [delay.controller] section.
-ofbtune::Scenario LoadDelayScenario(const std::string& scenario_file);
+/// The delay set of a scenario file's controller delay (design.md §3): its whole range, or with
+/// run_window_only what the run reaches in [0, duration_s]; the curve with `curve`, else the box.
+/// Throws InputError naming the file if it has no [delay.controller] section or the delay breaks
+/// Assumption 3 there.
+ofbtune::DelaySet ScenarioDelaySet(const std::string& scenario_file, bool curve, bool run_window_only);
 
 }  // namespace ofbverify

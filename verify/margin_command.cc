@@ -40,17 +40,10 @@ int RunMargin(const MarginArgs& a) {
   double phi2 = 0.0, window_s = 0.0;
   if (!a.scenario_file.empty()) {
     Require(!a.delay_rate_max, "give either --scenario or --delay-rate-max, not both");
-    const ofbtune::Scenario s = LoadDelayScenario(a.scenario_file);
-    std::optional<double> window;
-    if (a.run_window_only) window = s.duration_s;
-    try {
-      const ofbtune::DelaySet box = ofbtune::DelaySet::ProfileBox(s.delay_controller, window);
-      phi2 = box.phi2;
-      source = box.source;
-      window_s = box.window_s;
-    } catch (const ofbtune::InputError& e) {
-      throw ofbtune::InputError(a.scenario_file + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
-    }
+    const ofbtune::DelaySet box = ScenarioDelaySet(a.scenario_file, false, a.run_window_only);
+    phi2 = box.phi2;
+    source = box.source;
+    window_s = box.window_s;
   } else {
     Require(!a.run_window_only, "--run-window-only needs --scenario (the window is the scenario's duration_s)");
     Require(a.delay_rate_max.has_value(), "give the rate bound: --delay-rate-max Y, or --scenario S.toml");
