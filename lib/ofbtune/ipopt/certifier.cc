@@ -14,8 +14,10 @@ namespace {
 
 // Curves with more T1 candidates than this are solved by the exchange method (see Certify).
 constexpr size_t kExchangeThreshold = 64;
-// Rounds of the exact refinement of a sinusoid's curve (see CertifyWithSettings).
+// The exact refinement of a sinusoid's curve (see CertifyWithSettings): at most this many
+// rounds, until the samples' inf T1 at the solver's omega is within this (relative) of the exact.
 constexpr int kArcRefinementRounds = 5;
+constexpr double kArcRefinementTol = 1e-12;
 
 std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
 std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
@@ -198,26 +200,30 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   monotone.mu_strategy = "monotone";
   attempts.push_back({"the fast evaluator's optimum, monotone barrier", monotone});
   IpoptSolveResult solve;
-  std::string history;
+  std::string history, exchange_note;
+  int refinement_rounds = 0;
   out.iterations = 0;
   for (size_t a = 0; a < attempts.size(); ++a) {
     const bool own_start = a == 0 && given_start;
     problem.StartPoint(own_start ? options.omega_start.value_or(fast.omega) : fast.omega,
                        own_start ? options.psi_start.value_or(fast.psi) : fast.psi, x0.data());
-    solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &out.solve_note);
+    solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &exchange_note);
     for (int round = 1; solve.solved && work.arc && round <= kArcRefinementRounds; ++round) {
       const double omega = problem.omega_at(solve.x.data()), m = problem.m_at(solve.x.data());
       const DelayPoint exact = WorstT1PointOnArc(*work.arc, x_scale * omega);
-      if (model::T1(gains, omega, exact) >= m - attempts[a].second.constr_viol_tol * std::max(1.0, std::abs(m))) break;
+      // The relaxation's inf T1 at the solver's omega against the exact one: stop when the
+      // samples (with the exact points added so far) miss nothing there.
+      double sampled = std::numeric_limits<double>::infinity();
+      for (const auto& p : work.points) sampled = std::min(sampled, model::T1(gains, omega, p));  // (21) T1
+      if (model::T1(gains, omega, exact) >= sampled - kArcRefinementTol * std::max(1.0, std::abs(m))) break;
       add_exact_point(omega);  // (21) T1 at the exact worst point is violated: add it, re-solve
       const double psi = problem.psi_at(solve.x.data());
       problem = CertifierProblem(gains, work, options);
       problem.set_scale(scale);
       x0.assign(problem.num_variables(), 0.0);
       problem.StartPoint(omega, psi, x0.data());
-      solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &out.solve_note);
-      out.solve_note = "exact refinement of the sinusoid's curve: " + std::to_string(round) + " round(s)" +
-                       (out.solve_note.empty() ? "" : "; " + out.solve_note);
+      solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &exchange_note);
+      refinement_rounds = round;
     }
     if (solve.solved) {
       if (a > 0) history = " (after " + history + ")";
@@ -228,6 +234,9 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   // Success after retries: " (after ...)" (set above); failure: " (...)", so FullReport's
   // "Ipopt <status><note>" reads as one phrase either way.
   out.attempts_note = solve.solved ? history : " (" + history + ")";
+  if (refinement_rounds > 0)
+    out.solve_note = "exact refinement of the sinusoid's curve: " + std::to_string(refinement_rounds) + " round(s)";
+  if (!exchange_note.empty()) out.solve_note += (out.solve_note.empty() ? "" : "; ") + exchange_note;
   out.solver_status = solve.status;
 
   if (!solve.solved) {
