@@ -12,7 +12,7 @@
 #include "ofbtune/certificate/region.h"
 #include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/error.h"
-#include "ofbtune/ipopt/certificate_output.h"
+#include "ofbtune/ipopt/certificate_json.h"
 #include "ofbtune/ipopt/certifier.h"
 
 namespace ofbtune::python {
@@ -20,12 +20,13 @@ namespace {
 
 /// The delay set of certify(): a scenario's box or curve, or the box given in SI units.
 DelaySet CertifyDelaySet(std::optional<double> delay_max_s, std::optional<double> delay_rate_max,
-                         const py::object& scenario, bool profile) {
+                         const py::object& scenario, bool profile, bool run_window_only) {
   if (!scenario.is_none()) {
     Require(!delay_max_s && !delay_rate_max, "certify: give either scenario or delay_max_s with delay_rate_max, not both");
     const Scenario s = ScenarioArgument(scenario, "certify(scenario)");
-    return ScenarioDelaySet(s, profile, s.source);
+    return ScenarioDelaySet(s, profile, run_window_only, s.source);
   }
+  Require(!run_window_only, "certify: run_window_only=True needs scenario (the window is the scenario's duration_s)");
   Require(!profile, "certify: profile=True needs scenario (the delay curve comes from the scenario's controller delay)");
   Require(delay_max_s && delay_rate_max,
           "certify: give the delay set: scenario=..., or both delay_max_s and delay_rate_max");
@@ -33,9 +34,10 @@ DelaySet CertifyDelaySet(std::optional<double> delay_max_s, std::optional<double
 }
 
 py::object Certificate(const py::object& gains_argument, std::optional<double> delay_max_s,
-                       std::optional<double> delay_rate_max, const py::object& scenario, bool profile, bool omega_fixed) {
+                       std::optional<double> delay_rate_max, const py::object& scenario, bool profile,
+                       bool run_window_only, bool omega_fixed) {
   const Gains gains = GainsArgument(gains_argument, "certify(gains)");
-  const DelaySet set = CertifyDelaySet(delay_max_s, delay_rate_max, scenario, profile);
+  const DelaySet set = CertifyDelaySet(delay_max_s, delay_rate_max, scenario, profile, run_window_only);
   CertificateOptions options;
   options.omega_start = gains.omega;  // as `ofbverify check`: the gains' omega, psi are the start
   options.psi_start = gains.psi;
@@ -63,7 +65,7 @@ py::dict DelayMargin(const py::object& gains_argument, double delay_rate_max, do
     r = ComputeDelayMargin(gains, options);
   }
   py::dict d;
-  d["status"] = ToString(r.status);
+  d["status"] = StatusName(r.status);
   d["certifiable"] = r.status != DelayMarginResult::Status::kNoneAtZeroDelay;
   d["phi1_star_s"] = r.phi1_star_s;
   d["phi1_rejected_s"] = r.phi1_rejected_s;
@@ -75,6 +77,8 @@ py::dict DelayMargin(const py::object& gains_argument, double delay_rate_max, do
                 "phi1_star_s confirms it, as `ofbverify margin` does)";
   return d;
 }
+
+std::tuple<double, double, int> AxisTuple(const GridAxis& a) { return {a.lo, a.hi, a.n}; }
 
 GridAxis Axis(const std::tuple<double, double, int>& axis, const std::string& name) {
   GridAxis a{std::get<0>(axis), std::get<1>(axis), std::get<2>(axis)};
@@ -148,17 +152,18 @@ py::dict Region(double delay_max_s, double delay_rate_max, const std::tuple<doub
 void RegisterCertificate(py::module_& m) {
   m.def("certify", &Certificate, py::arg("gains"), py::arg("delay_max_s") = py::none(),
         py::arg("delay_rate_max") = py::none(), py::kw_only(), py::arg("scenario") = py::none(),
-        py::arg("profile") = false, py::arg("omega_fixed") = false,
+        py::arg("profile") = false, py::arg("run_window_only") = false, py::arg("omega_fixed") = false,
         "Certifies condition (21) of Theorem 1 with Ipopt over the box {0 <= tau <= delay_max_s, |tau_dot| <= "
-        "delay_rate_max}, or over a scenario's controller delay (its box, or its curve with profile=True). "
+        "delay_rate_max}, or over a scenario's controller delay (its box, or its curve with profile=True; the "
+        "profile's whole range, or [0, duration_s] with run_window_only=True). "
         "gains: a Gains, a dict or a gains file path. Returns the dict of `ofbverify check --json`.");
   m.def("delay_margin", &DelayMargin, py::arg("gains"), py::arg("delay_rate_max") = 0.0, py::kw_only(),
         py::arg("phi1_max_s") = 10.0,
         "The delay margin phi1* (s): the largest max delay for which (21) holds over {0 <= tau <= phi1, "
         "|tau_dot| <= delay_rate_max}, by bisection with the fast evaluator.");
   m.def("region", &Region, py::arg("delay_max_s"), py::arg("delay_rate_max"), py::kw_only(),
-        py::arg("alpha") = std::make_tuple(0.25, 10.0, 40), py::arg("k") = std::make_tuple(10.0, 400.0, 40),
-        py::arg("k3_fraction") = 1e-3,
+        py::arg("alpha") = AxisTuple(RegionOptions{}.alpha), py::arg("k") = AxisTuple(RegionOptions{}.k),
+        py::arg("k3_fraction") = RegionOptions{}.k3_fraction,
         "The certified region over an (alpha, k) grid (lo, hi, n) with the best split of k at each point: "
         "'alpha' (n_alpha,), 'k' (n_k,) and 2-D arrays (n_k, n_alpha) 'margin', 'certified', 'k1', 'k2', 'k3', "
         "'omega', 'psi', 'binding_term', ready for contour(alpha, k, margin).");

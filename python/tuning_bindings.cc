@@ -15,7 +15,7 @@
 #include "bindings.h"
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
-#include "ofbtune/ipopt/certificate_output.h"
+#include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/tuning/options.h"
 #include "ofbtune/tuning/problem.h"
@@ -214,7 +214,7 @@ TuneResult Tune(const py::object& scenarios, const std::string& delay, std::opti
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { hooks.OnEvaluation(r, s); };
   callbacks.should_stop = [&] { return hooks.ShouldStop(); };
-  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyForTuning(g, set, o); };
+  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
   TuningSummary summary;
   {
     py::gil_scoped_release release;

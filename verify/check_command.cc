@@ -7,7 +7,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune/model/gains.h"
 #include "ofbtune/certificate/scenario_delay_set.h"
-#include "ofbtune/ipopt/certificate_output.h"
+#include "ofbtune/ipopt/certificate_json.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/io/scenario_file.h"
 
@@ -20,14 +20,19 @@ nlohmann::json JsonNumber(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
+ofbtune::DelaySet ScenarioDelaySet(const std::string& scenario_file, bool curve, bool run_window_only) {
+  return ofbtune::ScenarioDelaySet(ofbtune::LoadScenarioFile(scenario_file), curve, run_window_only, scenario_file);
+}
+
 namespace {
 
 ofbtune::DelaySet DelaySetFromArgs(const CheckArgs& a) {
   if (!a.scenario_file.empty()) {
     Require(!a.delay_max_ms && !a.delay_rate_max,
             "give either --scenario or --delay-max-ms with --delay-rate-max, not both");
-    return ofbtune::ScenarioDelaySet(ofbtune::LoadScenarioFile(a.scenario_file), a.profile, a.scenario_file);
+    return ScenarioDelaySet(a.scenario_file, a.profile, a.run_window_only);
   }
+  Require(!a.run_window_only, "--run-window-only needs --scenario (the window is the scenario's duration_s)");
   Require(!a.profile, "--profile needs --scenario (the delay curve comes from the scenario's controller delay)");
   Require(a.delay_max_ms && a.delay_rate_max,
           "give the delay set: --scenario S.toml, or both --delay-max-ms X and --delay-rate-max Y");

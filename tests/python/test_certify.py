@@ -22,8 +22,9 @@ def test_certify_is_ofbverify_check_json(certifiable_gains, tmp_path):
 def test_certify_over_a_scenario_box_and_curve(certifiable_gains, tmp_path):
     path = tmp_path / "gains.json"
     ofbtune.write_gains(certifiable_gains, path)
-    for profile, flags in ((False, []), (True, ["--profile"])):
-        py = ofbtune.certify(path, scenario=ROW2, profile=profile)
+    for profile, window, flags in ((False, False, []), (True, False, ["--profile"]),
+                                   (False, True, ["--run-window-only"])):
+        py = ofbtune.certify(path, scenario=ROW2, profile=profile, run_window_only=window)
         cli = cli_json("ofbverify", "check", path, "--scenario", ROW2, *flags, "--json", expect=(0, 1))
         assert py == cli
     assert ofbtune.certify(path, scenario=ROW2, profile=True)["delay_set"]["kind"] == "curve"
@@ -37,6 +38,8 @@ def test_uncertifiable_gains_are_not_certified(row2):
 def test_certify_bad_input_raises_value_error(certifiable_gains):
     with pytest.raises(ValueError, match="not both"):
         ofbtune.certify(certifiable_gains, 12e-3, 2e-4, scenario=ROW2)
+    with pytest.raises(ValueError, match="run_window_only=True needs scenario"):
+        ofbtune.certify(certifiable_gains, 12e-3, 2e-4, run_window_only=True)
     with pytest.raises(ValueError, match="give the delay set"):
         ofbtune.certify(certifiable_gains, 12e-3)
     with pytest.raises(ValueError, match="Assumption 3"):

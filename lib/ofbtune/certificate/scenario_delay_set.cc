@@ -1,16 +1,18 @@
 #include "ofbtune/certificate/scenario_delay_set.h"
 
+#include <optional>
+
 #include "ofbtune/error.h"
 
 namespace ofbtune {
 
-DelaySet ScenarioDelaySet(const Scenario& s, bool curve, const std::string& where) {
+DelaySet ScenarioDelaySet(const Scenario& s, bool curve, bool run_window_only, const std::string& where) {
   Require(s.has_delay_section, where + ": the scenario has no [delay.controller] section, so it sets no "
-                                       "delay bounds to certify; give --delay-max-ms and --delay-rate-max");
-  if (curve) return DelaySet::Curve(s.delay_controller, s.duration_s);
-  const double phi1 = s.delay_controller.MaxValue(s.duration_s), phi2 = s.delay_controller.MaxAbsRate(s.duration_s);
+                                       "delay bounds to certify; give the delay flags instead");
+  // The profile's whole range (design.md §3), or the run's window when asked for explicitly.
+  const std::optional<double> window = run_window_only ? std::optional<double>(s.duration_s) : std::nullopt;
   try {
-    return DelaySet::Box(phi1, phi2);
+    return curve ? DelaySet::ProfileCurve(s.delay_controller, window) : DelaySet::ProfileBox(s.delay_controller, window);
   } catch (const InputError& e) {
     throw InputError(where + ": controller delay " + s.delay_controller.Describe() + ": " + e.what());
   }

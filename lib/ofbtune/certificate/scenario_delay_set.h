@@ -1,6 +1,7 @@
 #pragma once
-// The delay set a scenario stands for in a certificate (`ofbverify check --scenario`, the Python
-// module's certify(scenario=...)): the box of its controller delay over the run, or its curve.
+// The delay set a scenario stands for in a certificate (`ofbverify check|margin --scenario`, the
+// Python module's certify(scenario=...)): the box or the curve of its controller delay over the
+// profile's whole range (design.md §3), or over the run's window when asked for explicitly.
 #include <string>
 
 #include "ofbtune/certificate/certificate.h"
@@ -8,10 +9,9 @@
 
 namespace ofbtune {
 
-/// Box {0 <= tau <= phi1, |tau_dot| <= phi2} with phi1 = max tau_c, phi2 = max |d tau_c/dt| over
-/// the run, or (curve) the pairs (tau_c(t), d tau_c/dt(t)) of DelaySet::Curve. Throws InputError
-/// naming `where` if the scenario has no [delay.controller] section or the delay breaks
-/// Assumption 3.
-DelaySet ScenarioDelaySet(const Scenario& scenario, bool curve, const std::string& where);
+/// DelaySet::ProfileBox or ProfileCurve (`curve`) of the scenario's controller delay, over the
+/// whole range or (run_window_only) [0, duration_s]. Throws InputError naming `where` (the file)
+/// if the scenario has no [delay.controller] section or the delay breaks Assumption 3.
+DelaySet ScenarioDelaySet(const Scenario& scenario, bool curve, bool run_window_only, const std::string& where);
 
 }  // namespace ofbtune

@@ -1,10 +1,6 @@
-#include "ofbtune/ipopt/certificate_output.h"
+#include "ofbtune/ipopt/certificate_json.h"
 
 #include <cmath>
-
-#include "ofbtune/tuning/options.h"
-#include "ofbtune/tuning/problem.h"
-#include "ofbtune/tuning/summary.h"
 
 namespace ofbtune {
 namespace {
@@ -46,33 +42,16 @@ nlohmann::json CertificateJson(const CertificateSummary& c, const DelaySet& set)
       {"solver_status", c.solver_status},
       {"solver_iterations", c.iterations},
       {"fast_margin", FiniteOrNull(c.fast_margin)},
+      {"solve_note", c.solve_note},
       {"delay_set",
        {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
         {"phi1_s", set.phi1_s},
         {"phi2", set.phi2},
         {"points", set.points.size()},
+        {"source", SourceName(set.source)},
+        {"window_s", set.source == DelaySet::Source::kRunWindow ? nlohmann::json(set.window_s) : nlohmann::json()},
         {"description", c.delay_set}}},
   };
-}
-
-CertificateRecord CertifyForTuning(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
-  CertificateOptions co = CertificateOptionsFor(o);
-  co.omega_start = gains.omega;
-  if (gains.psi) co.psi_start = *gains.psi;
-  const CertificateSummary c = Certify(gains, set, co);
-  CertificateRecord r;
-  r.available = true;
-  r.certified = c.certified();
-  r.verdict = c.status == CertificateSummary::Status::kCertified
-                  ? "certified"
-                  : (c.status == CertificateSummary::Status::kNotCertified ? "not certified" : "solver failed");
-  r.solver_status = c.solver_status;
-  r.reason = c.reason;
-  r.margin = c.margin;
-  r.omega = c.omega;
-  r.psi = c.psi;
-  r.terms = c.terms;
-  return r;
 }
 
 }  // namespace ofbtune
