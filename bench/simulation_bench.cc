@@ -37,16 +37,25 @@ double MedianTime(const Scenario& s, int repeats, SimulationSummary* last) {
   }
   return Median(times);
 }
-/// Median wall time of the whole API call Simulate(s, options), the summary (and its recorded
-/// series) freed: what bench/python_bench.py compares the Python module's simulate() with.
-double MedianCallTime(const Scenario& s, const SimulationOptions& options, int repeats) {
-  std::vector<double> times;
+/// Medians of the whole API call Simulate(s, options), the summary (and its recorded series)
+/// freed, and of the part of it outside the simulator's own wall_time_s (validation, freeing):
+/// what bench/python_bench.py compares the Python module's simulate() with.
+struct CallTimes {
+  double call_s = 0.0, outside_s = 0.0;
+};
+CallTimes MedianCallTime(const Scenario& s, const SimulationOptions& options, int repeats) {
+  std::vector<double> calls, outside;
   for (int i = 0; i < repeats; ++i) {
     const auto start = std::chrono::steady_clock::now();
-    { SimulationSummary r = Simulate(s, options); }
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    double inside = 0.0;
+    {
+      SimulationSummary r = Simulate(s, options);
+      inside = r.wall_time_s;
+    }
+    calls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    outside.push_back(calls.back() - inside);
   }
-  return Median(times);
+  return {Median(calls), Median(outside)};
 }
 }  // namespace
 
@@ -58,13 +67,16 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", file, "Scenario file")->check(CLI::ExistingFile);
   bool calls_only = false;
   app.add_flag("--calls-only", calls_only,
-               "Only the whole Simulate() call, without and with record_series: two numbers in ms (bench/python_bench.py)");
+               "Only the whole Simulate() call, without and with record_series: call and outside-the-simulator medians, ms "
+               "(bench/python_bench.py)");
   CLI11_PARSE(app, argc, argv);
   Scenario base = LoadScenarioFile(file);
   SimulationOptions with_series;
   with_series.record_series = true;
   if (calls_only) {
-    std::printf("%.6f %.6f\n", MedianCallTime(base, {}, repeats) * 1e3, MedianCallTime(base, with_series, repeats) * 1e3);
+    const CallTimes plain = MedianCallTime(base, {}, repeats), series = MedianCallTime(base, with_series, repeats);
+    std::printf("%.6f %.6f %.6f %.6f\n", plain.call_s * 1e3, plain.outside_s * 1e3, series.call_s * 1e3,
+                series.outside_s * 1e3);
     return 0;
   }
 
@@ -97,8 +109,8 @@ int main(int argc, char** argv) {
   std::printf("%-34s %10.3f %8ld %12s %14.2e %14s\n", "rk4 0.1 ms (reference)", t_rk4_fine * 1e3, ref_rk4.steps, "-",
               MaxRelative(ref_rk4, ref_cvode), "0");
   std::printf("\nwhole Simulate() call, default step: %.3f ms; with record_series (%.0f samples): %.3f ms\n",
-              MedianCallTime(base, {}, repeats) * 1e3, base.duration_s * base.sample_rate_hz,
-              MedianCallTime(base, with_series, repeats) * 1e3);
+              MedianCallTime(base, {}, repeats).call_s * 1e3, base.duration_s * base.sample_rate_hz,
+              MedianCallTime(base, with_series, repeats).call_s * 1e3);
   std::printf("default step: %.4g ms (min delay %.3g ms, k + 3 alpha = %.4g 1/s)\n", DefaultStep(base) * 1e3,
               base.delay_controller.MinValue(base.duration_s) * 1e3, base.gains.k() + 3 * base.gains.alpha);
   return 0;
