@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-project(ofbtune VERSION 0.1.0 LANGUAGES CXX)
+project(ofbtune VERSION 0.2.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -47,6 +48,30 @@ add_subdirectory(lib)
 add_subdirectory(tuner)
 add_subdirectory(verify)
 add_subdirectory(bench)
+
+# --- Install: libraries, headers (lib/CMakeLists.txt), executables, scenarios, CMake package,
+# pkg-config file. `cmake --install build --prefix P`; README "Install and use as a library". ---
+install(TARGETS ofbtune ofbverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/scenarios)
+include(CMakePackageConfigHelpers)
+set(OFBTUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ofbtune)
+install(EXPORT ofbtuneTargets NAMESPACE ofbtune:: DESTINATION ${OFBTUNE_CMAKE_DIR})
+configure_package_config_file(cmake/ofbtuneConfig.cmake.in ${CMAKE_BINARY_DIR}/ofbtuneConfig.cmake
+  INSTALL_DESTINATION ${OFBTUNE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ofbtuneConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ofbtuneConfig.cmake ${CMAKE_BINARY_DIR}/ofbtuneConfigVersion.cmake
+  DESTINATION ${OFBTUNE_CMAKE_DIR})
+# pkg-config: the static libraries need SUNDIALS (which has no .pc file) on the link line.
+set(OFBTUNE_PC_SUNDIALS_LIBS "")
+foreach(t SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
+  get_target_property(location ${t} LOCATION)
+  string(APPEND OFBTUNE_PC_SUNDIALS_LIBS " ${location}")
+endforeach()
+string(STRIP "${OFBTUNE_PC_SUNDIALS_LIBS}" OFBTUNE_PC_SUNDIALS_LIBS)
+file(RELATIVE_PATH OFBTUNE_PC_PREFIX_FROM_PCDIR /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" OFBTUNE_PC_PREFIX_FROM_PCDIR "${OFBTUNE_PC_PREFIX_FROM_PCDIR}")
+configure_file(cmake/ofbtune.pc.in ${CMAKE_BINARY_DIR}/ofbtune.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/ofbtune.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 if(OFBTUNE_BUILD_TESTS)
   find_package(Catch2 2 QUIET CONFIG)
   ofbtune_require(Catch2_FOUND catch2)

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   Scenario base = LoadScenarioFile(file);
 
   Scenario cvode_ref = base;
-  cvode_ref.integrator.method = "cvode";
+  cvode_ref.integrator.method = IntegratorMethod::kCvode;
   cvode_ref.integrator.rtol = 1e-9;
   cvode_ref.integrator.atol = 1e-11;
   SimulationSummary ref_cvode;

@@ -9,14 +9,20 @@ foreach(domain ${OFBTUNE_CORE_DOMAINS})
   file(GLOB_RECURSE domain_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/${domain}/*.cc)
   list(APPEND OFBTUNE_CORE_SOURCES ${domain_sources})
 endforeach()
+# ofbtune/version.h: generated from the top-level project() version (the one place it is set).
+set(OFBTUNE_GENERATED_INCLUDE_DIR ${CMAKE_BINARY_DIR}/include)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/version.h.in ${OFBTUNE_GENERATED_INCLUDE_DIR}/ofbtune/version.h @ONLY)
+
+# Static libraries (installed and exported; see the top-level install rules).
 add_library(ofbtune_core STATIC ${OFBTUNE_CORE_SOURCES})
 add_library(ofbtune::core ALIAS ofbtune_core)
-target_include_directories(ofbtune_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(ofbtune_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${OFBTUNE_GENERATED_INCLUDE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ofbtune_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE tomlplusplus::tomlplusplus SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
-target_compile_definitions(ofbtune_core PUBLIC OFBTUNE_VERSION="${PROJECT_VERSION}")
 ofbtune_set_warnings(ofbtune_core)
 
 file(GLOB_RECURSE OFBTUNE_IPOPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/ipopt/*.cc)
@@ -30,6 +36,17 @@ add_library(ofbtune_nlopt STATIC ${OFBTUNE_NLOPT_SOURCES})
 add_library(ofbtune::nlopt ALIAS ofbtune_nlopt)
 target_link_libraries(ofbtune_nlopt PUBLIC ofbtune::core PRIVATE NLopt::nlopt_cxx)
 ofbtune_set_warnings(ofbtune_nlopt)
+
+set_target_properties(ofbtune_core PROPERTIES EXPORT_NAME core)
+set_target_properties(ofbtune_ipopt PROPERTIES EXPORT_NAME ipopt)
+set_target_properties(ofbtune_nlopt PROPERTIES EXPORT_NAME nlopt)
+install(TARGETS ofbtune_core ofbtune_ipopt ofbtune_nlopt EXPORT ofbtuneTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Every header of lib/ofbtune, detail/ included (public headers include some of them).
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ofbtune
+  FILES_MATCHING PATTERN "*.h")
+install(FILES ${OFBTUNE_GENERATED_INCLUDE_DIR}/ofbtune/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ofbtune)
 
 # Command-line helpers (gnuplot plots): used by tuner/, verify/, not installed.
 file(GLOB OFBTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/ofbtune_cli/*.cc)

@@ -29,3 +29,11 @@ ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
 ofbtune_add_test(cli ofbtune::core ofbtune::ipopt)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs
+
+# Install into a temporary prefix and use it: find_package(ofbtune 0.2) builds and runs
+# examples/custom_plant; pkg-config's flags build and link a program (tests/install/).
+add_test(NAME "install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 "${CMAKE_CXX_COMPILER_LAUNCHER}")
+set_tests_properties("install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
+                     PROPERTIES TIMEOUT 300)

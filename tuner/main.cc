@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "ofbtune/error.h"
+#include "ofbtune/version.h"
 #include "simulate_command.h"
 #if __has_include("tune_command.h")
 #include "tune_command.h"

@@ -32,7 +32,7 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
           {"rms_estimation_deg_per_s", figures(s.rms_estimation_deg_per_s)},
           {"rms_torque_Nm", figures(s.rms_torque_Nm)},
           {"peak_torque_Nm", figures(s.peak_torque_Nm)},
-          {"integrator", s.method},
+          {"integrator", ToString(s.method)},
           {"step_s", s.step_s},
           {"steps", s.steps},
           {"rhs_evaluations", s.rhs_evaluations},
@@ -133,8 +133,7 @@ int RunSimulate(int argc, char** argv) {
   int threads = 1;
   app.add_option("scenarios", files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
   app.add_option("--gains", gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
-  app.add_option("--integrator", integrator, "rk4 (fixed step, default) or cvode (adaptive reference)")
-      ->check(CLI::IsMember({"rk4", "cvode"}));
+  app.add_option("--integrator", integrator, "rk4 (fixed step, default) or cvode (adaptive reference)");
   app.add_option("--step-s", step_s, "RK4 step / CVODE max step in seconds (default: automatic)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "Print JSON (one object, or an array for several scenarios)");
@@ -156,13 +155,15 @@ int RunSimulate(int argc, char** argv) {
       CheckWritable(plot_path);
       Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
     }
+    std::optional<IntegratorMethod> method;
+    if (!integrator.empty()) method = ParseIntegratorMethod(integrator, "--integrator");
     std::vector<Scenario> scenarios;
     std::optional<Gains> gains;
     if (!gains_path.empty()) gains = ReadGainsFile(gains_path);
     for (const auto& f : files) {
       Scenario s = LoadScenarioFile(f);
       if (gains) s.gains = *gains;
-      if (!integrator.empty()) s.integrator.method = integrator;
+      if (method) s.integrator.method = *method;
       if (step_s > 0.0) s.integrator.step_s = step_s;
       s.Validate();
       scenarios.push_back(std::move(s));

@@ -93,7 +93,7 @@ int RunCheck(const CheckArgs& a) {
         {"fast_margin", JsonNumber(c.fast_margin)},
         {"gains_file", a.gains_file},
         {"delay_set",
-         {{"kind", set.kind == ofbtune::DelaySet::Kind::kBox ? "box" : "curve"},
+         {{"kind", ofbtune::ToString(set.kind)},
           {"phi1_s", set.phi1_s},
           {"phi2", set.phi2},
           {"points", set.points.size()},

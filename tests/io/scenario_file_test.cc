@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "ofbtune/error.h"
+#include "ofbtune/model/plant.h"
 #include "../test_util.h"
 
 using namespace ofbtune;
@@ -23,7 +24,7 @@ TEST_CASE("the shipped scenario parses with the paper's values", "[scenario]") {
   Scenario s = PaperScenario();
   CHECK(s.name == "table1-row2");
   CHECK(s.duration_s == 20.0);
-  CHECK(s.plant.p == std::vector<double>{3.473, 0.196, 0.242});
+  CHECK(ResolvedPlantParameters(s.plant).at("p") == std::vector<double>{3.473, 0.196, 0.242});
   CHECK(s.trajectory.amplitude_rad[0] == Approx(40.0 / kDegreesPerRadian));
   CHECK(s.delay_controller.offset_s() == Approx(10e-3));
   CHECK(s.delay_controller.amplitude_s() == Approx(2e-3));

@@ -35,7 +35,7 @@ double EnergyDrift(const Plant& plant, std::vector<double> q, std::vector<double
 
 TEST_CASE("two-link arm conserves energy without friction, input and disturbance", "[plant]") {
   PlantSpec spec;
-  spec.friction = {0.0, 0.0};
+  spec.parameters["friction"] = {0.0, 0.0};
   auto arm = MakePlant(spec);
   double drift_coarse = EnergyDrift(*arm, {0.3, -0.8}, {2.0, -3.0}, 4e-3, 10.0);
   double drift_fine = EnergyDrift(*arm, {0.3, -0.8}, {2.0, -3.0}, 2e-3, 10.0);
@@ -46,15 +46,15 @@ TEST_CASE("two-link arm conserves energy without friction, input and disturbance
   CHECK(drift_coarse / drift_fine > 12.0);
   CHECK(drift_coarse / drift_fine < 40.0);
   // With friction it does lose energy (the test can tell the difference).
-  spec.friction = {5.3, 1.1};
+  spec.parameters["friction"] = {5.3, 1.1};
   CHECK(EnergyDrift(*MakePlant(spec), {0.3, -0.8}, {2.0, -3.0}, 1e-3, 1.0) > 0.1);
 }
 
 TEST_CASE("pendulum conserves energy and obeys its linearisation", "[plant]") {
   PlantSpec spec;
   spec.model = "pendulum";
-  spec.friction = {0.0};
-  spec.disturbance_amplitude = {0.0};
+  spec.parameters["friction"] = {0.0};
+  spec.parameters["disturbance_amplitude"] = {0.0};
   auto pendulum = MakePlant(spec);
   REQUIRE(pendulum->dof() == 1);
   CHECK(EnergyDrift(*pendulum, {1.0}, {0.5}, 1e-3, 10.0) < 1e-9);

@@ -109,6 +109,31 @@ TEST_CASE("tune: certified mode returns gains the Ipopt certifier confirms", "[t
     if (r.cost == s.best_search_cost) CHECK(r.certifiable);
 }
 
+TEST_CASE("tune: the problem is not changed, so a second call gives the same result", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(8, 1);
+  o.certify = true;
+  const TuningProblem p({Row(2)}, o);
+  const std::vector<double> lower = p.lower(), upper = p.upper();
+  TuningCallbacks cb;
+  cb.certifier = IpoptCertifier;
+  TuningSummary first = Tune(p, cb);
+  // The certified pre-scan narrows the searched box of a copy, not of p.
+  CHECK(p.lower() == lower);
+  CHECK(p.upper() == upper);
+  TuningSummary second = Tune(p, cb);
+  REQUIRE(first.found);
+  REQUIRE(second.found);
+  REQUIRE(first.scan);
+  REQUIRE(second.scan);
+  CHECK(second.scan->points == first.scan->points);
+  CHECK(second.scan->certifiable == first.scan->certifiable);
+  CHECK(second.gains.alpha == first.gains.alpha);
+  CHECK(second.gains.k1 == first.gains.k1);
+  CHECK(second.cost_after == first.cost_after);
+  REQUIRE(second.history.size() == first.history.size());
+  for (size_t i = 0; i < first.history.size(); ++i) CHECK(second.history[i].x == first.history[i].x);
+}
+
 TEST_CASE("tune: an impossible spec reports nothing certifiable and exports nothing", "[tune][nlopt][certify]") {
   TuningOptions o = Small(20, 1);
   o.certify = true;

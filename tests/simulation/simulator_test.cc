@@ -46,10 +46,10 @@ TEST_CASE("RK4 at 1 ms and CVODE at rtol 1e-8 agree on every RMS figure to 1e-4 
                            "paper/table2-magnitude-plus10-offset-plus10"}) {
     INFO(name);
     Scenario s = PaperScenario(name);
-    s.integrator.method = "rk4";
+    s.integrator.method = IntegratorMethod::kRk4;
     s.integrator.step_s = 1e-3;
     auto rk4 = Simulate(s);
-    s.integrator.method = "cvode";
+    s.integrator.method = IntegratorMethod::kCvode;
     s.integrator.step_s = 0.0;
     s.integrator.rtol = 1e-8;
     s.integrator.atol = 1e-10;
@@ -58,7 +58,7 @@ TEST_CASE("RK4 at 1 ms and CVODE at rtol 1e-8 agree on every RMS figure to 1e-4 
     REQUIRE(cvode.status == SimulationStatus::kCompleted);
     CHECK(MaxRelativeDifference(rk4, cvode) < 1e-4);
     // The default (automatic) RK4 step is held to the same standard.
-    s.integrator.method = "rk4";
+    s.integrator.method = IntegratorMethod::kRk4;
     CHECK(MaxRelativeDifference(Simulate(s), cvode) < 1e-4);
   }
 }
@@ -183,8 +183,8 @@ TEST_CASE("divergence is reported as diverged, quickly, not as a crash or a good
   s.gains.k2 = 300.0;
   s.gains.k3 = 100.0;
   s.delay_plant = DelayProfile::Sinusoid(2e-3, 0.1, 16e-3);  // 6 ms above the controller's offset
-  for (const char* method : {"rk4", "cvode"}) {
-    INFO(method);
+  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
+    INFO(ToString(method));
     s.integrator.method = method;
     auto r = Simulate(s);
     CHECK(r.status == SimulationStatus::kDiverged);
@@ -194,7 +194,7 @@ TEST_CASE("divergence is reported as diverged, quickly, not as a crash or a good
     CHECK(r.wall_time_s < 5.0);
   }
   // The same gains with a matched delay stay bounded: the detector is not trigger-happy.
-  s.integrator.method = "rk4";
+  s.integrator.method = IntegratorMethod::kRk4;
   s.delay_plant = s.delay_controller;
   CHECK(Simulate(s).status == SimulationStatus::kCompleted);
 }
@@ -246,9 +246,9 @@ TEST_CASE("explicit steps that break the delay or stability rule are refused", "
   Scenario s = PaperScenario();
   s.integrator.step_s = 11e-3;  // smallest delay over 20 s is 10 ms
   CHECK_THROWS_WITH(Simulate(s), Catch::Contains("longer than the smallest delay"));
-  s.integrator.method = "cvode";
+  s.integrator.method = IntegratorMethod::kCvode;
   CHECK_THROWS_WITH(Simulate(s), Catch::Contains("longer than the smallest delay"));
-  s.integrator.method = "rk4";
+  s.integrator.method = IntegratorMethod::kRk4;
   s.integrator.step_s = 5e-3;
   s.gains.k1 = 600.0;  // k + 3 alpha = 650: 5 ms is far beyond RK4's reach
   CHECK_THROWS_WITH(Simulate(s), Catch::Contains("too long for RK4"));

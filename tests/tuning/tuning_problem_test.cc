@@ -85,7 +85,7 @@ TEST_CASE("scenario set: files that disagree on plant or trajectory are refused"
   c.source = "other.toml";
   RequireInputError([&] { CheckScenariosAgree({a, c}, true); }, {"trajectory.frequency", "other.toml"});
   Scenario d = b;
-  d.plant.p = {3.0, 0.2, 0.2};
+  d.plant.parameters["p"] = {3.0, 0.2, 0.2};
   RequireInputError([&] { CheckScenariosAgree({a, d}, false); }, {"plant.p"});
   REQUIRE_NOTHROW(CheckScenariosAgree({a, d}, true));  // a plant family, on request
   RequireInputError([&] { TuningProblem p({a, c}, TuningOptions{}); }, {"disagree"});

@@ -9,6 +9,8 @@
 #include "ofbtune/error.h"
 
 namespace ofbtune {
+
+const char* ToString(DelaySet::Kind kind) { return kind == DelaySet::Kind::kBox ? "box" : "curve"; }
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -56,6 +56,8 @@ struct DelaySet {
   /// "box 0 <= tau <= 12 ms, |tau_dot| <= 0.0002" or "curve of 2001 points, ...".
   std::string Describe() const;
 };
+/// "box" or "curve".
+const char* ToString(DelaySet::Kind kind);
 
 /// Indices of the points that can attain inf T1 for SOME gains and omega > 0. T1 at p is
 /// k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x) with x = 4 K omega >= 0, so only the upper envelope

@@ -1,5 +1,6 @@
 #include "ofbtune/io/scenario_file.h"
 
+#include <cassert>
 #include <cmath>
 #include <set>
 #include <toml++/toml.h>
@@ -120,27 +121,65 @@ std::vector<double> Scaled(std::vector<double> v, double factor) {
   return v;
 }
 
-DelayProfile ReadDelay(TableReader& r, const std::string& source) {
-  std::string kind = r.String("kind").value_or("sinusoid");
-  DelayProfile profile;
-  if (kind == "constant") {
-    profile = DelayProfile::Constant(r.Number("offset_ms").value_or(0.0) * 1e-3);
-    r.RejectUnknown({"kind", "offset_ms"});
-  } else if (kind == "sinusoid") {
-    profile = DelayProfile::Sinusoid(r.Number("amplitude_ms").value_or(0.0) * 1e-3, r.Number("frequency").value_or(0.0),
-                                     r.Number("offset_ms").value_or(0.0) * 1e-3);
-    r.RejectUnknown({"kind", "amplitude_ms", "frequency", "offset_ms"});
-  } else if (kind == "table") {
-    auto times = r.Numbers("times_s");
-    auto delays = r.Numbers("delay_ms");
-    Require(times && delays, r.where("kind") + " = 'table' needs times_s and delay_ms arrays");
-    profile = DelayProfile::Table(*times, Scaled(*delays, 1e-3));
-    r.RejectUnknown({"kind", "times_s", "delay_ms"});
-  } else {
-    throw InputError(r.where("kind") + " = '" + kind + "' is unknown (allowed: constant, sinusoid, table)");
+DelayProfile ReadDelay(TableReader& r) {
+  const DelayProfile::Kind kind = DelayProfile::ParseKind(r.String("kind").value_or("sinusoid"), r.where("kind"));
+  switch (kind) {
+    case DelayProfile::Kind::kConstant: {
+      DelayProfile profile = DelayProfile::Constant(r.Number("offset_ms").value_or(0.0) * 1e-3);
+      r.RejectUnknown({"kind", "offset_ms"});
+      return profile;
+    }
+    case DelayProfile::Kind::kSinusoid: {
+      DelayProfile profile = DelayProfile::Sinusoid(r.Number("amplitude_ms").value_or(0.0) * 1e-3,
+                                                    r.Number("frequency").value_or(0.0),
+                                                    r.Number("offset_ms").value_or(0.0) * 1e-3);
+      r.RejectUnknown({"kind", "amplitude_ms", "frequency", "offset_ms"});
+      return profile;
+    }
+    case DelayProfile::Kind::kTable: {
+      auto times = r.Numbers("times_s");
+      auto delays = r.Numbers("delay_ms");
+      Require(times && delays, r.where("kind") + " = 'table' needs times_s and delay_ms arrays");
+      DelayProfile profile = DelayProfile::Table(*times, Scaled(*delays, 1e-3));
+      r.RejectUnknown({"kind", "times_s", "delay_ms"});
+      return profile;
+    }
   }
-  (void)source;
-  return profile;
+  assert(false && "every DelayProfile::Kind is handled");
+  return DelayProfile::Constant(0.0);
+}
+
+// The [plant] table: the model, the parameters its registry entry declares (plant.h), and the
+// common keys. Returns the model's dof.
+int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& plant) {
+  TableReader r(table, source, "plant");
+  plant.model = r.String("model").value_or(plant.model);
+  std::shared_ptr<const PlantModel> model;
+  try {
+    model = FindPlantModel(plant.model);
+  } catch (const InputError&) {
+    std::string list;
+    for (const auto& name : PlantModelNames()) list += (list.empty() ? "" : ", ") + name;
+    throw InputError(r.where("model") + " = '" + plant.model + "' is unknown (allowed: " + list + ")");
+  }
+  std::vector<std::string> allowed{"model"};
+  for (const PlantParameter& p : model->parameters) {
+    allowed.push_back(p.name);
+    std::optional<std::vector<double>> v;
+    if (p.scalar) {
+      if (auto x = r.Number(p.name)) v = std::vector<double>{*x};
+    } else {
+      v = r.Numbers(p.name);
+    }
+    if (v) plant.parameters[p.name] = *v;
+  }
+  const std::vector<double> zeros(static_cast<size_t>(model->dof), 0.0);
+  plant.initial_position = r.Numbers("initial_position").value_or(zeros);
+  plant.initial_velocity = r.Numbers("initial_velocity").value_or(zeros);
+  plant.torque_limit = r.Numbers("torque_limit_Nm").value_or(plant.torque_limit);
+  for (const char* key : {"initial_position", "initial_velocity", "torque_limit_Nm"}) allowed.push_back(key);
+  r.RejectUnknown(allowed);
+  return model->dof;
 }
 
 }  // namespace
@@ -170,34 +209,11 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
     s.divergence_bound = r.Number("divergence_bound").value_or(s.divergence_bound);
     r.RejectUnknown({"name", "duration_s", "sample_rate_hz", "divergence_bound"});
   }
-  int n = 2;
-  {
-    TableReader r(SubTable(root, "plant", source), source, "plant");
-    s.plant.model = r.String("model").value_or(s.plant.model);
-    n = PlantDof(s.plant.model);
-    if (s.plant.model == "pendulum") {  // one-link defaults
-      s.plant.friction = {0.1};
-      s.plant.disturbance_amplitude = {0.05};
-      s.plant.initial_position = {0.0};
-      s.plant.initial_velocity = {0.0};
-      s.trajectory.amplitude_rad = {40.0 / kDegreesPerRadian};
-    }
-    s.plant.p = r.Numbers("p").value_or(s.plant.p);
-    s.plant.friction = r.Numbers("friction").value_or(s.plant.friction);
-    s.plant.disturbance_amplitude = r.Numbers("disturbance_amplitude").value_or(s.plant.disturbance_amplitude);
-    s.plant.disturbance_frequency = r.Number("disturbance_frequency").value_or(s.plant.disturbance_frequency);
-    s.plant.initial_position = r.Numbers("initial_position").value_or(s.plant.initial_position);
-    s.plant.initial_velocity = r.Numbers("initial_velocity").value_or(s.plant.initial_velocity);
-    s.plant.mass = r.Number("mass").value_or(s.plant.mass);
-    s.plant.length = r.Number("length").value_or(s.plant.length);
-    s.plant.gravity = r.Number("gravity").value_or(s.plant.gravity);
-    s.plant.torque_limit = r.Numbers("torque_limit_Nm").value_or(s.plant.torque_limit);
-    r.RejectUnknown({"model", "p", "friction", "disturbance_amplitude", "disturbance_frequency", "initial_position",
-                     "initial_velocity", "mass", "length", "gravity", "torque_limit_Nm"});
-  }
+  const int n = ReadPlant(SubTable(root, "plant", source), source, s.plant);
   {
     TableReader r(SubTable(root, "trajectory", source), source, "trajectory");
-    s.trajectory.kind = r.String("kind").value_or(s.trajectory.kind);
+    if (auto v = r.String("kind")) s.trajectory.kind = ParseTrajectoryKind(*v, r.where("kind"));
+    s.trajectory.amplitude_rad = DefaultTrajectoryAmplitudeRad(n);
     if (auto a = r.Numbers("amplitude_deg")) s.trajectory.amplitude_rad = Scaled(*a, 1.0 / kDegreesPerRadian);
     s.trajectory.frequency = r.Number("frequency").value_or(s.trajectory.frequency);
     s.trajectory.ramp = r.Number("ramp").value_or(s.trajectory.ramp);
@@ -214,12 +230,12 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
                            std::string(key.str()) + "] (allowed: delay.controller, delay.plant)");
       if (delay->contains("controller")) {
         TableReader r(SubTable(*delay, "controller", source), source, "delay.controller");
-        s.delay_controller = ReadDelay(r, source);
+        s.delay_controller = ReadDelay(r);
       }
       s.delay_plant = s.delay_controller;  // default: the plant sees the delay the controller assumes
       if (delay->contains("plant")) {
         TableReader r(SubTable(*delay, "plant", source), source, "delay.plant");
-        s.delay_plant = ReadDelay(r, source);
+        s.delay_plant = ReadDelay(r);
       }
     } else {
       s.delay_plant = s.delay_controller;
@@ -231,7 +247,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
       Require(*v >= 1 && *v <= 64, r.where("hidden_neurons") + " = " + std::to_string(*v) + " must be in 1..64");
       s.observer.hidden_neurons = static_cast<int>(*v);
     }
-    s.observer.activation = r.String("activation").value_or(s.observer.activation);
+    if (auto v = r.String("activation")) s.observer.activation = ParseActivation(*v, r.where("activation"));
     if (auto v = r.Integer("seed")) {
       Require(*v >= 0, r.where("seed") + " must be >= 0");
       s.observer.seed = static_cast<std::uint64_t>(*v);
@@ -270,7 +286,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   }
   {
     TableReader r(SubTable(root, "integrator", source), source, "integrator");
-    s.integrator.method = r.String("method").value_or(s.integrator.method);
+    if (auto v = r.String("method")) s.integrator.method = ParseIntegratorMethod(*v, r.where("method"));
     if (auto v = r.Number("step_s")) {
       Require(std::isfinite(*v) && *v > 0.0, r.where("step_s") + " = " + FormatNumber(*v) +
                                                  " must be a finite number > 0 (leave it out for the automatic step)");
@@ -280,7 +296,6 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
     s.integrator.atol = r.Number("atol").value_or(s.integrator.atol);
     r.RejectUnknown({"method", "step_s", "rtol", "atol"});
   }
-  (void)n;
   s.Validate();
   return s;
 }

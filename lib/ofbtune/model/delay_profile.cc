@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
@@ -26,7 +27,16 @@ void SineExtremes(double a, double phase, double theta_end, double* lo, double* 
   }
 }
 
+constexpr EnumName<DelayProfile::Kind> kDelayKinds[] = {{DelayProfile::Kind::kConstant, "constant"},
+                                                        {DelayProfile::Kind::kSinusoid, "sinusoid"},
+                                                        {DelayProfile::Kind::kTable, "table"}};
+
 }  // namespace
+
+const char* DelayProfile::ToString(Kind kind) { return EnumToString(kind, kDelayKinds); }
+DelayProfile::Kind DelayProfile::ParseKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kDelayKinds, where);
+}
 
 DelayProfile DelayProfile::Constant(double offset_s) {
   DelayProfile p;

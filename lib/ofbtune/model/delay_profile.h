@@ -15,6 +15,10 @@ class DelayProfile {
   static DelayProfile Constant(double offset_s);
   /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s.
   static DelayProfile Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s);
+  /// The name of a kind: "constant", "sinusoid", "table" (the [delay.*] kind key).
+  static const char* ToString(Kind kind);
+  /// The kind of a name; throws InputError naming `where` and the allowed names.
+  static Kind ParseKind(const std::string& text, const std::string& where);
   /// Piecewise-linear through (times_s[i], delays_s[i]); held constant outside the table.
   /// times_s strictly increasing, at least one sample.
   static DelayProfile Table(std::vector<double> times_s, std::vector<double> delays_s);

@@ -5,9 +5,14 @@
 
 namespace ofbtune {
 
+/// The registry entry "pendulum": parameters mass (kg), length (m), gravity (m/s^2), friction
+/// (b, N m s), disturbance_amplitude (N m), disturbance_frequency (rad/s).
+PlantModel PendulumModel();
+
 class Pendulum final : public Plant {
  public:
-  explicit Pendulum(const PlantSpec& spec);
+  /// `resolved`: the parameters of PendulumModel(), validated.
+  explicit Pendulum(const PlantParameters& resolved);
   int dof() const override { return 1; }
   void InertiaMatrix(const double* q, double* M) const override;
   void SolveInertia(const double* q, const double* v, double* out) const override;

@@ -1,22 +1,135 @@
 #include "ofbtune/model/plant.h"
 
+#include <cmath>
+#include <mutex>
+#include <set>
+
 #include "ofbtune/error.h"
 #include "ofbtune/model/pendulum.h"
 #include "ofbtune/model/two_link_arm.h"
 
 namespace ofbtune {
+namespace {
 
-int PlantDof(const std::string& model) {
-  if (model == "two_link_arm") return 2;
-  if (model == "pendulum") return 1;
-  throw InputError("plant.model = '" + model + "' is unknown (allowed: two_link_arm, pendulum)");
+// The registry: models in registration order, never removed (so handed-out pointers stay valid).
+class PlantRegistry {
+ public:
+  static PlantRegistry& Instance() {
+    // The built-ins are registered here, on first use, explicitly: self-registration from a
+    // static initialiser in a static library is dropped by the linker when nothing refers to it.
+    static PlantRegistry* registry = [] {
+      auto* r = new PlantRegistry;
+      r->Add(TwoLinkArmModel());
+      r->Add(PendulumModel());
+      return r;
+    }();
+    return *registry;
+  }
+
+  void Add(PlantModel model) {
+    Require(!model.name.empty(), "RegisterPlant: the model name is empty");
+    Require(model.dof >= 1, "RegisterPlant: model '" + model.name + "' has dof = " + std::to_string(model.dof) +
+                                "; it must be >= 1");
+    Require(static_cast<bool>(model.make), "RegisterPlant: model '" + model.name + "' has no factory (make)");
+    std::set<std::string> keys{"model", "initial_position", "initial_velocity", "torque_limit_Nm"};
+    for (const auto& p : model.parameters) {
+      Require(keys.insert(p.name).second, "RegisterPlant: model '" + model.name + "' declares parameter '" + p.name +
+                                              "' twice or uses a common [plant] key");
+      Require(!p.default_value.empty() && (!p.scalar || p.default_value.size() == 1),
+              "RegisterPlant: model '" + model.name + "' parameter '" + p.name +
+                  "' needs a default value (one number for a scalar)");
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& m : models_)
+      Require(m->name != model.name, "RegisterPlant: a plant model named '" + model.name + "' is already registered");
+    models_.push_back(std::make_shared<const PlantModel>(std::move(model)));
+  }
+
+  std::shared_ptr<const PlantModel> Find(const std::string& name) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& m : models_)
+      if (m->name == name) return m;
+    return nullptr;
+  }
+
+  std::vector<std::string> Names() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> names;
+    for (const auto& m : models_) names.push_back(m->name);
+    return names;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::shared_ptr<const PlantModel>> models_;
+};
+
+}  // namespace
+
+void RegisterPlant(PlantModel model) { PlantRegistry::Instance().Add(std::move(model)); }
+
+std::shared_ptr<const PlantModel> FindPlantModel(const std::string& name) {
+  if (auto m = PlantRegistry::Instance().Find(name)) return m;
+  std::string list;
+  for (const auto& n : PlantModelNames()) list += (list.empty() ? "" : ", ") + n;
+  throw InputError("plant.model = '" + name + "' is unknown (allowed: " + list + ")");
+}
+
+std::vector<std::string> PlantModelNames() { return PlantRegistry::Instance().Names(); }
+
+std::string PlantSpec::ModelName() const { return custom ? custom->name : model; }
+
+std::shared_ptr<const PlantModel> PlantModelOf(const PlantSpec& spec) {
+  return spec.custom ? spec.custom : FindPlantModel(spec.model);
+}
+
+PlantParameters ResolvedPlantParameters(const PlantSpec& spec, const std::string& where) {
+  auto model = PlantModelOf(spec);
+  PlantParameters resolved;
+  for (const auto& p : model->parameters) resolved[p.name] = p.default_value;
+  for (const auto& [key, value] : spec.parameters) {
+    auto it = resolved.find(key);
+    if (it == resolved.end()) {
+      std::string list;
+      for (const auto& p : model->parameters) list += (list.empty() ? "" : ", ") + p.name;
+      throw InputError(where + "plant." + key + " is not a parameter of plant model '" + model->name +
+                       "' (its parameters: " + (list.empty() ? "none" : list) + ")");
+    }
+    it->second = value;
+  }
+  return resolved;
+}
+
+void ValidatePlantParameters(const PlantSpec& spec, const std::string& where) {
+  auto model = PlantModelOf(spec);
+  const PlantParameters resolved = ResolvedPlantParameters(spec, where);
+  for (const auto& p : model->parameters) {
+    const std::vector<double>& v = resolved.at(p.name);
+    Require(!p.scalar || v.size() == 1, where + "plant." + p.name + " must be one number");
+    for (double x : v) Require(std::isfinite(x), where + "plant." + p.name + " must hold finite numbers");
+  }
+  if (model->validate) model->validate(resolved, where);
+}
+
+void RequirePlantValues(const PlantParameters& resolved, const std::string& key, size_t count, double lower, bool strict,
+                        const std::string& where) {
+  const std::vector<double>& v = resolved.at(key);
+  Require(count == 0 || v.size() == count, where + "plant." + key + " has " + std::to_string(v.size()) +
+                                               " entries; it must have " + std::to_string(count));
+  for (double x : v)
+    Require(strict ? x > lower : x >= lower, where + "plant." + key + " entry = " + FormatNumber(x) +
+                                                 " is not allowed; it must be " + (strict ? "> " : ">= ") +
+                                                 FormatNumber(lower));
 }
 
 std::unique_ptr<Plant> MakePlant(const PlantSpec& spec) {
-  if (spec.model == "two_link_arm") return std::make_unique<TwoLinkArm>(spec);
-  if (spec.model == "pendulum") return std::make_unique<Pendulum>(spec);
-  PlantDof(spec.model);  // throws with the list of models
-  return nullptr;
+  ValidatePlantParameters(spec, "");
+  std::unique_ptr<Plant> plant = PlantModelOf(spec)->make(ResolvedPlantParameters(spec));
+  Require(plant != nullptr && plant->dof() == PlantDof(spec),
+          "plant model '" + spec.ModelName() + "': its factory made no plant or one of another dof");
+  return plant;
 }
+
+int PlantDof(const PlantSpec& spec) { return PlantModelOf(spec)->dof; }
 
 }  // namespace ofbtune

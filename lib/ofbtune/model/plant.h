@@ -3,7 +3,16 @@
 // i.e. xdd = f(x, xd) + B(x) tau + d(t) with B = M^-1 (paper eq. (1) with the known inertia of
 // Sec. VI). Raw arrays of length n (matrices n x n row-major) keep the right-hand side free of
 // heap allocation.
+//
+// Plant models are found by name in a registry: name -> {dof, declared [plant] parameters with
+// defaults, validator, factory}. The built-ins ("two_link_arm", "pendulum") are registered on
+// the registry's first use; a user's model is added with RegisterPlant and then scenario files
+// with `[plant] model = "its_name"` work without any edit of the parser or the tuner. A scenario
+// built in code may also hold its model directly (PlantSpec::custom).
+#include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "ofbtune/model/scenario.h"
 
@@ -25,9 +34,52 @@ class Plant {
   virtual double Energy(const double* q, const double* qd) const = 0;
 };
 
-/// The plant of a PlantSpec: "two_link_arm" or "pendulum". Throws InputError for others.
+/// One parameter a plant model declares: a key of its [plant] table.
+struct PlantParameter {
+  std::string name;                   ///< the key, e.g. "friction" (SI unless the name says so)
+  std::vector<double> default_value;  ///< used when the scenario does not give it
+  bool scalar = false;                ///< one number (`mass = 1.0`), else an array of numbers
+};
+
+/// A plant model of the registry.
+struct PlantModel {
+  std::string name;  ///< the [plant] model name, e.g. "two_link_arm"
+  int dof = 0;       ///< n, the number of joints (>= 1)
+  /// Every [plant] key of the model besides the common ones (model, initial_position,
+  /// initial_velocity, torque_limit_Nm); a key the model does not declare is an error.
+  std::vector<PlantParameter> parameters;
+  /// Checks the resolved parameters (every declared key present, finite, scalars of length 1:
+  /// already checked). Throws InputError whose message starts with `where` and names
+  /// plant.<key>, its value and the rule. Optional.
+  std::function<void(const PlantParameters& resolved, const std::string& where)> validate;
+  /// A new plant from validated resolved parameters. One per simulation: it is not shared
+  /// across threads, so it may cache. Required.
+  std::function<std::unique_ptr<Plant>(const PlantParameters& resolved)> make;
+};
+
+/// Adds a model to the registry (thread-safe). Throws InputError if the name is empty or taken,
+/// dof < 1, `make` is missing, or a parameter is declared twice or has an empty default.
+void RegisterPlant(PlantModel model);
+/// The registered model of that name; throws InputError naming it and the registered names.
+std::shared_ptr<const PlantModel> FindPlantModel(const std::string& name);
+/// The registered names: the built-ins first, then in registration order.
+std::vector<std::string> PlantModelNames();
+
+/// The model of a spec: spec.custom if set, else the registry's spec.model.
+std::shared_ptr<const PlantModel> PlantModelOf(const PlantSpec& spec);
+/// The model's defaults overridden by spec.parameters. Throws InputError (prefixed by `where`)
+/// for a key the model does not declare.
+PlantParameters ResolvedPlantParameters(const PlantSpec& spec, const std::string& where = "");
+/// Checks the model parameters of a spec: declared keys, finite values, scalar lengths, then
+/// the model's own validator. Throws InputError whose message starts with `where`.
+void ValidatePlantParameters(const PlantSpec& spec, const std::string& where);
+/// For validators: resolved[key] must hold `count` numbers (one per joint when count = dof; 0 =
+/// any count), each > lower (`strict`) or >= lower. Throws InputError prefixed by `where`.
+void RequirePlantValues(const PlantParameters& resolved, const std::string& key, size_t count, double lower, bool strict,
+                        const std::string& where);
+/// The plant of a PlantSpec (parameters validated first). Throws InputError.
 std::unique_ptr<Plant> MakePlant(const PlantSpec& spec);
-/// Degrees of freedom of a plant model name; throws InputError for an unknown model.
-int PlantDof(const std::string& model);
+/// Degrees of freedom of the spec's model; throws InputError for an unknown model.
+int PlantDof(const PlantSpec& spec);
 
 }  // namespace ofbtune

@@ -1,7 +1,9 @@
 #include "ofbtune/model/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
 
@@ -18,9 +20,34 @@ void RequireLength(const std::vector<double>& v, size_t n, const std::string& wh
   for (double x : v) Require(std::isfinite(x), where + " must hold finite numbers");
 }
 
+constexpr EnumName<TrajectoryKind> kTrajectoryKinds[] = {{TrajectoryKind::kPaper, "paper"},
+                                                         {TrajectoryKind::kSinusoid, "sinusoid"}};
+constexpr EnumName<Activation> kActivations[] = {{Activation::kTanh, "tanh"}, {Activation::kSigmoid, "sigmoid"}};
+constexpr EnumName<IntegratorMethod> kIntegratorMethods[] = {{IntegratorMethod::kRk4, "rk4"},
+                                                             {IntegratorMethod::kCvode, "cvode"}};
+
 }  // namespace
 
-int Scenario::dof() const { return PlantDof(plant.model); }
+const char* ToString(TrajectoryKind kind) { return EnumToString(kind, kTrajectoryKinds); }
+TrajectoryKind ParseTrajectoryKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kTrajectoryKinds, where);
+}
+const char* ToString(Activation activation) { return EnumToString(activation, kActivations); }
+Activation ParseActivation(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kActivations, where);
+}
+const char* ToString(IntegratorMethod method) { return EnumToString(method, kIntegratorMethods); }
+IntegratorMethod ParseIntegratorMethod(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kIntegratorMethods, where);
+}
+
+std::vector<double> DefaultTrajectoryAmplitudeRad(int n) {
+  std::vector<double> amplitude(static_cast<size_t>(std::max(n, 0)), 20.0 / kDegreesPerRadian);
+  if (n >= 1) amplitude[0] = 40.0 / kDegreesPerRadian;  // Sec. VI: x_d1 = 2 x_d2 = 40 sin(1.5t)(...) deg
+  return amplitude;
+}
+
+int Scenario::dof() const { return PlantDof(plant); }
 
 void Scenario::Validate() const {
   const std::string at = source.empty() ? name : source;
@@ -29,26 +56,13 @@ void Scenario::Validate() const {
   RequireFinitePositive(duration_s, at + ": scenario.duration_s");
   RequireFinitePositive(sample_rate_hz, at + ": scenario.sample_rate_hz");
   RequireFinitePositive(divergence_bound, at + ": scenario.divergence_bound");
-  if (plant.model == "two_link_arm") {
-    Require(plant.p.size() == 3, at + ": plant.p must have 3 entries (p1, p2, p3)");
-    for (double v : plant.p) RequireFinitePositive(v, at + ": plant.p entry");
-  } else {
-    RequireFinitePositive(plant.mass, at + ": plant.mass");
-    RequireFinitePositive(plant.length, at + ": plant.length");
-    Require(std::isfinite(plant.gravity), at + ": plant.gravity must be finite");
-  }
-  RequireLength(plant.friction, un, at + ": plant.friction");
-  for (double v : plant.friction) Require(v >= 0.0, at + ": plant.friction must be >= 0");
-  RequireLength(plant.disturbance_amplitude, un, at + ": plant.disturbance_amplitude");
-  Require(std::isfinite(plant.disturbance_frequency), at + ": plant.disturbance_frequency must be finite");
-  RequireLength(plant.initial_position, un, at + ": plant.initial_position");
-  RequireLength(plant.initial_velocity, un, at + ": plant.initial_velocity");
+  ValidatePlantParameters(plant, at + ": ");
+  if (!plant.initial_position.empty()) RequireLength(plant.initial_position, un, at + ": plant.initial_position");
+  if (!plant.initial_velocity.empty()) RequireLength(plant.initial_velocity, un, at + ": plant.initial_velocity");
   if (!plant.torque_limit.empty()) {
     RequireLength(plant.torque_limit, un, at + ": plant.torque_limit_Nm");
     for (double v : plant.torque_limit) RequireFinitePositive(v, at + ": plant.torque_limit_Nm entry");
   }
-  Require(trajectory.kind == "paper" || trajectory.kind == "sinusoid",
-          at + ": trajectory.kind = '" + trajectory.kind + "' is unknown (allowed: paper, sinusoid)");
   RequireLength(trajectory.amplitude_rad, un, at + ": trajectory.amplitude_deg");
   Require(std::isfinite(trajectory.frequency), at + ": trajectory.frequency must be finite");
   Require(std::isfinite(trajectory.ramp) && trajectory.ramp >= 0.0, at + ": trajectory.ramp must be a finite number >= 0");
@@ -56,8 +70,6 @@ void Scenario::Validate() const {
   delay_plant.Validate(duration_s, at + ": [delay.plant]");
   Require(observer.hidden_neurons >= 1 && observer.hidden_neurons <= 64,
           at + ": observer.hidden_neurons = " + std::to_string(observer.hidden_neurons) + " must be in 1..64");
-  Require(observer.activation == "tanh" || observer.activation == "sigmoid",
-          at + ": observer.activation = '" + observer.activation + "' is unknown (allowed: tanh, sigmoid)");
   Require(observer.weight_bound.size() == 3, at + ": observer.weight_bound must have 3 entries (Wbar, V1bar, V2bar)");
   for (double v : observer.weight_bound) RequireFinitePositive(v, at + ": observer.weight_bound entry");
   const long N = observer.hidden_neurons;
@@ -85,8 +97,6 @@ void Scenario::Validate() const {
   Require(std::isfinite(sensor.quantization_rad) && sensor.quantization_rad >= 0.0,
           at + ": sensor.quantization_deg must be a finite number >= 0");
   RequireFinitePositive(sensor.rate_hz, at + ": sensor.rate_hz");
-  Require(integrator.method == "rk4" || integrator.method == "cvode",
-          at + ": integrator.method = '" + integrator.method + "' is unknown (allowed: rk4, cvode)");
   Require(std::isfinite(integrator.step_s) && integrator.step_s >= 0.0,
           at + ": integrator.step_s = " + FormatNumber(integrator.step_s) + " must be > 0 (or 0 / absent for automatic)");
   RequireFinitePositive(integrator.rtol, at + ": integrator.rtol");

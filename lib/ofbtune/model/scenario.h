@@ -3,6 +3,8 @@
 // loop run. Plain config structs with their defaults in place; SI units inside (the TOML file
 // uses degrees and milliseconds where its key says so, see scenario_file.h).
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,37 +18,70 @@ namespace ofbtune {
 
 constexpr double kDegreesPerRadian = 57.29577951308232;
 
+/// Parameters of a plant model by key, each a list of numbers (a scalar is a list of one): the
+/// [plant] keys the model declares (plant.h, PlantModel::parameters).
+using PlantParameters = std::map<std::string, std::vector<double>>;
+struct PlantModel;  // plant.h
+
 struct PlantSpec {
-  /// "two_link_arm" (paper Sec. VI) or "pendulum" (one link with gravity).
+  /// A registered plant model (plant.h): "two_link_arm" (paper Sec. VI), "pendulum" (one link
+  /// with gravity), or one added with RegisterPlant. Not used when `custom` is set.
   std::string model = "two_link_arm";
-  /// two_link_arm: inertia parameters p1, p2, p3 of M(q), kg m^2 (paper Sec. VI).
-  std::vector<double> p{3.473, 0.196, 0.242};
-  /// Viscous friction per joint, N m s (paper: fd1 = 5.3, fd2 = 1.1).
-  std::vector<double> friction{5.3, 1.1};
-  /// tau_d(t) = amplitude * sin(frequency * t), N m and rad/s (paper: [0.2, 0.1], 1/4).
-  std::vector<double> disturbance_amplitude{0.2, 0.1};
-  double disturbance_frequency = 0.25;
-  /// pendulum: mass (kg), length (m), gravity (m/s^2).
-  double mass = 1.0;
-  double length = 1.0;
-  double gravity = 9.81;
-  std::vector<double> initial_position{0.0, 0.0};  ///< q(0), rad (keys without a unit suffix are SI)
-  std::vector<double> initial_velocity{0.0, 0.0};  ///< rad/s
+  /// The model's parameters that differ from its defaults, e.g. {"friction", {5.3, 1.1}}; a key
+  /// the model does not declare is an error. ResolvedPlantParameters (plant.h) adds the rest.
+  PlantParameters parameters;
+  /// A model held directly, for a scenario built in code; when set it replaces `model`.
+  std::shared_ptr<const PlantModel> custom;
+  std::vector<double> initial_position;  ///< q(0), rad (keys without a unit suffix are SI); empty = 0
+  std::vector<double> initial_velocity;  ///< rad/s; empty = 0
   /// Torque saturation per joint, N m; empty = off (the paper has none).
   std::vector<double> torque_limit;
+
+  /// The model's name (custom->name when custom is set).
+  std::string ModelName() const;
 };
 
+/// The default amplitude of x_d for n joints: the paper's x_d1 = 2 x_d2 = 40 deg (Sec. VI), and
+/// 20 deg for every further joint.
+std::vector<double> DefaultTrajectoryAmplitudeRad(int n);
+
+/// The shape of x_d(t).
+enum class TrajectoryKind {
+  kPaper,     ///< "paper": amplitude sin(frequency t)(1 - exp(-ramp t^3)) (paper Sec. VI)
+  kSinusoid,  ///< "sinusoid": amplitude sin(frequency t), no ramp
+};
+const char* ToString(TrajectoryKind kind);
+/// "paper" or "sinusoid"; throws InputError naming `where` and the allowed names.
+TrajectoryKind ParseTrajectoryKind(const std::string& text, const std::string& where);
+
+/// The activation of the DNN observer's hidden layer (design.md §1).
+enum class Activation {
+  kTanh,     ///< "tanh" (the paper's)
+  kSigmoid,  ///< "sigmoid": 1 / (1 + exp(-x))
+};
+const char* ToString(Activation activation);
+/// "tanh" or "sigmoid"; throws InputError naming `where` and the allowed names.
+Activation ParseActivation(const std::string& text, const std::string& where);
+
+/// The integrator of a simulation.
+enum class IntegratorMethod {
+  kRk4,    ///< "rk4": fixed step with dense output (fast)
+  kCvode,  ///< "cvode": SUNDIALS CVODE, adaptive (the reference)
+};
+const char* ToString(IntegratorMethod method);
+/// "rk4" or "cvode"; throws InputError naming `where` and the allowed names.
+IntegratorMethod ParseIntegratorMethod(const std::string& text, const std::string& where);
+
 struct TrajectorySpec {
-  /// "paper": x_d = amplitude sin(frequency t)(1 - exp(-ramp t^3)) (paper Sec. VI).
-  std::string kind = "paper";
-  std::vector<double> amplitude_rad{40.0 / kDegreesPerRadian, 20.0 / kDegreesPerRadian};
+  TrajectoryKind kind = TrajectoryKind::kPaper;
+  std::vector<double> amplitude_rad = DefaultTrajectoryAmplitudeRad(2);
   double frequency = 1.5;  ///< rad/s
   double ramp = 0.01;      ///< 1/s^3
 };
 
 struct ObserverSpec {
   int hidden_neurons = 5;        ///< N of (2), (7)
-  std::string activation = "tanh";
+  Activation activation = Activation::kTanh;
   std::uint64_t seed = 1;        ///< draws V1(0), V2(0) uniform in [-1, 1] (design.md §1)
   std::optional<Eigen::MatrixXd> initial_V1;  ///< n x N; drawn from seed if absent
   std::optional<Eigen::MatrixXd> initial_V2;  ///< n x N
@@ -67,7 +102,7 @@ struct SensorSpec {
 };
 
 struct IntegratorSpec {
-  std::string method = "rk4";  ///< "rk4" (fixed step, fast) or "cvode" (adaptive reference)
+  IntegratorMethod method = IntegratorMethod::kRk4;
   /// rk4: the step; cvode: the max step. 0 = chosen from the scenario (see simulator.h).
   double step_s = 0.0;
   double rtol = 1.0e-6;  ///< cvode only

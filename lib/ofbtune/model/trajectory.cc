@@ -5,7 +5,7 @@
 namespace ofbtune {
 
 Trajectory::Trajectory(const TrajectorySpec& s)
-    : ramped_(s.kind == "paper"), amplitude_(s.amplitude_rad), frequency_(s.frequency), ramp_(s.ramp) {}
+    : ramped_(s.kind == TrajectoryKind::kPaper), amplitude_(s.amplitude_rad), frequency_(s.frequency), ramp_(s.ramp) {}
 
 void Trajectory::Evaluate(double t, double* x, double* xd, double* xdd) const {
   double w = frequency_, s = std::sin(w * t), c = std::cos(w * t);

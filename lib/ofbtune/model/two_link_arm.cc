@@ -2,11 +2,32 @@
 
 #include <cmath>
 
+#include "ofbtune/error.h"
+
 namespace ofbtune {
 
-TwoLinkArm::TwoLinkArm(const PlantSpec& s)
-    : p1_(s.p[0]), p2_(s.p[1]), p3_(s.p[2]), fd1_(s.friction[0]), fd2_(s.friction[1]),
-      d1_(s.disturbance_amplitude[0]), d2_(s.disturbance_amplitude[1]), dfreq_(s.disturbance_frequency) {}
+PlantModel TwoLinkArmModel() {
+  PlantModel m;
+  m.name = "two_link_arm";
+  m.dof = 2;
+  m.parameters = {{"p", {3.473, 0.196, 0.242}, false},  // Sec. VI: p1, p2, p3, kg m^2
+                  {"friction", {5.3, 1.1}, false},      // Sec. VI: fd1, fd2, N m s
+                  {"disturbance_amplitude", {0.2, 0.1}, false},  // Sec. VI: tau_d = [0.2, 0.1] sin(t/4)
+                  {"disturbance_frequency", {0.25}, true}};
+  m.validate = [](const PlantParameters& r, const std::string& where) {
+    Require(r.at("p").size() == 3, where + "plant.p must have 3 entries (p1, p2, p3)");
+    RequirePlantValues(r, "p", 3, 0.0, true, where);
+    RequirePlantValues(r, "friction", 2, 0.0, false, where);
+    RequirePlantValues(r, "disturbance_amplitude", 2, -INFINITY, false, where);
+  };
+  m.make = [](const PlantParameters& r) { return std::make_unique<TwoLinkArm>(r); };
+  return m;
+}
+
+TwoLinkArm::TwoLinkArm(const PlantParameters& r)
+    : p1_(r.at("p")[0]), p2_(r.at("p")[1]), p3_(r.at("p")[2]), fd1_(r.at("friction")[0]), fd2_(r.at("friction")[1]),
+      d1_(r.at("disturbance_amplitude")[0]), d2_(r.at("disturbance_amplitude")[1]),
+      dfreq_(r.at("disturbance_frequency")[0]) {}
 
 void TwoLinkArm::Trig(double q2) const {
   if (q2 == last_q2_) return;

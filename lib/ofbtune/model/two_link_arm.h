@@ -6,9 +6,14 @@
 
 namespace ofbtune {
 
+/// The registry entry "two_link_arm": parameters p (p1, p2, p3, kg m^2), friction (fd1, fd2,
+/// N m s), disturbance_amplitude (N m), disturbance_frequency (rad/s); defaults: the paper's.
+PlantModel TwoLinkArmModel();
+
 class TwoLinkArm final : public Plant {
  public:
-  explicit TwoLinkArm(const PlantSpec& spec);
+  /// `resolved`: the parameters of TwoLinkArmModel(), validated.
+  explicit TwoLinkArm(const PlantParameters& resolved);
   int dof() const override { return 2; }
   void InertiaMatrix(const double* q, double* M) const override;
   void SolveInertia(const double* q, const double* v, double* out) const override;

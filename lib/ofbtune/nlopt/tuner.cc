@@ -1,6 +1,7 @@
 #include "ofbtune/nlopt/tuner.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -16,18 +17,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-nlopt::algorithm ToNlopt(const std::string& name) {
-  static const std::map<std::string, nlopt::algorithm> table{
-      {"GN_CRS2_LM", nlopt::GN_CRS2_LM},   {"GN_DIRECT_L", nlopt::GN_DIRECT_L},
-      {"GN_DIRECT_L_RAND", nlopt::GN_DIRECT_L_RAND},
-      {"GN_ESCH", nlopt::GN_ESCH},         {"GN_ISRES", nlopt::GN_ISRES},
-      {"LN_COBYLA", nlopt::LN_COBYLA},     {"LN_BOBYQA", nlopt::LN_BOBYQA},
-      {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD}, {"LN_SBPLX", nlopt::LN_SBPLX},
-      {"LN_PRAXIS", nlopt::LN_PRAXIS},
-  };
-  auto it = table.find(name);
-  if (it == table.end()) throw InputError("unknown NLopt algorithm '" + name + "'");
-  return it->second;
+// The NLopt algorithm of a name of TuningAlgorithms() (options.h: the one list of names, which
+// are NLopt's own without "NLOPT_").
+nlopt::algorithm ToNlopt(const AlgorithmInfo& info) {
+  const int a = nlopt_algorithm_from_string(info.name.c_str());
+  assert(a >= 0 && "every name of TuningAlgorithms() is an NLopt algorithm");
+  return static_cast<nlopt::algorithm>(a);
 }
 
 std::string ResultName(nlopt::result r) {
@@ -46,7 +41,7 @@ std::string ResultName(nlopt::result r) {
 enum class StopReason { kNone, kBudget, kTime, kInterrupt, kError };
 
 struct SearchState {
-  TuningProblem* problem = nullptr;
+  const TuningProblem* problem = nullptr;
   const TuningOptions* options = nullptr;
   const TuningCallbacks* callbacks = nullptr;
   TuningSummary* summary = nullptr;
@@ -119,13 +114,13 @@ double Constraint(unsigned n, const double* x, double* /*grad*/, void* data) {
 /// constraints). Returns the NLopt result (or FORCED_STOP) and the name as run.
 nlopt::result RunStage(SearchState& s, const std::string& algorithm, bool global, const std::vector<double>& x0,
                        int stage_evaluations, std::string* name_as_run) {
-  TuningProblem& p = *s.problem;
+  const TuningProblem& p = *s.problem;
   const TuningOptions& o = *s.options;
   const AlgorithmInfo* info = FindTuningAlgorithm(algorithm);
   const unsigned n = static_cast<unsigned>(p.dimension());
   const bool wrap = o.certify && !info->constraints;
-  nlopt::opt inner(ToNlopt(info->name), n);
-  nlopt::opt outer(wrap ? nlopt::AUGLAG : ToNlopt(info->name), n);
+  nlopt::opt inner(ToNlopt(*info), n);
+  nlopt::opt outer(wrap ? nlopt::AUGLAG : ToNlopt(*info), n);
   *name_as_run = wrap ? "AUGLAG(" + info->name + ")" : info->name;
   auto configure = [&](nlopt::opt& opt) {
     opt.set_lower_bounds(p.lower());
@@ -170,8 +165,18 @@ nlopt::result RunStage(SearchState& s, const std::string& algorithm, bool global
 
 }  // namespace
 
-TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
-  const TuningOptions& o = problem.options();
+TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks) {
+  const Clock::time_point start = Clock::now();  // the pre-scan counts towards the wall time
+  const TuningOptions& o = given.options();
+  // Certified mode first scans the certified region (no simulation) and searches only its
+  // certifiable box: a restricted copy, `given` stays as it is.
+  CertifiableScan scan;
+  std::optional<TuningProblem> restricted;
+  if (o.certify) {
+    scan = given.ScanCertifiable();
+    if (scan.certifiable > 0) restricted = given.RestrictedTo(scan);
+  }
+  const TuningProblem& problem = restricted ? *restricted : given;
   TuningSummary summary;
   summary.certify = o.certify;
   summary.budget = o.max_evaluations;
@@ -193,12 +198,11 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   s.callbacks = &callbacks;
   s.summary = &summary;
   s.threads = summary.threads;
-  s.start = Clock::now();
+  s.start = start;
 
   std::vector<double> x0 = problem.StartPoint();
   if (o.certify) {
-    // Pre-scan of the certified region (no simulation): nothing certifiable means no search.
-    CertifiableScan scan = problem.ScanCertifiable();
+    // Nothing certifiable in the pre-scan means no search.
     summary.scan = scan;
     if (scan.certifiable == 0) {
       summary.termination = TuningTermination::kNothingCertifiable;
@@ -211,7 +215,6 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
       summary.wall_time_s = s.Elapsed();
       return summary;
     }
-    problem.RestrictTo(scan);
     x0 = problem.StartPoint();
     if (problem.CertificateConstraint(x0) > 0.0) x0 = problem.PointAt(scan.start_alpha, scan.start_k, x0);
   }

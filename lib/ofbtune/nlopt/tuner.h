@@ -25,7 +25,8 @@ struct TuningCallbacks {
 /// the base gains on the full scenario set and certifies the result. Never throws for an
 /// optimiser failure (that is a termination); throws InputError for invalid input.
 /// Reproducible: the same options (seed, budget) give the same gains for any thread count
-/// (unless max_time_s cuts the search).
-TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks = {});
+/// (unless max_time_s cuts the search). `problem` is not changed (certified mode searches a
+/// restricted copy), so two calls on the same problem search the same box.
+TuningSummary Tune(const TuningProblem& problem, const TuningCallbacks& callbacks = {});
 
 }  // namespace ofbtune

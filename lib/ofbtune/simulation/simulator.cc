@@ -59,7 +59,7 @@ namespace {
 
 // The step the run uses, after checking an explicit one against the delay and stability rules.
 double ChooseStep(const Scenario& s) {
-  const bool rk4 = s.integrator.method == "rk4";
+  const bool rk4 = s.integrator.method == IntegratorMethod::kRk4;
   double smallest = SmallestDelay(s);
   for (const auto& [name, d] : {std::pair<const char*, const DelayProfile*>{"delay.controller", &s.delay_controller},
                                 {"delay.plant", &s.delay_plant}}) {
@@ -100,7 +100,7 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
   const double T = scenario.duration_s;
   InputHistory history(loop.n(), static_cast<long>(T / std::max(step, 1e-5)) + 16);
   RunRecorder recorder(loop, scenario, options);
-  IntegrationResult r = scenario.integrator.method == "cvode"
+  IntegrationResult r = scenario.integrator.method == IntegratorMethod::kCvode
                             ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder)
                             : IntegrateRk4(loop, T, step, history, recorder);
   recorder.Finish(&summary);
@@ -171,7 +171,7 @@ std::string SimulationSummary::FullReport() const {
     << "rms estimation      [" << Joined(rms_estimation_deg_per_s) << "] deg/s\n"
     << "rms torque          [" << Joined(rms_torque_Nm) << "] N m\n"
     << "peak torque         [" << Joined(peak_torque_Nm) << "] N m\n"
-    << "integrator          " << method << ", step " << step_s * 1e3 << " ms, " << steps << " steps, "
+    << "integrator          " << ToString(method) << ", step " << step_s * 1e3 << " ms, " << steps << " steps, "
     << rhs_evaluations << " rhs evaluations\n"
     << "wall time           " << wall_time_s * 1e3 << " ms\n";
   return s.str();

@@ -42,7 +42,7 @@ struct SimulationSummary {
   std::vector<double> max_weight_norms{0.0, 0.0, 0.0};
   long steps = 0;             ///< accepted integrator steps
   long rhs_evaluations = 0;   ///< right-hand side evaluations
-  std::string method;         ///< "rk4" or "cvode"
+  IntegratorMethod method = IntegratorMethod::kRk4;
   double step_s = 0.0;        ///< rk4 step, or cvode max step
   double wall_time_s = 0.0;   ///< the simulation itself, not parsing
   std::vector<TimeSeriesRow> series;  ///< only when recorded

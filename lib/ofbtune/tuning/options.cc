@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
@@ -33,16 +34,21 @@ void CheckPositive(double v, const std::string& field) {
           "tuning option '" + field + "' = " + FormatNumber(v) + ": must be a finite number > 0");
 }
 
+// "max" is an alias of "worst" (ToString gives the first name of a value).
+constexpr EnumName<Aggregation> kAggregations[] = {
+    {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kWorst, "max"}};
+constexpr EnumName<CertificateDelaySet> kCertificateDelaySets[] = {{CertificateDelaySet::kBox, "box"},
+                                                                   {CertificateDelaySet::kCurve, "curve"}};
+
 }  // namespace
 
-const char* ToString(Aggregation aggregation) {
-  return aggregation == Aggregation::kWorst ? "worst" : "mean";
-}
-
+const char* ToString(Aggregation aggregation) { return EnumToString(aggregation, kAggregations); }
 Aggregation ParseAggregation(const std::string& text, const std::string& where) {
-  if (text == "worst" || text == "max") return Aggregation::kWorst;
-  if (text == "mean") return Aggregation::kMean;
-  throw InputError(where + ": aggregation '" + text + "' is not known (allowed: worst, mean)");
+  return ParseEnum(text, kAggregations, where);
+}
+const char* ToString(CertificateDelaySet set) { return EnumToString(set, kCertificateDelaySets); }
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kCertificateDelaySets, where);
 }
 
 const std::vector<AlgorithmInfo>& TuningAlgorithms() {

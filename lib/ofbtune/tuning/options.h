@@ -23,7 +23,7 @@ enum class Aggregation {
   kMean,   ///< arithmetic mean over scenarios
 };
 const char* ToString(Aggregation aggregation);
-/// "worst" or "mean"; throws InputError naming `where` otherwise.
+/// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
 
 /// The delay set D over which condition (21) is evaluated (design.md §3).
@@ -31,6 +31,9 @@ enum class CertificateDelaySet {
   kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
   kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
 };
+const char* ToString(CertificateDelaySet set);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {

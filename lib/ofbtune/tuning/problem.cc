@@ -7,6 +7,7 @@
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/number_list.h"
+#include "ofbtune/model/plant.h"
 
 namespace ofbtune {
 namespace {
@@ -71,7 +72,7 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
   const Scenario& a = base.front();
   for (size_t i = 1; i < base.size(); ++i) {
     const Scenario& b = base[i];
-    RequireSame(a.plant.model, b.plant.model, a, b, "plant.model");
+    RequireSame(a.plant.ModelName(), b.plant.ModelName(), a, b, "plant.model");
     RequireSame(a.dof(), b.dof(), a, b, "the number of joints");
     RequireSame(a.observer.hidden_neurons, b.observer.hidden_neurons, a, b, "observer.hidden_neurons");
     RequireSame(a.trajectory.kind, b.trajectory.kind, a, b, "trajectory.kind");
@@ -79,15 +80,15 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
     RequireSame(a.trajectory.frequency, b.trajectory.frequency, a, b, "trajectory.frequency");
     RequireSame(a.trajectory.ramp, b.trajectory.ramp, a, b, "trajectory.ramp");
     if (allow_plant_variants) continue;
-    RequireSame(a.plant.p, b.plant.p, a, b, "plant.p");
-    RequireSame(a.plant.friction, b.plant.friction, a, b, "plant.friction");
-    RequireSame(a.plant.disturbance_amplitude, b.plant.disturbance_amplitude, a, b, "plant.disturbance_amplitude");
-    RequireSame(a.plant.disturbance_frequency, b.plant.disturbance_frequency, a, b, "plant.disturbance_frequency");
-    RequireSame(a.plant.mass, b.plant.mass, a, b, "plant.mass");
-    RequireSame(a.plant.length, b.plant.length, a, b, "plant.length");
-    RequireSame(a.plant.gravity, b.plant.gravity, a, b, "plant.gravity");
-    RequireSame(a.plant.initial_position, b.plant.initial_position, a, b, "plant.initial_position");
-    RequireSame(a.plant.initial_velocity, b.plant.initial_velocity, a, b, "plant.initial_velocity");
+    const PlantParameters pa = ResolvedPlantParameters(a.plant), pb = ResolvedPlantParameters(b.plant);
+    for (const auto& [key, value] : pa) {
+      auto it = pb.find(key);
+      RequireSame(value, it == pb.end() ? std::vector<double>{} : it->second, a, b, "plant." + key);
+    }
+    const std::vector<double> zeros(static_cast<size_t>(a.dof()), 0.0);  // empty initial state = 0
+    auto or_zeros = [&](const std::vector<double>& v) { return v.empty() ? zeros : v; };
+    RequireSame(or_zeros(a.plant.initial_position), or_zeros(b.plant.initial_position), a, b, "plant.initial_position");
+    RequireSame(or_zeros(a.plant.initial_velocity), or_zeros(b.plant.initial_velocity), a, b, "plant.initial_velocity");
     RequireSame(a.plant.torque_limit, b.plant.torque_limit, a, b, "plant.torque_limit");
   }
 }
@@ -268,12 +269,14 @@ CertifiableScan TuningProblem::ScanCertifiable() const {
   return scan;
 }
 
-void TuningProblem::RestrictTo(const CertifiableScan& scan) {
-  if (scan.certifiable == 0) return;
-  lower_[0] = std::max(lower_[0], std::log(scan.alpha_box.lower));
-  upper_[0] = std::min(upper_[0], std::log(scan.alpha_box.upper));
-  lower_[1] = std::max(lower_[1], std::log(scan.k_box.lower));
-  upper_[1] = std::min(upper_[1], std::log(scan.k_box.upper));
+TuningProblem TuningProblem::RestrictedTo(const CertifiableScan& scan) const {
+  TuningProblem restricted = *this;
+  if (scan.certifiable == 0) return restricted;
+  restricted.lower_[0] = std::max(lower_[0], std::log(scan.alpha_box.lower));
+  restricted.upper_[0] = std::min(upper_[0], std::log(scan.alpha_box.upper));
+  restricted.lower_[1] = std::max(lower_[1], std::log(scan.k_box.lower));
+  restricted.upper_[1] = std::min(upper_[1], std::log(scan.k_box.upper));
+  return restricted;
 }
 
 Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) const {
@@ -324,7 +327,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
     std::vector<Scenario> probe = runs;
     bool usable = true;
     for (auto& s : probe) {
-      if (s.integrator.method != "rk4") usable = false;
+      if (s.integrator.method != IntegratorMethod::kRk4) usable = false;
       const double T = s.duration_s;
       const double step = s.integrator.step_s > 0.0 ? s.integrator.step_s : DefaultStep(s);
       const double h = T / std::max(1.0, std::ceil(T / step - 1e-9));  // the full run's uniform step

@@ -115,8 +115,9 @@ class TuningProblem {
 
   /// Scans the certified region; does not change the problem.
   CertifiableScan ScanCertifiable() const;
-  /// Shrinks the (alpha, k) bounds to the scan's certifiable box (intersected with the bounds).
-  void RestrictTo(const CertifiableScan& scan);
+  /// A copy whose (alpha, k) bounds are the scan's certifiable box intersected with these bounds
+  /// (this problem is unchanged; a scan with nothing certifiable gives an unchanged copy).
+  TuningProblem RestrictedTo(const CertifiableScan& scan) const;
   /// A point at (alpha, k) with the other coordinates from `like` (clipped into the bounds).
   std::vector<double> PointAt(double alpha, double k, const std::vector<double>& like) const;
 

@@ -4,12 +4,10 @@
 #include <cstdio>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-#include "ofbtune/error.h"
 #include <sstream>
 
-#ifndef OFBTUNE_VERSION
-#define OFBTUNE_VERSION "unknown"
-#endif
+#include "ofbtune/error.h"
+#include "ofbtune/version.h"
 
 namespace ofbtune {
 namespace {
@@ -53,7 +51,7 @@ nlohmann::json RunJson(const SimulationSummary& run, double cost) {
 }
 
 nlohmann::json DelaySetJson(const DelaySet& set) {
-  return {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
+  return {{"kind", ToString(set.kind)},
           {"phi1_s", set.phi1_s},
           {"phi2", set.phi2},
           {"points", set.points.size()}};
@@ -198,7 +196,7 @@ nlohmann::json TuningSummary::GainsFileJson() const {
     cert["worst_delay_rate"] = certificate.terms.worst_T1.rate;
   }
   j["metadata"] = {{"tool", "ofbtune tune"},
-                   {"version", OFBTUNE_VERSION},
+                   {"version", kVersion},
                    {"termination", ToString(termination)},
                    {"interrupted", interrupted},
                    {"scenarios", scenarios_json},

@@ -14,17 +14,18 @@ ClosedLoop::ClosedLoop(const Scenario& s)
       delay_p_(s.delay_plant), sensor_(s.sensor, n_), alpha_(s.gains.alpha), k_(s.gains.k()),
       gamma_w_(s.gains.gamma_w), gamma_v1_(s.gains.gamma_v1), gamma_v2_(s.gains.gamma_v2),
       W_bar_(s.observer.weight_bound[0]), V1_bar_(s.observer.weight_bound[1]), V2_bar_(s.observer.weight_bound[2]),
-      torque_limit_(s.plant.torque_limit), sigmoid_(s.observer.activation == "sigmoid"),
+      torque_limit_(s.plant.torque_limit), sigmoid_(s.observer.activation == Activation::kSigmoid),
       divergence_bound_(s.divergence_bound), same_delay_(delay_c_.SameAs(delay_p_)), sigma_(N_ + 1),
       sigma_prime_(N_), a_(N_) {
   Require(n_ <= kMaxDof, "plant has " + std::to_string(n_) + " joints; at most " + std::to_string(kMaxDof) + " are supported");
   initial_state_.assign(state_size_, 0.0);
   double* y = initial_state_.data();
   for (int j = 0; j < n_; ++j) {
-    y[q_at() + j] = s.plant.initial_position[j];
-    y[qd_at() + j] = s.plant.initial_velocity[j];
+    // design.md §1: zero initial conditions unless the scenario gives them (empty = 0)
+    y[q_at() + j] = s.plant.initial_position.empty() ? 0.0 : s.plant.initial_position[j];
+    y[qd_at() + j] = s.plant.initial_velocity.empty() ? 0.0 : s.plant.initial_velocity[j];
     // design.md §1: xhat(0) = q(0), xhatdot(0) = 0 unless given
-    y[xhat_at() + j] = s.observer.initial_position ? (*s.observer.initial_position)[j] : s.plant.initial_position[j];
+    y[xhat_at() + j] = s.observer.initial_position ? (*s.observer.initial_position)[j] : y[q_at() + j];
     y[xhatdot_at() + j] = s.observer.initial_velocity ? (*s.observer.initial_velocity)[j] : 0.0;
   }
   // Filter (6): p(0) = (k + alpha) xtilde(0), nu(0) = 0; U(0) = 0; W(0) = 0.
