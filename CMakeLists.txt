@@ -61,13 +61,16 @@ configure_package_config_file(cmake/ofbtuneConfig.cmake.in ${CMAKE_BINARY_DIR}/o
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/ofbtuneConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/ofbtuneConfig.cmake ${CMAKE_BINARY_DIR}/ofbtuneConfigVersion.cmake
   DESTINATION ${OFBTUNE_CMAKE_DIR})
-# pkg-config: the static libraries need SUNDIALS (which has no .pc file) on the link line.
-set(OFBTUNE_PC_SUNDIALS_LIBS "")
-foreach(t SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
+# pkg-config: the static libraries' private dependencies go on the link line as plain libraries.
+set(OFBTUNE_PC_PRIVATE_LIBS "")
+foreach(t SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunmatrixdense_shared tomlplusplus::tomlplusplus NLopt::nlopt_cxx)
   get_target_property(location ${t} LOCATION)
-  string(APPEND OFBTUNE_PC_SUNDIALS_LIBS " ${location}")
+  string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${location}")
 endforeach()
-string(STRIP "${OFBTUNE_PC_SUNDIALS_LIBS}" OFBTUNE_PC_SUNDIALS_LIBS)
+list(JOIN IPOPT_LDFLAGS " " ipopt_ldflags)
+string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${ipopt_ldflags}")
+string(STRIP "${OFBTUNE_PC_PRIVATE_LIBS}" OFBTUNE_PC_PRIVATE_LIBS)
 file(RELATIVE_PATH OFBTUNE_PC_PREFIX_FROM_PCDIR /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 string(REGEX REPLACE "/$" "" OFBTUNE_PC_PREFIX_FROM_PCDIR "${OFBTUNE_PC_PREFIX_FROM_PCDIR}")
 configure_file(cmake/ofbtune.pc.in ${CMAKE_BINARY_DIR}/ofbtune.pc @ONLY)

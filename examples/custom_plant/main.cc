@@ -93,6 +93,7 @@ int main() {
     // Tune alpha and k on a small budget, certified: only gains that (21) certifies.
     TuningOptions o;
     o.certify = true;
+    o.k = {5.0, 500.0};  // bounds of k = k1 + k2 + k3 (the default box goes to 2000)
     o.max_evaluations = 30;
     o.threads = 1;
     o.long_run_factor = 0.0;
