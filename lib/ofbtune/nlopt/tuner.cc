@@ -112,16 +112,15 @@ double Constraint(unsigned n, const double* x, double* /*grad*/, void* data) {
 
 /// One NLopt run of `algorithm` (AUGLAG-wrapped when certifying with an algorithm that refuses
 /// constraints). Returns the NLopt result (or FORCED_STOP) and the name as run.
-nlopt::result RunStage(SearchState& s, const std::string& algorithm, bool global, const std::vector<double>& x0,
+nlopt::result RunStage(SearchState& s, const AlgorithmInfo& algorithm, bool global, const std::vector<double>& x0,
                        int stage_evaluations, std::string* name_as_run) {
   const TuningProblem& p = *s.problem;
   const TuningOptions& o = *s.options;
-  const AlgorithmInfo* info = FindTuningAlgorithm(algorithm);
   const unsigned n = static_cast<unsigned>(p.dimension());
-  const bool wrap = o.certify && !info->constraints;
-  nlopt::opt inner(ToNlopt(*info), n);
-  nlopt::opt outer(wrap ? nlopt::AUGLAG : ToNlopt(*info), n);
-  *name_as_run = wrap ? "AUGLAG(" + info->name + ")" : info->name;
+  const bool wrap = o.certify && !algorithm.constraints;
+  nlopt::opt inner(ToNlopt(algorithm), n);
+  nlopt::opt outer(wrap ? nlopt::AUGLAG : ToNlopt(algorithm), n);
+  *name_as_run = wrap ? "AUGLAG(" + algorithm.name + ")" : algorithm.name;
   auto configure = [&](nlopt::opt& opt) {
     opt.set_lower_bounds(p.lower());
     opt.set_upper_bounds(p.upper());
@@ -185,12 +184,10 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
   summary.delay_set = problem.delay_set();
   summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   summary.start_gains = problem.base_gains();
-  summary.global_algorithm = !o.algorithm.empty() ? FindTuningAlgorithm(o.algorithm)->name
-                                                  : (o.certify ? "GN_ISRES" : "GN_CRS2_LM");
-  std::string local = !o.local_algorithm.empty() ? o.local_algorithm : (o.certify ? "LN_COBYLA" : "LN_BOBYQA");
-  // Validate() admitted a known local algorithm or "none" in any case.
-  const bool polish = FindTuningAlgorithm(local) != nullptr;
-  summary.local_algorithm = polish ? FindTuningAlgorithm(local)->name : "";
+  const SearchAlgorithms algorithms = o.Algorithms();
+  summary.global_algorithm = algorithms.global->name;
+  const bool polish = algorithms.local != nullptr;
+  summary.local_algorithm = polish ? algorithms.local->name : "";
 
   SearchState s;
   s.problem = &problem;
@@ -239,7 +236,7 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
   if (o.max_evaluations > 1) {
     s.stage = "global";
     std::string name;
-    global_result = RunStage(s, summary.global_algorithm, true, x0, std::min(global_budget, o.max_evaluations - 1), &name);
+    global_result = RunStage(s, *algorithms.global, true, x0, std::min(global_budget, o.max_evaluations - 1), &name);
     summary.global_algorithm = name;
   }
   if (polish && s.stop != StopReason::kInterrupt && s.stop != StopReason::kError && s.stop != StopReason::kTime &&
@@ -247,7 +244,7 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
     s.stop = StopReason::kNone;
     s.stage = "local";
     std::string name;
-    local_result = RunStage(s, summary.local_algorithm, false, s.have_best ? s.best.x : x0,
+    local_result = RunStage(s, *algorithms.local, false, s.have_best ? s.best.x : x0,
                             o.max_evaluations - summary.evaluations, &name);
     summary.local_algorithm = name;
     local_ran = true;

@@ -81,6 +81,20 @@ std::string TuningAlgorithmList(bool global) {
   return out;
 }
 
+SearchAlgorithms TuningOptions::Algorithms() const {
+  SearchAlgorithms a;
+  a.global = FindTuningAlgorithm(!algorithm.empty() ? algorithm : certify ? "GN_ISRES" : "GN_CRS2_LM");
+  Require(a.global != nullptr && a.global->global, "tuning option 'algorithm' = '" + algorithm +
+                                                       "' is not a known global algorithm; valid: " +
+                                                       TuningAlgorithmList(true));
+  if (Upper(local_algorithm) == "NONE") return a;
+  a.local = FindTuningAlgorithm(!local_algorithm.empty() ? local_algorithm : certify ? "LN_COBYLA" : "LN_BOBYQA");
+  Require(a.local != nullptr && !a.local->global, "tuning option 'local_algorithm' = '" + local_algorithm +
+                                                      "' is not a known local algorithm; valid: " +
+                                                      TuningAlgorithmList(false) + ", none");
+  return a;
+}
+
 void TuningOptions::Validate() const {
   CheckBounds(alpha, "alpha bounds");
   CheckBounds(k, "k bounds");
@@ -121,18 +135,7 @@ void TuningOptions::Validate() const {
   Require(certificate_scan_points >= 4 && certificate_scan_points <= 1000,
           "tuning option 'certificate_scan_points' = " + std::to_string(certificate_scan_points) +
               ": must be in [4, 1000]");
-  if (!algorithm.empty()) {
-    const AlgorithmInfo* a = FindTuningAlgorithm(algorithm);
-    Require(a != nullptr && a->global, "tuning option 'algorithm' = '" + algorithm +
-                                           "' is not a known global algorithm; valid: " +
-                                           TuningAlgorithmList(true));
-  }
-  if (!local_algorithm.empty() && Upper(local_algorithm) != "NONE") {
-    const AlgorithmInfo* a = FindTuningAlgorithm(local_algorithm);
-    Require(a != nullptr && !a->global, "tuning option 'local_algorithm' = '" + local_algorithm +
-                                            "' is not a known local algorithm; valid: " +
-                                            TuningAlgorithmList(false) + ", none");
-  }
+  Algorithms();
   Require(max_evaluations > 0, "tuning option 'max_evaluations' = " + std::to_string(max_evaluations) +
                                    ": the budget must be > 0 evaluations");
   CheckNonNegative(max_time_s, "max_time_s");

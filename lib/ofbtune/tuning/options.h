@@ -49,6 +49,12 @@ const AlgorithmInfo* FindTuningAlgorithm(const std::string& name);
 /// "GN_CRS2_LM (crs2), GN_DIRECT_L (direct), ..." for error messages.
 std::string TuningAlgorithmList(bool global);
 
+/// The two stages of a search, defaults applied (TuningOptions::Algorithms()).
+struct SearchAlgorithms {
+  const AlgorithmInfo* global = nullptr;  ///< never null
+  const AlgorithmInfo* local = nullptr;   ///< null: no polish (local_algorithm "none")
+};
+
 struct TuningOptions {
   // ---------------------------------------------------------------------------------------
   // Decision vector. Every entry is searched in log space (ln of the gain).
@@ -161,6 +167,11 @@ struct TuningOptions {
   /// Threads that simulate the scenarios of one candidate; 0 = hardware concurrency. Default 0.
   /// The result does not depend on it.
   int threads = 0;
+
+  /// The global and local algorithm of a run: `algorithm` / `local_algorithm`, or their
+  /// defaults for the mode; "none" (any letter case) = no polish. Throws InputError for an
+  /// unknown name, or a global name given as local (and vice versa), listing the valid ones.
+  SearchAlgorithms Algorithms() const;
 
   /// Throws InputError naming the field, its value and the rule, on the first violation.
   void Validate() const;
