@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <memory>
 
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
@@ -142,4 +143,48 @@ TEST_CASE("a scenario without a delay section is the delay-free loop, and says s
   Scenario s = ParseScenario("[scenario]\nname = \"free\"\n", "free.toml");
   CHECK_FALSE(s.has_delay_section);
   CHECK(s.delay_controller.MaxValue(1.0) == 0.0);
+}
+
+namespace {
+// x'' = (tau - stiffness x) / mass: one joint, for the registry cases below.
+class FileSpring final : public Plant {
+ public:
+  explicit FileSpring(const PlantParameters& p) : m_(p.at("mass")[0]), s_(p.at("stiffness")[0]) {}
+  int dof() const override { return 1; }
+  void InertiaMatrix(const double*, double* M) const override { M[0] = m_; }
+  void SolveInertia(const double*, const double* v, double* out) const override { out[0] = v[0] / m_; }
+  void Acceleration(const double* q, const double*, const double* tau, double* qdd) const override {
+    qdd[0] = (tau[0] - s_ * q[0]) / m_;
+  }
+  void Disturbance(double, double* tau_d) const override { tau_d[0] = 0.0; }
+  double Energy(const double* q, const double* qd) const override { return 0.5 * (m_ * qd[0] * qd[0] + s_ * q[0] * q[0]); }
+
+ private:
+  double m_, s_;
+};
+}  // namespace
+
+TEST_CASE("a plant registered at run time is read from [plant] with its own keys", "[scenario][registry]") {
+  PlantModel m;
+  m.name = "file_spring";
+  m.dof = 1;
+  m.parameters = {{"mass", {1.0}, true}, {"stiffness", {4.0}, true}};
+  m.make = [](const PlantParameters& p) { return std::make_unique<FileSpring>(p); };
+  RegisterPlant(m);
+  const std::string text = "[plant]\nmodel = \"file_spring\"\nstiffness = 9.0\n[delay.controller]\nkind = \"constant\"\noffset_ms = 5.0\n";
+  Scenario s = ParseScenario(text, "spring.toml");
+  CHECK(s.dof() == 1);
+  CHECK(s.plant.parameters == PlantParameters{{"stiffness", {9.0}}});
+  CHECK(s.trajectory.amplitude_rad == std::vector<double>{40.0 / kDegreesPerRadian});  // default for one joint
+  CHECK(s.plant.initial_position == std::vector<double>{0.0});
+  // Its keys only: another model's key, or a scalar given as an array, is an error with the line.
+  CHECK_THAT(ErrorOf(Replace(text, "stiffness = 9.0", "stiffness = 9.0\np = [1.0, 2.0, 3.0]")),
+             Catch::Contains("case.toml:4: unknown key 'p' in [plant]") && Catch::Contains("mass, stiffness"));
+  CHECK_THAT(ErrorOf(Replace(text, "stiffness = 9.0", "stiffness = [9.0]")), Catch::Contains("plant.stiffness must be a number"));
+  // The built-ins keep their own keys: the arm's p is not a pendulum key.
+  CHECK_THAT(ErrorOf("[plant]\nmodel = \"pendulum\"\np = [1.0, 2.0, 3.0]\n"),
+             Catch::Contains("unknown key 'p' in [plant]") && Catch::Contains("mass, length, gravity"));
+  // The unknown-model message lists the registered models, the new one included.
+  CHECK_THAT(ErrorOf("[plant]\nmodel = \"three_link_arm\"\n"),
+             Catch::Contains("case.toml:2: plant.model = 'three_link_arm' is unknown") && Catch::Contains("file_spring"));
 }
