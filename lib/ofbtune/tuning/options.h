@@ -24,7 +24,7 @@ enum class Aggregation {
   kMean,   ///< arithmetic mean over scenarios
 };
 const char* ToString(Aggregation aggregation);
-/// "worst" or "mean"; throws InputError naming `where` otherwise.
+/// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
 
 /// The delay set D over which condition (21) is evaluated (design.md §3).
@@ -32,6 +32,9 @@ enum class CertificateDelaySet {
   kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
   kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
 };
+const char* ToString(CertificateDelaySet set);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {
@@ -46,6 +49,12 @@ const std::vector<AlgorithmInfo>& TuningAlgorithms();
 const AlgorithmInfo* FindTuningAlgorithm(const std::string& name);
 /// "GN_CRS2_LM (crs2), GN_DIRECT_L (direct), ..." for error messages.
 std::string TuningAlgorithmList(bool global);
+
+/// The two stages of a search, defaults applied (TuningOptions::Algorithms()).
+struct SearchAlgorithms {
+  const AlgorithmInfo* global = nullptr;  ///< never null
+  const AlgorithmInfo* local = nullptr;   ///< null: no polish (local_algorithm "none")
+};
 
 struct TuningOptions {
   // ---------------------------------------------------------------------------------------
@@ -164,6 +173,11 @@ struct TuningOptions {
   /// Threads that simulate the scenarios of one candidate; 0 = hardware concurrency. Default 0.
   /// The result does not depend on it.
   int threads = 0;
+
+  /// The global and local algorithm of a run: `algorithm` / `local_algorithm`, or their
+  /// defaults for the mode; "none" (any letter case) = no polish. Throws InputError for an
+  /// unknown name, or a global name given as local (and vice versa), listing the valid ones.
+  SearchAlgorithms Algorithms() const;
 
   /// Throws InputError naming the field, its value and the rule, on the first violation.
   void Validate() const;
