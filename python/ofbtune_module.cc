@@ -7,6 +7,7 @@
 
 #include "bindings.h"
 #include "ofbtune/error.h"
+#include "ofbtune/version.h"
 
 namespace ofbtune::python {
 
@@ -85,7 +86,7 @@ PYBIND11_MODULE(ofbtune, m) {
   m.doc() = "ofbtune: simulate, tune and certify the output-feedback controller of Dinh et al. "
             "(delayed input, DNN observer). Time series are NumPy arrays; bad input raises ValueError "
             "with the command-line tools' message.";
-  m.attr("__version__") = OFBTUNE_VERSION;
+  m.attr("__version__") = ofbtune::kVersion;
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -106,7 +106,7 @@ Scenario PrepareScenario(const py::handle& scenario, const std::optional<Gains>&
                          const std::string& where) {
   Scenario s = ScenarioArgument(scenario, where);
   if (gains) s.gains = *gains;
-  if (integrator) s.integrator.method = *integrator;
+  if (integrator) s.integrator.method = ParseIntegratorMethod(*integrator, "integrator");
   if (step_s) {
     Require(*step_s > 0.0, where + ": step_s = " + FormatNumber(*step_s) + " is not allowed: it must be > 0 (or None)");
     s.integrator.step_s = *step_s;

@@ -45,3 +45,10 @@ if(TARGET ofbtune_python)
       "PYTHONPATH=${OFBTUNE_PYTHON_DIR};OFBTUNE_BIN=${CMAKE_BINARY_DIR}/bin;MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
   endif()
 endif()
+# Install into a temporary prefix and use it: find_package(ofbtune 0.2) builds and runs
+# examples/custom_plant; pkg-config's flags build and link a program (tests/install/).
+add_test(NAME "install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 "${CMAKE_CXX_COMPILER_LAUNCHER}")
+set_tests_properties("install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
+                     PROPERTIES TIMEOUT 300)

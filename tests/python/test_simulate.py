@@ -81,16 +81,15 @@ def test_dict_errors_are_the_files_errors(tmp_path):
         ofbtune.Scenario({"scenario": {"name": object()}})
 
 
-def test_integrator_and_its_errors_match_the_cli(row2, tmp_path):
+def test_integrator_and_its_errors_match_the_cli(row2):
     r = ofbtune.simulate(row2, integrator="cvode", series=False)
     assert r.integrator == "cvode" and r.status == "completed"
     np.testing.assert_allclose(r.rms_tracking_deg, ofbtune.simulate(row2).rms_tracking_deg, rtol=1e-2)
     with pytest.raises(ValueError) as e:
         ofbtune.simulate(row2, integrator="euler")
-    bad = tmp_path / "euler.toml"
-    bad.write_text(ROW2.read_text().replace('method = "rk4"', 'method = "euler"'))
-    _, _, stderr = run_cli("ofbtune", "simulate", bad, expect=(2,))
-    assert str(e.value).replace(str(ROW2), str(bad)) in stderr
+    _, _, stderr = run_cli("ofbtune", "simulate", ROW2, "--integrator", "euler", expect=(2,))
+    assert str(e.value) == "integrator = 'euler' is unknown (allowed: rk4, cvode)"
+    assert "--" + str(e.value) in stderr
     with pytest.raises(ValueError, match="step_s"):
         ofbtune.simulate(row2, step_s=-1.0)
 

@@ -44,7 +44,7 @@ nlohmann::json CertificateJson(const CertificateSummary& c, const DelaySet& set)
       {"fast_margin", FiniteOrNull(c.fast_margin)},
       {"solve_note", c.solve_note},
       {"delay_set",
-       {{"kind", set.kind == DelaySet::Kind::kBox ? "box" : "curve"},
+       {{"kind", ToString(set.kind)},
         {"phi1_s", set.phi1_s},
         {"phi2", set.phi2},
         {"points", set.points.size()},

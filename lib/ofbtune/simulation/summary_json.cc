@@ -14,7 +14,7 @@ nlohmann::json SimulationSummaryJson(const SimulationSummary& s) {
           {"rms_estimation_deg_per_s", figures(s.rms_estimation_deg_per_s)},
           {"rms_torque_Nm", figures(s.rms_torque_Nm)},
           {"peak_torque_Nm", figures(s.peak_torque_Nm)},
-          {"integrator", s.method},
+          {"integrator", ToString(s.method)},
           {"step_s", s.step_s},
           {"steps", s.steps},
           {"rhs_evaluations", s.rhs_evaluations},

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
@@ -33,22 +34,21 @@ void CheckPositive(double v, const std::string& field) {
           "tuning option '" + field + "' = " + FormatNumber(v) + ": must be a finite number > 0");
 }
 
+// "max" is an alias of "worst" (ToString gives the first name of a value).
+constexpr EnumName<Aggregation> kAggregations[] = {
+    {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kWorst, "max"}};
+constexpr EnumName<CertificateDelaySet> kCertificateDelaySets[] = {{CertificateDelaySet::kBox, "box"},
+                                                                   {CertificateDelaySet::kCurve, "curve"}};
+
 }  // namespace
 
-const char* ToString(Aggregation aggregation) {
-  return aggregation == Aggregation::kWorst ? "worst" : "mean";
-}
-
+const char* ToString(Aggregation aggregation) { return EnumToString(aggregation, kAggregations); }
 Aggregation ParseAggregation(const std::string& text, const std::string& where) {
-  if (text == "worst" || text == "max") return Aggregation::kWorst;
-  if (text == "mean") return Aggregation::kMean;
-  throw InputError(where + ": aggregation '" + text + "' is not known (allowed: worst, mean)");
+  return ParseEnum(text, kAggregations, where);
 }
-
+const char* ToString(CertificateDelaySet set) { return EnumToString(set, kCertificateDelaySets); }
 CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where) {
-  if (text == "box") return CertificateDelaySet::kBox;
-  if (text == "curve") return CertificateDelaySet::kCurve;
-  throw InputError(where + " '" + text + "': allowed box, curve");
+  return ParseEnum(text, kCertificateDelaySets, where);
 }
 
 const std::vector<AlgorithmInfo>& TuningAlgorithms() {
@@ -79,6 +79,20 @@ std::string TuningAlgorithmList(bool global) {
     out += a.name + " (" + a.alias + ")";
   }
   return out;
+}
+
+SearchAlgorithms TuningOptions::Algorithms() const {
+  SearchAlgorithms a;
+  a.global = FindTuningAlgorithm(!algorithm.empty() ? algorithm : certify ? "GN_ISRES" : "GN_CRS2_LM");
+  Require(a.global != nullptr && a.global->global, "tuning option 'algorithm' = '" + algorithm +
+                                                       "' is not a known global algorithm; valid: " +
+                                                       TuningAlgorithmList(true));
+  if (Upper(local_algorithm) == "NONE") return a;
+  a.local = FindTuningAlgorithm(!local_algorithm.empty() ? local_algorithm : certify ? "LN_COBYLA" : "LN_BOBYQA");
+  Require(a.local != nullptr && !a.local->global, "tuning option 'local_algorithm' = '" + local_algorithm +
+                                                      "' is not a known local algorithm; valid: " +
+                                                      TuningAlgorithmList(false) + ", none");
+  return a;
 }
 
 void TuningOptions::Validate() const {
@@ -121,18 +135,7 @@ void TuningOptions::Validate() const {
   Require(certificate_scan_points >= 4 && certificate_scan_points <= 1000,
           "tuning option 'certificate_scan_points' = " + std::to_string(certificate_scan_points) +
               ": must be in [4, 1000]");
-  if (!algorithm.empty()) {
-    const AlgorithmInfo* a = FindTuningAlgorithm(algorithm);
-    Require(a != nullptr && a->global, "tuning option 'algorithm' = '" + algorithm +
-                                           "' is not a known global algorithm; valid: " +
-                                           TuningAlgorithmList(true));
-  }
-  if (!local_algorithm.empty() && Upper(local_algorithm) != "NONE") {
-    const AlgorithmInfo* a = FindTuningAlgorithm(local_algorithm);
-    Require(a != nullptr && !a->global, "tuning option 'local_algorithm' = '" + local_algorithm +
-                                            "' is not a known local algorithm; valid: " +
-                                            TuningAlgorithmList(false) + ", none");
-  }
+  Algorithms();
   Require(max_evaluations > 0, "tuning option 'max_evaluations' = " + std::to_string(max_evaluations) +
                                    ": the budget must be > 0 evaluations");
   CheckNonNegative(max_time_s, "max_time_s");
