@@ -14,10 +14,6 @@ namespace {
 
 // Curves with more T1 candidates than this are solved by the exchange method (see Certify).
 constexpr size_t kExchangeThreshold = 64;
-// The exact refinement of a sinusoid's curve (see CertifyWithSettings): at most this many
-// rounds, until the samples' inf T1 at the solver's omega is within this (relative) of the exact.
-constexpr int kArcRefinementRounds = 5;
-constexpr double kArcRefinementTol = 1e-12;
 
 std::string Ms(double s) { return FormatNumber(s * 1e3) + " ms"; }
 std::string Num(double v) { return std::isfinite(v) ? FormatNumber(v) : (v > 0 ? "+inf" : "-inf"); }
@@ -104,6 +100,24 @@ IpoptSolveResult SolveCertifierNlp(const Gains& gains, const DelaySet& set, cons
   return solve;
 }
 
+// The certifier's NLP over a delay set. A sinusoid's curve: the NLP runs over its samples plus
+// the exact worst point of T1 at the fast evaluator's omega* (WorstT1PointOnArc). The samples lie
+// on the curve, so the NLP is a relaxation: its inf T1 is >= the exact one everywhere, and equal
+// at omega*, where the added point's line is tangent to the exact inf T1. The exact optimum sits
+// where inf T1 (non-increasing in omega) meets max_psi min(T2, inf T3) (non-decreasing), so the
+// relaxation has the same crossing, the same optimum. The verdict re-evaluates (21) exactly anyway.
+CertifierProblem MakeProblem(const Gains& gains, const DelaySet& set, const CertificateOptions& options,
+                             const BestMargin& fast, DelaySet* work) {
+  *work = set;
+  if (set.arc) {
+    work->points.push_back(WorstT1PointOnArc(*set.arc, 4.0 * model::KPlusAlpha(gains) * fast.omega));
+    work->IndexWorstCases();
+  }
+  CertifierProblem problem(gains, *work, options);
+  problem.set_scale(std::max(1.0, std::abs(2.0 * (fast.margin + fast.terms.rhs))));  // |min(T1, T2, T3)|
+  return problem;
+}
+
 }  // namespace
 
 void UltimateBoundInputs::Validate() const {
@@ -174,20 +188,8 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   const BestMargin fast = ComputeBestMargin(gains, set, options);
   out.fast_margin = fast.margin;
 
-  // A sinusoid's curve: the NLP runs over its samples plus the exact worst point of T1 at the
-  // fast evaluator's omega; after a solve, the exact worst point at the solver's omega joins them
-  // when the solution violates it (rarely more than one round), so the solver's optimum is that
-  // of the exact curve. The verdict re-evaluates (21) exactly anyway (below).
-  DelaySet work = set;
-  const double x_scale = 4.0 * model::KPlusAlpha(gains);  // x = 4 K omega of WorstT1PointOnArc
-  auto add_exact_point = [&](double omega) {
-    work.points.push_back(WorstT1PointOnArc(*work.arc, x_scale * omega));
-    work.IndexWorstCases();
-  };
-  if (work.arc) add_exact_point(fast.omega);
-  const double scale = std::max(1.0, std::abs(2.0 * (fast.margin + fast.terms.rhs)));  // |min(T1, T2, T3)|
-  CertifierProblem problem(gains, work, options);
-  problem.set_scale(scale);
+  DelaySet work;
+  CertifierProblem problem = MakeProblem(gains, set, options, fast, &work);
   std::vector<double> x0(problem.num_variables());
   // Attempts: from the given start (the gains file's omega, psi in ofbverify), then from the
   // fast evaluator's optimum, then with Ipopt's monotone barrier strategy. Each is a full solve;
@@ -200,31 +202,13 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   monotone.mu_strategy = "monotone";
   attempts.push_back({"the fast evaluator's optimum, monotone barrier", monotone});
   IpoptSolveResult solve;
-  std::string history, exchange_note;
-  int refinement_rounds = 0;
+  std::string history;
   out.iterations = 0;
   for (size_t a = 0; a < attempts.size(); ++a) {
     const bool own_start = a == 0 && given_start;
     problem.StartPoint(own_start ? options.omega_start.value_or(fast.omega) : fast.omega,
                        own_start ? options.psi_start.value_or(fast.psi) : fast.psi, x0.data());
-    solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &exchange_note);
-    for (int round = 1; solve.solved && work.arc && round <= kArcRefinementRounds; ++round) {
-      const double omega = problem.omega_at(solve.x.data()), m = problem.m_at(solve.x.data());
-      const DelayPoint exact = WorstT1PointOnArc(*work.arc, x_scale * omega);
-      // The relaxation's inf T1 at the solver's omega against the exact one: stop when the
-      // samples (with the exact points added so far) miss nothing there.
-      double sampled = std::numeric_limits<double>::infinity();
-      for (const auto& p : work.points) sampled = std::min(sampled, model::T1(gains, omega, p));  // (21) T1
-      if (model::T1(gains, omega, exact) >= sampled - kArcRefinementTol * std::max(1.0, std::abs(m))) break;
-      add_exact_point(omega);  // (21) T1 at the exact worst point is violated: add it, re-solve
-      const double psi = problem.psi_at(solve.x.data());
-      problem = CertifierProblem(gains, work, options);
-      problem.set_scale(scale);
-      x0.assign(problem.num_variables(), 0.0);
-      problem.StartPoint(omega, psi, x0.data());
-      solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &exchange_note);
-      refinement_rounds = round;
-    }
+    solve = SolveCertifierNlp(gains, work, fast, attempts[a].second, &problem, x0, &out.iterations, &out.solve_note);
     if (solve.solved) {
       if (a > 0) history = " (after " + history + ")";
       break;
@@ -234,9 +218,6 @@ CertificateSummary CertifyWithSettings(const Gains& gains, const DelaySet& set, 
   // Success after retries: " (after ...)" (set above); failure: " (...)", so FullReport's
   // "Ipopt <status><note>" reads as one phrase either way.
   out.attempts_note = solve.solved ? history : " (" + history + ")";
-  if (refinement_rounds > 0)
-    out.solve_note = "exact refinement of the sinusoid's curve: " + std::to_string(refinement_rounds) + " round(s)";
-  if (!exchange_note.empty()) out.solve_note += (out.solve_note.empty() ? "" : "; ") + exchange_note;
   out.solver_status = solve.status;
 
   if (!solve.solved) {

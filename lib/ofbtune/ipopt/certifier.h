@@ -43,7 +43,7 @@ struct CertificateSummary {
   std::string attempts_note;
   /// How the solve went beyond one Ipopt call, or empty: the exchange method of a long curve
   /// (its rounds, and whether it fell back to every candidate after
-  /// IpoptSettings::exchange_max_rounds), and the exact refinement of a sinusoid's curve.
+  /// IpoptSettings::exchange_max_rounds).
   std::string solve_note;
   bool omega_fixed = false;
   std::string delay_set;       ///< DelaySet::Describe()
