@@ -535,15 +535,6 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
   return best;
 }
 
-Gains BestSplit::AsGains() const {
-  Gains g;
-  g.alpha = alpha;
-  g.k1 = k1;
-  g.k2 = k2;
-  g.k3 = k3;
-  return g;
-}
-
 BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,
                            const CertificateOptions& options) {
   Gains g;

@@ -176,8 +176,6 @@ struct BestSplit {
   double alpha = 0.0, k = 0.0;
   double k1 = 0.0, k2 = 0.0, k3 = 0.0;
   BestMargin margin;  ///< at the split: margin, certified, omega, psi (the ones to export), terms
-  /// The gains of the split (other fields: Gains defaults).
-  Gains AsGains() const;
 };
 BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction = kDefaultK3Fraction,
                            const CertificateOptions& options = {});
