@@ -47,12 +47,13 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
   for (const char* word : {"check", "margin", "region", "Exit status"}) CHECK(top.out.find(word) != std::string::npos);
   const CommandResult check = Ofbverify("check --help");
   CHECK(check.status == 0);
-  for (const char* flag : {"--scenario", "--delay-max-ms", "--delay-rate-max", "--profile", "--omega-fixed", "--bounds",
-                           "--json"})
+  for (const char* flag : {"--scenario", "--delay-max-ms", "--delay-rate-max", "--profile", "--run-window-only",
+                           "--omega-fixed", "--bounds", "--json"})
     CHECK(check.out.find(flag) != std::string::npos);
   const CommandResult margin = Ofbverify("margin --help");
   CHECK(margin.status == 0);
-  CHECK(margin.out.find("--delay-rate-max") != std::string::npos);
+  for (const char* flag : {"--delay-rate-max", "--scenario", "--run-window-only"})
+    CHECK(margin.out.find(flag) != std::string::npos);
   const CommandResult region = Ofbverify("region --help");
   CHECK(region.status == 0);
   for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot"})
