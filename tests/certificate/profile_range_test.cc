@@ -122,18 +122,22 @@ TEST_CASE("exact curve: windowed arcs and T3 against brute force") {
   const Gains g = MakeGains(1.5, 200.0, 60.0, 2.0);
   const double K = g.k() + g.alpha;
   const DelayProfile sine = DelayProfile::Sinusoid(4e-3, 1.3, 6e-3);
-  for (double window : {0.7, 2.9, 4.1}) {
-    const DelaySet arc = DelaySet::ProfileCurve(sine, window, 7);
-    REQUIRE(arc.arc);
-    for (double omega : {1e-3, 0.02, 0.4}) {
-      const double x = 4.0 * K * omega;
-      const DelayPoint p = WorstT1PointOnArc(*arc.arc, x);
-      const double exact = std::abs(p.rate) + x * p.tau_s;
-      const double dense = DenseMaxT1Line(sine, 0.0, window, x, 200000);
-      CHECK(dense <= exact + 1e-15);
-      CHECK(dense >= exact * (1.0 - 1e-9));
+  for (const DelayProfile& profile : {sine, DelayProfile::Sinusoid(4e-3, -1.3, 6e-3)})
+    for (double window : {0.7, 2.9, 4.1}) {
+      const DelaySet arc = DelaySet::ProfileCurve(profile, window, 7);
+      REQUIRE(arc.arc);
+      for (double omega : {1e-3, 0.02, 0.4}) {
+        const double x = 4.0 * K * omega;
+        const DelayPoint p = WorstT1PointOnArc(*arc.arc, x);
+        const double exact = std::abs(p.rate) + x * p.tau_s;
+        const double dense = DenseMaxT1Line(profile, 0.0, window, x, 200000);
+        CHECK(dense <= exact + 1e-15);
+        CHECK(dense >= exact * (1.0 - 1e-9));
+        // The point lies on the curve reached in the window.
+        CHECK(p.tau_s <= profile.MaxValue(window) + 1e-15);
+        CHECK(std::abs(p.rate) <= profile.MaxAbsRate(window) + 1e-15);
+      }
     }
-  }
   // T3: the smallest (1 - tau_dot)/(2 tau) over a period sits at a stationary point, exactly.
   const DelaySet full = DelaySet::ProfileCurve(sine, std::nullopt, 5);
   double dense = std::numeric_limits<double>::infinity();
