@@ -260,6 +260,13 @@ TEST_CASE("ofbverify: a scenario's delay set is the profile's whole range, not t
   const auto cj = nlohmann::json::parse(Ofbverify("check " + gains + " --scenario " + constant + " --json").out);
   CHECK(cj["delay_set"]["phi1_s"].get<double>() == Approx(12e-3));
   CHECK(cj["delay_set"]["phi2"].get<double>() == 0.0);
+  // A delay that stays >= 0 during the run but goes negative later has no certificate (exit 2).
+  const std::string negative = WriteScratch("negative.toml", "[scenario]\nduration_s = 10.0\n\n[delay.controller]\n"
+                                                            "kind = \"sinusoid\"\namplitude_ms = 5.0\nfrequency = 0.01\n"
+                                                            "offset_ms = 1.0\n");
+  const CommandResult neg = Ofbverify("check " + gains + " --scenario " + negative);
+  CHECK(neg.status == 2);
+  CHECK(neg.err.find("whole range: the delay goes negative") != std::string::npos);
   // margin --scenario: phi2 of the whole range.
   const auto mj = nlohmann::json::parse(Ofbverify("margin " + gains + " --scenario " + scenario + " --json").out);
   CHECK(mj["delay_rate_max"].get<double>() == Approx(2e-4));

@@ -220,7 +220,7 @@ DelaySet DelaySet::Box(double phi1_s, double phi2) {
 DelaySet DelaySet::ProfileBox(const DelayProfile& profile, std::optional<double> window_s) {
   const double window = window_s.value_or(profile.RangeWindow());
   const std::string what = "delay box of " + profile.Describe() +
-                           (window_s ? " over the first " + FormatNumber(window) + " s" : std::string());
+                           (window_s ? " over the first " + FormatNumber(window) + " s" : " over its whole range");
   Require(std::isfinite(window) && window > 0.0, what + ": the window " + FormatNumber(window) + " s must be > 0");
   profile.Validate(window, what);
   const double phi1 = profile.MaxValue(window), phi2 = profile.MaxAbsRate(window);  // design.md §3
@@ -233,7 +233,8 @@ DelaySet DelaySet::ProfileBox(const DelayProfile& profile, std::optional<double>
 
 DelaySet DelaySet::ProfileCurve(const DelayProfile& profile, std::optional<double> window_s, int samples) {
   const double window = window_s.value_or(profile.RangeWindow());
-  const std::string what = "delay curve (" + profile.Describe() + ")";
+  const std::string what = "delay curve (" + profile.Describe() +
+                           (window_s ? ", the first " + FormatNumber(window) + " s)" : ", its whole range)");
   Require(std::isfinite(window) && window > 0.0,
           "delay curve: window = " + FormatNumber(window) + " s must be a finite number > 0");
   Require(samples >= 2, "delay curve: samples = " + std::to_string(samples) + " must be >= 2");
