@@ -239,7 +239,7 @@ int RunTune(int argc, char** argv) {
   if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
   if (app.count("--phi2")) o.phi2 = phi2;
   o.aggregation = ParseAggregation(aggregation, "--aggregation");
-  o.delay_set = ParseCertificateDelaySet(delay_set, "--delay-set");
+  o.delay_set = ParseDelaySetKind(delay_set, "--delay-set");
   o.Validate();
 
   std::vector<Scenario> base;

@@ -6,11 +6,19 @@
 #include <sstream>
 
 #include "ofbtune/certificate/condition_terms.h"
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
 
-const char* ToString(DelaySet::Kind kind) { return kind == DelaySet::Kind::kBox ? "box" : "curve"; }
+namespace {
+constexpr EnumName<DelaySet::Kind> kDelaySetKinds[] = {{DelaySet::Kind::kBox, "box"}, {DelaySet::Kind::kCurve, "curve"}};
+}  // namespace
+
+const char* ToString(DelaySet::Kind kind) { return EnumToString(kind, kDelaySetKinds); }
+DelaySet::Kind ParseDelaySetKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kDelaySetKinds, where);
+}
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

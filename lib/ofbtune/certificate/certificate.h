@@ -58,6 +58,8 @@ struct DelaySet {
 };
 /// "box" or "curve".
 const char* ToString(DelaySet::Kind kind);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+DelaySet::Kind ParseDelaySetKind(const std::string& text, const std::string& where);
 
 /// Indices of the points that can attain inf T1 for SOME gains and omega > 0. T1 at p is
 /// k1 - K/2 - (K/2)(|tau_dot_p| + tau_p x) with x = 4 K omega >= 0, so only the upper envelope

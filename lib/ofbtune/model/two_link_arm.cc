@@ -16,7 +16,7 @@ PlantModel TwoLinkArmModel() {
                   {"disturbance_frequency", {0.25}, true}};
   m.validate = [](const PlantParameters& r, const std::string& where) {
     Require(r.at("p").size() == 3, where + "plant.p must have 3 entries (p1, p2, p3)");
-    RequirePlantValues(r, "p", 3, 0.0, true, where);
+    RequirePlantValues(r, "p", 0, 0.0, true, where);
     RequirePlantValues(r, "friction", 2, 0.0, false, where);
     RequirePlantValues(r, "disturbance_amplitude", 2, -INFINITY, false, where);
   };

@@ -37,18 +37,12 @@ void CheckPositive(double v, const std::string& field) {
 // "max" is an alias of "worst" (ToString gives the first name of a value).
 constexpr EnumName<Aggregation> kAggregations[] = {
     {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kWorst, "max"}};
-constexpr EnumName<CertificateDelaySet> kCertificateDelaySets[] = {{CertificateDelaySet::kBox, "box"},
-                                                                   {CertificateDelaySet::kCurve, "curve"}};
 
 }  // namespace
 
 const char* ToString(Aggregation aggregation) { return EnumToString(aggregation, kAggregations); }
 Aggregation ParseAggregation(const std::string& text, const std::string& where) {
   return ParseEnum(text, kAggregations, where);
-}
-const char* ToString(CertificateDelaySet set) { return EnumToString(set, kCertificateDelaySets); }
-CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where) {
-  return ParseEnum(text, kCertificateDelaySets, where);
 }
 
 const std::vector<AlgorithmInfo>& TuningAlgorithms() {

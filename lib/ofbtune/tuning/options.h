@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/certificate/certificate.h"
 #include "ofbtune/model/delay_profile.h"
 
 namespace ofbtune {
@@ -25,15 +26,6 @@ enum class Aggregation {
 const char* ToString(Aggregation aggregation);
 /// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
-
-/// The delay set D over which condition (21) is evaluated (design.md §3).
-enum class CertificateDelaySet {
-  kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
-  kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
-};
-const char* ToString(CertificateDelaySet set);
-/// "box" or "curve"; throws InputError naming `where` and the allowed names.
-CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {
@@ -131,7 +123,10 @@ struct TuningOptions {
   bool certify = false;
   /// Required best margin of (21) in certified mode. Default 1e-3; must be > 0 when certifying.
   double min_margin = 1.0e-3;
-  CertificateDelaySet delay_set = CertificateDelaySet::kBox;  ///< Default box (the theorem's).
+  /// The delay set D of (21) (design.md §3): kBox {0 <= tau <= phi1, |tau_dot| <= phi2} with
+  /// phi1, phi2 of the controller delay profile(s), or kCurve, the curve (tau(t), tau_dot(t)) of
+  /// the controller delay profile (less conservative). Default box (the theorem's).
+  DelaySet::Kind delay_set = DelaySet::Kind::kBox;
   /// Override phi1 (s) / phi2 of the certificate box. Default: from the controller delay(s).
   std::optional<double> phi1_s;
   std::optional<double> phi2;

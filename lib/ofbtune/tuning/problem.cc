@@ -119,7 +119,7 @@ std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const 
 
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options) {
   Require(!base.empty(), "tune: no scenario");
-  if (options.delay_set == CertificateDelaySet::kCurve) {
+  if (options.delay_set == DelaySet::Kind::kCurve) {
     const DelayProfile& p = base.front().delay_controller;
     for (const auto& s : base)
       Require(s.delay_controller.Describe() == p.Describe(),
