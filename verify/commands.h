@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ofbtune/certificate/certificate.h"
+
 namespace ofbverify {
 
 constexpr int kExitCertified = 0;
@@ -18,6 +20,7 @@ struct CheckArgs {
   std::optional<double> delay_max_ms;   ///< --delay-max-ms
   std::optional<double> delay_rate_max; ///< --delay-rate-max
   bool profile = false;                 ///< --profile: the scenario's curve instead of its box
+  bool run_window_only = false;         ///< --run-window-only: [0, duration_s] instead of the whole range
   bool omega_fixed = false;             ///< --omega-fixed: omega of the gains file is fixed
   std::string bounds_file;              ///< --bounds
   bool json = false;
@@ -26,7 +29,9 @@ int RunCheck(const CheckArgs& args);
 
 struct MarginArgs {
   std::string gains_file;
-  double delay_rate_max = 0.0;
+  std::optional<double> delay_rate_max;  ///< --delay-rate-max (else --scenario)
+  std::string scenario_file;             ///< --scenario: phi2 from its controller delay
+  bool run_window_only = false;          ///< --run-window-only
   bool json = false;
 };
 int RunMargin(const MarginArgs& args);
@@ -44,5 +49,11 @@ int RunRegion(const RegionArgs& args);
 
 /// A double for JSON: +-inf and nan become null (JSON has no infinity).
 nlohmann::json JsonNumber(double value);
+
+/// The delay set of a scenario file's controller delay (design.md §3): its whole range, or with
+/// run_window_only what the run reaches in [0, duration_s]; the curve with `curve`, else the box.
+/// Throws InputError naming the file if it has no [delay.controller] section or the delay breaks
+/// Assumption 3 there.
+ofbtune::DelaySet ScenarioDelaySet(const std::string& scenario_file, bool curve, bool run_window_only);
 
 }  // namespace ofbverify
