@@ -84,8 +84,8 @@ int main() {
               << " deg, rms estimation " << run.rms_estimation_deg_per_s[0] << " deg/s, " << run.steps << " steps\n";
     if (run.diverged) return 1;
 
-    // Theorem 1, condition (21), over the box of the run's delay.
-    DelaySet box = DelaySet::Box(s.delay_controller.MaxValue(s.duration_s), s.delay_controller.MaxAbsRate(s.duration_s));
+    // Theorem 1, condition (21), over the box of the controller delay's whole range.
+    DelaySet box = DelaySet::ProfileBox(s.delay_controller);
     CertificateSummary c = Certify(s.gains, box);
     std::cout << "certify: " << StatusName(c.status) << ", margin " << c.margin << " (" << box.Describe() << ")\n";
     if (c.status == CertificateSummary::Status::kSolverFailed) return 1;
@@ -99,19 +99,7 @@ int main() {
     o.long_run_factor = 0.0;
     TuningProblem problem({s}, o);
     TuningCallbacks callbacks;
-    callbacks.certifier = [](const Gains& g, const DelaySet& set) {
-      CertificateSummary cs = Certify(g, set);
-      CertificateRecord r;
-      r.available = true;
-      r.certified = cs.certified();
-      r.verdict = StatusName(cs.status);
-      r.solver_status = cs.solver_status;
-      r.margin = cs.margin;
-      r.omega = cs.omega;
-      r.psi = cs.psi;
-      r.terms = cs.terms;
-      return r;
-    };
+    callbacks.certifier = [](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set); };  // Ipopt
     TuningSummary t = Tune(problem, callbacks);
     std::cout << "tune: " << t.evaluations << " evaluations, cost " << t.cost_before << " -> " << t.cost_after
               << ", alpha " << t.gains.alpha << ", k " << t.gains.k() << ", certified "
