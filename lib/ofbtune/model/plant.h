@@ -53,7 +53,8 @@ struct PlantModel {
   /// plant.<key>, its value and the rule. Optional.
   std::function<void(const PlantParameters& resolved, const std::string& where)> validate;
   /// A new plant from validated resolved parameters. One per simulation: it is not shared
-  /// across threads, so it may cache. Required.
+  /// across threads, so it may cache. Required. `make` and `validate` may be called from
+  /// several threads at once (SimulateBatch), so they must not change shared state.
   std::function<std::unique_ptr<Plant>(const PlantParameters& resolved)> make;
 };
 
