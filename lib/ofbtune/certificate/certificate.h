@@ -85,6 +85,8 @@ struct DelaySet {
 };
 /// "box" or "curve".
 const char* ToString(DelaySet::Kind kind);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+DelaySet::Kind ParseDelaySetKind(const std::string& text, const std::string& where);
 
 /// "flags" (kGiven), "profile range" or "run window": the `source` of the JSON outputs.
 std::string SourceName(DelaySet::Source source);

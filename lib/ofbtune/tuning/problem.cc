@@ -124,7 +124,7 @@ DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningO
     if (!options.certify_run_window_only) return std::nullopt;
     return options.duration_s.value_or(s.duration_s);
   };
-  if (options.delay_set == CertificateDelaySet::kCurve) {
+  if (options.delay_set == DelaySet::Kind::kCurve) {
     const Scenario& first = base.front();
     for (const auto& s : base) {
       Require(s.delay_controller.SameAs(first.delay_controller),
