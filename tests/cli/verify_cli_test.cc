@@ -47,12 +47,13 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
   for (const char* word : {"check", "margin", "region", "Exit status"}) CHECK(top.out.find(word) != std::string::npos);
   const CommandResult check = Ofbverify("check --help");
   CHECK(check.status == 0);
-  for (const char* flag : {"--scenario", "--delay-max-ms", "--delay-rate-max", "--profile", "--omega-fixed", "--bounds",
-                           "--json"})
+  for (const char* flag : {"--scenario", "--delay-max-ms", "--delay-rate-max", "--profile", "--run-window-only",
+                           "--omega-fixed", "--bounds", "--json"})
     CHECK(check.out.find(flag) != std::string::npos);
   const CommandResult margin = Ofbverify("margin --help");
   CHECK(margin.status == 0);
-  CHECK(margin.out.find("--delay-rate-max") != std::string::npos);
+  for (const char* flag : {"--delay-rate-max", "--scenario", "--run-window-only"})
+    CHECK(margin.out.find(flag) != std::string::npos);
   const CommandResult region = Ofbverify("region --help");
   CHECK(region.status == 0);
   for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot"})
@@ -259,6 +260,13 @@ TEST_CASE("ofbverify: a scenario's delay set is the profile's whole range, not t
   const auto cj = nlohmann::json::parse(Ofbverify("check " + gains + " --scenario " + constant + " --json").out);
   CHECK(cj["delay_set"]["phi1_s"].get<double>() == Approx(12e-3));
   CHECK(cj["delay_set"]["phi2"].get<double>() == 0.0);
+  // A delay that stays >= 0 during the run but goes negative later has no certificate (exit 2).
+  const std::string negative = WriteScratch("negative.toml", "[scenario]\nduration_s = 10.0\n\n[delay.controller]\n"
+                                                            "kind = \"sinusoid\"\namplitude_ms = 5.0\nfrequency = 0.01\n"
+                                                            "offset_ms = 1.0\n");
+  const CommandResult neg = Ofbverify("check " + gains + " --scenario " + negative);
+  CHECK(neg.status == 2);
+  CHECK(neg.err.find("whole range: the delay goes negative") != std::string::npos);
   // margin --scenario: phi2 of the whole range.
   const auto mj = nlohmann::json::parse(Ofbverify("margin " + gains + " --scenario " + scenario + " --json").out);
   CHECK(mj["delay_rate_max"].get<double>() == Approx(2e-4));

@@ -104,25 +104,6 @@ TEST_CASE("tune: certified mode returns gains the Ipopt certifier confirms", "[t
     if (r.cost == s.best_search_cost) CHECK(r.certifiable);
 }
 
-TEST_CASE("tune: the run window only, when asked for, and said in the report", "[tune][nlopt][certify]") {
-  TuningOptions o = Small(12, 2);
-  o.certify = true;
-  o.certify_run_window_only = true;
-  o.magnitude_variants.clear();
-  o.offset_variants.clear();
-  TuningProblem p({Row(2)}, o);
-  CHECK(p.delay_set().phi1_s == Approx(2e-3 * std::sin(0.5) + 10e-3));  // what 5 s reach
-  CHECK(p.delay_set().source == DelaySet::Source::kRunWindow);
-  TuningCallbacks cb;
-  cb.certifier = IpoptCertifier;
-  TuningSummary s = Tune(p, cb);
-  REQUIRE(s.certificate.certified);
-  CHECK(s.FullReport().find("certified over the first 5 s only") != std::string::npos);
-  CHECK(s.FullReport().find("mismatch") == std::string::npos);  // no variants in this set
-  CHECK(s.GainsFileJson()["metadata"]["certificate"]["delay_set"]["source"] == "run window");
-  CHECK(s.GainsFileJson()["metadata"]["certificate"]["covers"] == "nominal delay");
-}
-
 TEST_CASE("tune: the problem is not changed, so a second call gives the same result", "[tune][nlopt][certify]") {
   TuningOptions o = Small(8, 1);
   o.certify = true;
@@ -146,6 +127,25 @@ TEST_CASE("tune: the problem is not changed, so a second call gives the same res
   CHECK(second.cost_after == first.cost_after);
   REQUIRE(second.history.size() == first.history.size());
   for (size_t i = 0; i < first.history.size(); ++i) CHECK(second.history[i].x == first.history[i].x);
+}
+
+TEST_CASE("tune: the run window only, when asked for, and said in the report", "[tune][nlopt][certify]") {
+  TuningOptions o = Small(12, 2);
+  o.certify = true;
+  o.certify_run_window_only = true;
+  o.magnitude_variants.clear();
+  o.offset_variants.clear();
+  TuningProblem p({Row(2)}, o);
+  CHECK(p.delay_set().phi1_s == Approx(2e-3 * std::sin(0.5) + 10e-3));  // what 5 s reach
+  CHECK(p.delay_set().source == DelaySet::Source::kRunWindow);
+  TuningCallbacks cb;
+  cb.certifier = IpoptCertifier;
+  TuningSummary s = Tune(p, cb);
+  REQUIRE(s.certificate.certified);
+  CHECK(s.FullReport().find("certified over the first 5 s only") != std::string::npos);
+  CHECK(s.FullReport().find("mismatch") == std::string::npos);  // no variants in this set
+  CHECK(s.GainsFileJson()["metadata"]["certificate"]["delay_set"]["source"] == "run window");
+  CHECK(s.GainsFileJson()["metadata"]["certificate"]["covers"] == "nominal delay");
 }
 
 TEST_CASE("tune: an impossible spec reports nothing certifiable and exports nothing", "[tune][nlopt][certify]") {
