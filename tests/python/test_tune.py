@@ -104,7 +104,7 @@ def test_an_exception_in_progress_stops_and_propagates(short_row2):
 def test_bad_options_raise_value_error_with_the_cli_message(short_row2):
     with pytest.raises(ValueError, match="max_evaluations"):
         ofbtune.tune(short_row2, evaluations=0)
-    with pytest.raises(ValueError, match="unknown option 'bogus'.*allowed: aggregation"):
+    with pytest.raises(ValueError, match="unknown option 'bogus' \\(allowed: L1, L3, aggregation, .*weight_torque\\)"):
         ofbtune.tune(short_row2, bogus=1)
     with pytest.raises(ValueError, match="allowed: worst, mean"):
         ofbtune.tune(short_row2, aggregation="median")
