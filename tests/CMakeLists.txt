@@ -27,5 +27,5 @@ ofbtune_add_test(tuning ofbtune::core)
 ofbtune_add_test(ipopt ofbtune::core ofbtune::ipopt)
 ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
-ofbtune_add_test(cli ofbtune::core ofbtune::ipopt)
+ofbtune_add_test(cli ofbtune::core ofbtune::ipopt ofbtune_cli)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs

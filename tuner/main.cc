@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "ofbtune/error.h"
+#include "ofbtune_cli/exit_status.h"
 #include "simulate_command.h"
 #if __has_include("tune_command.h")
 #include "tune_command.h"
@@ -16,7 +17,9 @@ void Usage(std::ostream& out) {
          "commands:\n"
          "  simulate   simulate scenario files and print RMS tracking / estimation / torque\n"
          "  tune       search gains for a delay spec with NLopt (robust, optionally certified)\n"
-         "  version    print the version\n";
+         "  version    print the version\n\n"
+         "exit status: 0 ok, 1 a run diverged / nothing certifiable, 2 bad input, 3 Ipopt did not confirm,\n"
+         "4 optimiser failure, 70 internal error, 130 interrupted (see each command's --help)\n";
 }
 }  // namespace
 
@@ -25,8 +28,9 @@ int main(int argc, char** argv) {
     Usage(std::cout);
     return argc < 2 ? 2 : 0;
   }
-  std::string command = argv[1];
-  try {
+  const std::string command = argv[1];
+  // Exit statuses: README "Exit status" (2 bad input, 70 internal error, per command otherwise).
+  return ofbtune::RunGuarded("ofbtune " + command, [&]() -> int {
     if (command == "simulate") return ofbtune::RunSimulate(argc - 1, argv + 1);
 #ifdef OFBTUNE_HAS_TUNE
     if (command == "tune") return ofbtune::RunTune(argc - 1, argv + 1);
@@ -35,14 +39,8 @@ int main(int argc, char** argv) {
       std::cout << "ofbtune " OFBTUNE_VERSION "\n";
       return 0;
     }
-  } catch (const ofbtune::InputError& e) {
-    std::cerr << "ofbtune " << command << ": error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "ofbtune " << command << ": internal error: " << e.what() << "\n";
-    return 3;
-  }
-  std::cerr << "ofbtune: unknown command '" << command << "'\n\n";
-  Usage(std::cerr);
-  return 2;
+    std::cerr << "ofbtune: unknown command '" << command << "'\n\n";
+    Usage(std::cerr);
+    return ofbtune::kExitBadInput;
+  });
 }

@@ -4,14 +4,18 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
+#include "ofbtune_cli/exit_status.h"
 #include "ofbtune_cli/gnuplot.h"
+#include "ofbtune_cli/interrupt.h"
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/simulation/simulator.h"
 
@@ -52,6 +56,16 @@ std::string Cells(const std::vector<double>& v, int width, int precision, bool i
   return out;
 }
 
+const char* StatusCell(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kCompleted: return "ok";
+    case SimulationStatus::kDiverged: return "DIVERGED";
+    case SimulationStatus::kIntegratorFailed: return "FAILED";
+    case SimulationStatus::kInterrupted: return "INTERRUPTED";
+  }
+  return "?";
+}
+
 std::string Table(const std::vector<SimulationSummary>& results) {
   std::ostringstream s;
   char line[768];
@@ -62,7 +76,7 @@ std::string Table(const std::vector<SimulationSummary>& results) {
   s << line;
   for (const auto& r : results) {
     std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", w, r.scenario.c_str(),
-                  r.diverged ? (r.status == SimulationStatus::kDiverged ? "DIVERGED" : "FAILED") : "ok",
+                  StatusCell(r.status),
                   Cells(r.rms_tracking_deg, 9, 4, r.diverged).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4, r.diverged).c_str(),
                   Cells(r.rms_torque_Nm, 9, 3, r.diverged).c_str(), Cells(r.peak_torque_Nm, 9, 3, r.diverged).c_str(), r.steps,
                   r.wall_time_s * 1e3);
@@ -89,8 +103,10 @@ std::string SeriesCsv(const SimulationSummary& r) {
   return s.str();
 }
 
+// Draws the series into `png` (a temp path of the command's OutputSet); the data file beside it
+// lives only while gnuplot runs.
 void Plot(const SimulationSummary& r, const std::string& png) {
-  std::string data = png + ".data.csv";
+  const std::string data = png + ".data.csv";
   WriteFileAtomically(data, SeriesCsv(r));
   const size_t n = r.rms_tracking_deg.size();
   // Columns (1-based): 1 t, q 2.., x_d 2+n.., xhat 2+2n, xhatdot 2+3n, qdot 2+4n, u 2+5n, tau_u 2+6n, tau_c, tau_p.
@@ -112,7 +128,7 @@ void Plot(const SimulationSummary& r, const std::string& png) {
     << "*1e3) with lines title 'tau_c', '" << data << "' every ::1 using 1:($" << 3 + 7 * n
     << "*1e3) with lines dashtype 2 title 'tau_p'\nunset multiplot\n";
   try {
-    RunGnuplot(g.str(), png);
+    RenderGnuplot(g.str(), png);
   } catch (...) {
     std::remove(data.c_str());
     throw;
@@ -129,7 +145,7 @@ int RunSimulate(int argc, char** argv) {
   std::vector<std::string> files;
   std::string gains_path, integrator, csv_path, plot_path;
   double step_s = 0.0;
-  bool json = false;
+  bool json = false, allow_long_runs = false;
   int threads = 1;
   app.add_option("scenarios", files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
   app.add_option("--gains", gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
@@ -142,6 +158,11 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--plot", plot_path, "Draw tracking error, estimation error, torque and delay to this PNG (gnuplot)");
   app.add_option("--threads", threads, "Threads for several scenarios (results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  app.add_flag("--allow-long-runs", allow_long_runs,
+               "Run beyond the limits of 1e8 integration steps / samples per run and 1e7 recorded rows (README "
+               "\"Limits\"); progress on stderr, Ctrl-C stops");
+  app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed, 2 bad input (nothing "
+             "written), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (nothing written).");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -149,13 +170,15 @@ int RunSimulate(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
+    Require(!app.count("--step-s") || (std::isfinite(step_s) && step_s > 0.0),
+            "--step-s " + FormatNumber(step_s) + ": must be a finite number of seconds > 0");
     Require(csv_path.empty() || files.size() == 1, "--csv needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
     Require(plot_path.empty() || files.size() == 1, "--plot needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
-    if (!csv_path.empty()) CheckWritable(csv_path);
-    if (!plot_path.empty()) {
-      CheckWritable(plot_path);
+    OutputSet outputs;  // all written after the runs, or none
+    outputs.Add(csv_path, "--csv");
+    outputs.Add(plot_path, "--plot");
+    if (!plot_path.empty())
       Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
-    }
     std::vector<Scenario> scenarios;
     std::optional<Gains> gains;
     if (!gains_path.empty()) gains = ReadGainsFile(gains_path);
@@ -169,15 +192,33 @@ int RunSimulate(int argc, char** argv) {
     }
     SimulationOptions options;
     options.record_series = !csv_path.empty() || !plot_path.empty();
+    options.allow_long_runs = allow_long_runs;
+    InterruptGuard interrupt_guard;  // Ctrl-C / SIGTERM: the runs stop, nothing is written
+    options.cancel = &InterruptFlag();
+    std::mutex progress_mutex;
+    options.progress = [&](double t, double duration) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      std::fprintf(stderr, "simulate: t = %s of %s s (%.0f %%), Ctrl-C stops\n", FormatNumber(t).c_str(),
+                   FormatNumber(duration).c_str(), 100.0 * t / duration);
+    };
     auto results = SimulateBatch(scenarios, threads, options);
-    if (!csv_path.empty()) WriteFileAtomically(csv_path, SeriesCsv(results[0]));
-    if (!plot_path.empty()) Plot(results[0], plot_path);
+    bool interrupted = Interrupted();
+    for (const auto& r : results) interrupted = interrupted || r.status == SimulationStatus::kInterrupted;
+    if (!interrupted) {
+      if (!csv_path.empty()) outputs.Stage(csv_path, SeriesCsv(results[0]));
+      if (!plot_path.empty()) outputs.StageWith(plot_path, [&](const std::string& temp) { Plot(results[0], temp); });
+      outputs.Commit();
+    }
     if (json) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& r : results) out.push_back(SummaryJson(r));
       std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
     } else {
       std::cout << Table(results);
+    }
+    if (interrupted) {
+      std::cerr << "ofbtune simulate: interrupted; no output file written\n";
+      return kExitInterrupted;
     }
     for (const auto& r : results)
       if (r.diverged) return 1;

@@ -20,6 +20,7 @@
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/gnuplot.h"
+#include "ofbtune_cli/interrupt.h"
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/io/number_list.h"
@@ -30,17 +31,6 @@
 
 namespace ofbtune {
 namespace {
-
-// Lock-free atomic, not volatile sig_atomic_t: the handler may run on a simulation worker thread
-// while the search thread polls the flag.
-std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT flag must be async-signal-safe");
-// First Ctrl-C: finish with the best so far; the handler then steps aside, so that a second
-// Ctrl-C aborts at once (signal() is async-signal-safe).
-extern "C" void OnSigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 /// "LO:HI" or "LO,HI" -> bounds (validated later by TuningOptions::Validate).
 ParameterBounds ParseBounds(const std::string& text, const std::string& flag) {
@@ -146,9 +136,29 @@ std::string PlotScript(const TuningSummary& s) {
   return d.str();
 }
 
+/// The size limit applies to the option file that CLI11 reads itself (--config FILE).
+void CheckConfigFile(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) CheckInputFileSize(argv[i + 1], "--config");
+    if (a.rfind("--config=", 0) == 0) CheckInputFileSize(a.substr(9), "--config");
+  }
+}
+
+/// weakly_canonical, with its failures (e.g. a name too long) as bad input naming the flag.
+std::filesystem::path CanonicalPath(const std::string& path, const std::string& flag) {
+  try {
+    return std::filesystem::weakly_canonical(path);
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw InputError(flag + " '" + path.substr(0, 200) + (path.size() > 200 ? "..." : "") + "': " + e.code().message());
+  }
+}
+
 }  // namespace
 
 int RunTune(int argc, char** argv) {
+  // Installed first: a Ctrl-C / SIGTERM while the input is read stops before the first evaluation.
+  InterruptGuard interrupt_guard;
   CLI::App app{"ofbtune tune: search alpha, k (split and omega, psi from the best margin of (21)) and optionally "
                "the adaptation gains of the paper's controller for a delay spec, robust over plant-delay mismatch, "
                "optionally certified by Theorem 1; export the gains.",
@@ -209,7 +219,13 @@ int RunTune(int argc, char** argv) {
   app.add_option("--plot", plot_path, "Draw best cost vs evaluations to this PNG (gnuplot)");
   app.add_flag("--json", json, "Print a machine-readable summary (JSON) instead of the table");
   app.add_flag("-q,--quiet", quiet, "No progress on stderr");
+  app.add_flag("--allow-long-runs", o.allow_long_runs,
+               "Accept runs beyond 1e8 integration steps / samples each (README \"Limits\")");
   app.set_config("--config", "", "Read options from a TOML/INI file (key = value, same names as the flags)");
+  app.footer("Exit status: 0 ok, 1 nothing certifiable (--certify), 2 bad input (nothing written), 3 Ipopt did not "
+             "confirm (--certify), 4 optimiser failure, 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (best "
+             "gains so far written, marked interrupted; nothing before the first evaluation).");
+  CheckConfigFile(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -259,18 +275,19 @@ int RunTune(int argc, char** argv) {
     Require(s.has_delay_section, "scenario '" + s.source + "' has no [delay.controller] section: give --delay");
   TuningProblem problem(base, o);
 
-  // One file per output, and none of them an input (a scenario file would be overwritten).
+  // One file per output, and none of them an input (a scenario file would be overwritten). The
+  // outputs are written together at the end, all or none.
+  OutputSet outputs;
   std::vector<std::pair<std::filesystem::path, std::string>> taken;
-  for (const auto& f : files) taken.push_back({std::filesystem::weakly_canonical(f), "the scenario file"});
+  for (const auto& f : files) taken.push_back({CanonicalPath(f, "scenario file"), "the scenario file"});
   for (const auto& [path, flag] : std::vector<std::pair<std::string, std::string>>{
            {output, "-o"}, {toml_path, "--toml"}, {history_path, "--history"}, {plot_path, "--plot"}}) {
     if (path.empty()) continue;
-    Require(!std::filesystem::is_directory(path), "cannot write output file '" + path + "': it is a directory");
-    const std::filesystem::path canonical = std::filesystem::weakly_canonical(path);
+    const std::filesystem::path canonical = CanonicalPath(path, flag);
     for (const auto& [other, what] : taken)
       Require(canonical != other, "output file '" + path + "' (" + flag + ") is also " + what + ": give another path");
     taken.push_back({canonical, "given to " + flag});
-    CheckWritable(path);
+    outputs.Add(path, flag);
   }
   if (!plot_path.empty())
     Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
@@ -280,33 +297,39 @@ int RunTune(int argc, char** argv) {
   progress.Note(std::to_string(problem.scenarios().size()) + " scenario(s), " + std::to_string(problem.dimension()) +
                 "-dimensional search, budget " + std::to_string(o.max_evaluations) + " evaluations" +
                 (o.certify ? ", certified mode" : ""));
+  if (!problem.step_note().empty()) progress.Note("note: " + problem.step_note());
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
-  callbacks.should_stop = [] { return g_interrupted.load(); };
+  callbacks.should_stop = [] { return Interrupted(); };
+  callbacks.on_final_stage = [&](const std::string& what) { progress.Note(what); };
   callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return RunCertifier(g, set, o); };
-  g_interrupted.store(false);
-  struct sigaction action {}, previous {};
-  action.sa_handler = OnSigint;
-  sigemptyset(&action.sa_mask);
-  ::sigaction(SIGINT, &action, &previous);
   TuningSummary summary;
   try {
     summary = Tune(problem, callbacks);
   } catch (...) {
-    ::sigaction(SIGINT, &previous, nullptr);
     progress.Finish();
     throw;
   }
-  ::sigaction(SIGINT, &previous, nullptr);
   progress.Finish();
-
-  // ---- Outputs. ----
-  if (summary.exportable()) {
-    if (!output.empty()) WriteFileAtomically(output, summary.GainsFileJson().dump(2) + "\n");
-    if (!toml_path.empty()) WriteFileAtomically(toml_path, GainsToToml(summary.gains));
+  if (Interrupted() && !summary.interrupted && summary.found &&
+      (summary.termination == TuningTermination::kConverged || summary.termination == TuningTermination::kMaxEvaluations ||
+       summary.termination == TuningTermination::kMaxTime)) {
+    // Ctrl-C after the search, during the final re-simulation: that finished, so the result is
+    // complete; it is reported and written like any interrupted run.
+    summary.interrupted = true;
+    summary.termination = TuningTermination::kInterrupted;
+    summary.message = "interrupted during the final re-simulation (the search had finished: " + summary.message + ")";
   }
-  if (!history_path.empty()) WriteFileAtomically(history_path, summary.HistoryCsv(problem.parameter_names()));
-  if (!plot_path.empty() && !summary.history.empty()) RunGnuplot(PlotScript(summary), plot_path, 900, 600);
+
+  // ---- Outputs (all or none). ----
+  if (summary.exportable()) {
+    if (!output.empty()) outputs.Stage(output, summary.GainsFileJson().dump(2) + "\n");
+    if (!toml_path.empty()) outputs.Stage(toml_path, GainsToToml(summary.gains));
+  }
+  if (!history_path.empty()) outputs.Stage(history_path, summary.HistoryCsv(problem.parameter_names()));
+  if (!plot_path.empty() && !summary.history.empty())
+    outputs.StageWith(plot_path, [&](const std::string& temp) { RenderGnuplot(PlotScript(summary), temp, 900, 600); });
+  outputs.Commit();
 
   if (json) {
     std::cout << summary.ToJson().dump(2) << "\n";

@@ -1,17 +1,19 @@
 // ofbverify: certify Theorem 1's sufficient condition (21) over a delay set (issue 3).
-// Exit status: 0 certified, 1 not certified, 2 bad input or solver failure.
+// Exit status: 0 certified, 1 not certified, 2 bad input or solver failure, 70 internal error.
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "ofbtune/error.h"
+#include "ofbtune_cli/exit_status.h"
 
 int main(int argc, char** argv) {
   using namespace ofbverify;
   CLI::App app{
       "ofbverify: certify Theorem 1's sufficient condition (21) of the delayed output-feedback controller over a "
-      "delay set (Ipopt certifier).\nExit status: 0 certified, 1 not certified, 2 bad input or solver failure."};
+      "delay set (Ipopt certifier).\nExit status: 0 certified, 1 not certified, 2 bad input or solver failure, 70 internal "
+      "error (a bug: please report it)."};
   app.require_subcommand(1);
 
   CheckArgs check;
@@ -56,16 +58,10 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitError;
   }
-  try {
+  return ofbtune::RunGuarded("ofbverify", [&]() -> int {
     if (c->parsed()) return RunCheck(check);
     if (m->parsed()) return RunMargin(margin);
     if (r->parsed()) return RunRegion(region);
-  } catch (const ofbtune::InputError& e) {
-    std::cerr << "ofbverify: error: " << e.what() << "\n";
     return kExitError;
-  } catch (const std::exception& e) {
-    std::cerr << "ofbverify: internal error: " << e.what() << "\n";
-    return kExitError;
-  }
-  return kExitError;
+  });
 }

@@ -52,18 +52,21 @@ int RunRegion(const RegionArgs& a) {
   options.phi1_s = a.delay_max_ms * 1e-3;
   options.phi2 = a.delay_rate_max;
   options.Validate();
-  // Check outputs before the work starts.
-  if (!a.csv_file.empty()) ofbtune::CheckWritable(a.csv_file);
+  // Outputs are checked before the work starts and written together after it (all or none).
+  ofbtune::OutputSet outputs;
+  outputs.Add(a.csv_file, "--csv");
   if (!a.plot_file.empty()) {
     Require(options.alpha.n >= 2 && options.k.n >= 2, "--plot needs a grid of at least 2 x 2 points");
     Require(ofbtune::GnuplotAvailable(), "--plot needs gnuplot, which is not installed (sudo apt-get install gnuplot-nox)");
-    ofbtune::CheckWritable(a.plot_file);
+    outputs.Add(a.plot_file, "--plot");
   }
   const ofbtune::RegionResult r = ofbtune::ComputeRegion(options);
-  if (!a.csv_file.empty()) ofbtune::WriteFileAtomically(a.csv_file, r.Csv());
+  if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());
   const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
                             " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);
-  if (!a.plot_file.empty()) WriteRegionPlot(r, title, a.plot_file);
+  if (!a.plot_file.empty())
+    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, title, temp); });
+  outputs.Commit();
 
   if (a.json) {
     nlohmann::json points = nlohmann::json::array();

@@ -76,7 +76,7 @@ void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& tit
   ofbtune::Require(region.alpha_n >= 2 && region.k_n >= 2,
                    "--plot needs a grid of at least 2 x 2 points (got " + std::to_string(region.alpha_n) + " x " +
                        std::to_string(region.k_n) + ")");
-  ofbtune::RunGnuplot(RegionPlotScript(region, title), png);
+  ofbtune::RenderGnuplot(RegionPlotScript(region, title), png);
 }
 
 }  // namespace ofbverify

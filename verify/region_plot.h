@@ -9,7 +9,7 @@ namespace ofbverify {
 
 /// The gnuplot script (data inline) for `region`; `title` goes on top. Needs >= 2 x 2 points.
 std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::string& title);
-/// Writes the PNG (atomically, via ofbtune::RunGnuplot). Throws InputError if gnuplot is missing
+/// Draws the PNG to `png` (a temp path of the command's OutputSet, via ofbtune::RenderGnuplot). Throws InputError if gnuplot is missing
 /// (naming the package gnuplot-nox) or fails, or the grid is smaller than 2 x 2.
 void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& title, const std::string& png);
 

@@ -1,10 +1,12 @@
 #include "ofbtune/certificate/region.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "ofbtune/error.h"
+#include "ofbtune/limits.h"
 
 namespace ofbtune {
 
@@ -28,13 +30,18 @@ void GridAxis::Validate(const std::string& flag) const {
 
 std::vector<double> GridAxis::Values() const {
   std::vector<double> v;
-  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : lo + (hi - lo) * i / (n - 1));
+  // lo + (hi - lo) t with t = i / (n - 1) in [0, 1]: (hi - lo) * i would overflow near 1e308.
+  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : std::min(hi, lo + (hi - lo) * (static_cast<double>(i) / (n - 1))));
   return v;
 }
 
 void RegionOptions::Validate() const {
   alpha.Validate("--alpha");
   k.Validate("--k");
+  const double points = static_cast<double>(alpha.n) * k.n;
+  Require(points <= Limits::kMaxGridPoints, "--alpha x --k = " + std::to_string(alpha.n) + " x " + std::to_string(k.n) +
+                                                " = " + FormatNumber(points) + " grid points, more than the limit of " +
+                                                Limits::Text(Limits::kMaxGridPoints));
   DelaySet::Box(phi1_s, phi2);  // phi1 >= 0, 0 <= phi2 < 1/3 (Assumption 3)
   Require(k3_fraction > 0.0 && k3_fraction < 0.5,
           "region options: k3_fraction = " + FormatNumber(k3_fraction) + " must be in (0, 0.5)");

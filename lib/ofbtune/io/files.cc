@@ -1,50 +1,150 @@
 #include "ofbtune/io/files.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "ofbtune/error.h"
+#include "ofbtune/limits.h"
 
 namespace ofbtune {
+namespace {
 
-void WriteFileAtomically(const std::string& path, const std::string& contents) {
-  std::string temp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("cannot write '" + path + "': " + std::strerror(errno));
-    out << contents;
-    out.flush();
-    if (!out) {
-      std::remove(temp.c_str());
-      throw InputError("cannot write '" + path + "': write failed");
-    }
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::string reason = std::strerror(errno);
+std::string MiB(std::size_t bytes) { return FormatNumber(static_cast<double>(bytes) / (1 << 20)) + " MiB"; }
+
+std::string TempPath(const std::string& path) {
+  static std::atomic<int> counter{0};
+  return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+}
+
+// Writes contents to a new file `temp`; on any failure removes it and throws naming `path`.
+void WriteNew(const std::string& temp, const std::string& path, const std::string& contents) {
+  std::FILE* f = std::fopen(temp.c_str(), "wbx");
+  if (!f) throw InputError("cannot write '" + path + "': " + std::strerror(errno));
+  bool ok = std::fwrite(contents.data(), 1, contents.size(), f) == contents.size();
+  ok = std::fflush(f) == 0 && ok;
+  int error = errno;
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) {
     std::remove(temp.c_str());
-    throw InputError("cannot write '" + path + "': " + reason);
+    throw InputError("cannot write '" + path + "': " + std::strerror(error ? error : EIO) + " (nothing written)");
   }
 }
 
-void CheckWritable(const std::string& path) {
-  std::string temp = path + ".tmp." + std::to_string(::getpid());
-  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError("cannot write output file '" + path + "': " + std::strerror(errno));
-  out.close();
-  std::remove(temp.c_str());
+}  // namespace
+
+void CheckInputFileSize(const std::string& path, const std::string& flag) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  const std::string what = (flag.empty() ? "" : flag + " ") + "'" + path + "'";
+  Require(!S_ISDIR(st.st_mode), "cannot read " + what + ": it is a directory, not a file");
+  Require(!S_ISREG(st.st_mode) || static_cast<std::size_t>(st.st_size) <= Limits::kMaxFileBytes,
+          "cannot read " + what + ": it is " + MiB(static_cast<std::size_t>(st.st_size)) +
+              ", larger than the limit of " + MiB(Limits::kMaxFileBytes) + " for an input file");
 }
 
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  CheckInputFileSize(path);
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError("cannot read '" + path + "': " + std::strerror(errno));
+  std::string text;
+  char buffer[1 << 16];
+  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, f)) > 0;) {
+    text.append(buffer, got);
+    if (text.size() > Limits::kMaxFileBytes) {  // a device or pipe that does not end
+      std::fclose(f);
+      throw InputError("cannot read '" + path + "': more than the limit of " + MiB(Limits::kMaxFileBytes) +
+                       " for an input file");
+    }
+  }
+  bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  Require(!failed, "cannot read '" + path + "': read error");
+  return text;
+}
+
+void CheckWritable(const std::string& path) {
+  Require(!path.empty(), "an output file path is empty");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    Require(!S_ISDIR(st.st_mode), "cannot write output file '" + path + "': it is a directory");
+    Require(S_ISREG(st.st_mode), "cannot write output file '" + path +
+                                     "': it is not a regular file (a device, pipe or socket); outputs are files "
+                                     "written whole and renamed into place");
+  }
+  const std::string temp = TempPath(path);
+  WriteNew(temp, path, "");
+  std::remove(temp.c_str());
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& contents) {
+  OutputSet set;
+  set.Add(path, "");
+  set.Stage(path, contents);
+  set.Commit();
+}
+
+OutputSet::~OutputSet() { Discard(); }
+
+void OutputSet::Add(const std::string& path, const std::string& flag) {
+  if (path.empty()) return;
+  for (const auto& e : entries_)
+    Require(e.path != path, "output file '" + path + "' is given to both " + e.flag + " and " + flag);
+  CheckWritable(path);
+  entries_.push_back({path, flag, TempPath(path), false});
+}
+
+OutputSet::Entry& OutputSet::Find(const std::string& path) {
+  for (auto& e : entries_)
+    if (e.path == path) return e;
+  throw std::logic_error("OutputSet: '" + path + "' was not added");
+}
+
+void OutputSet::Stage(const std::string& path, const std::string& contents) {
+  StageWith(path, [&](const std::string& temp) { WriteNew(temp, path, contents); });
+}
+
+void OutputSet::StageWith(const std::string& path, const std::function<void(const std::string&)>& write) {
+  Entry& e = Find(path);
+  if (e.staged) std::remove(e.temp.c_str());
+  e.staged = true;  // from here on the temp file is ours to remove
+  try {
+    write(e.temp);
+    struct stat st {};
+    Require(::stat(e.temp.c_str(), &st) == 0 && st.st_size > 0, "cannot write '" + path + "': nothing was produced");
+  } catch (...) {
+    Discard();
+    throw;
+  }
+}
+
+void OutputSet::Commit() {
+  std::string written, failed;
+  for (auto& e : entries_) {
+    if (!e.staged) continue;
+    if (std::rename(e.temp.c_str(), e.path.c_str()) == 0) {
+      written += (written.empty() ? "" : ", ") + e.path;
+      e.staged = false;
+    } else {
+      failed += (failed.empty() ? "" : ", ") + e.path + " (" + std::strerror(errno) + ")";
+    }
+  }
+  if (!failed.empty()) {
+    Discard();
+    throw InputError("cannot write " + failed + (written.empty() ? "" : "; written: " + written));
+  }
+}
+
+void OutputSet::Discard() {
+  for (auto& e : entries_)
+    if (e.staged) {
+      std::remove(e.temp.c_str());
+      e.staged = false;
+    }
 }
 
 }  // namespace ofbtune

@@ -14,6 +14,11 @@ constexpr double kPi = 3.14159265358979323846;
 // Extremes of a*sin(theta + phase) over theta in [0, theta_end]: endpoints and the critical
 // points theta = pi/2 - phase + m*pi that fall inside.
 void SineExtremes(double a, double phase, double theta_end, double* lo, double* hi) {
+  if (theta_end >= 2 * kPi) {  // a whole period: both extremes are reached (and theta += pi
+    *lo = -std::abs(a);        // below would not move at theta ~ 1e300)
+    *hi = std::abs(a);
+    return;
+  }
   double v0 = a * std::sin(phase), v1 = a * std::sin(theta_end + phase);
   *lo = std::min(v0, v1);
   *hi = std::max(v0, v1);
@@ -36,6 +41,10 @@ DelayProfile DelayProfile::Constant(double offset_s) {
 }
 
 DelayProfile DelayProfile::Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s) {
+  // A sinusoid without amplitude or frequency is the constant offset (design.md §4): one kind,
+  // so that every consumer (step rule, breakpoints, certificate sets) sees a constant.
+  if ((amplitude_s == 0.0 || frequency_rad_s == 0.0) && std::isfinite(amplitude_s) && std::isfinite(frequency_rad_s))
+    return Constant(offset_s);
   DelayProfile p;
   p.kind_ = Kind::kSinusoid;
   p.amplitude_s_ = amplitude_s;

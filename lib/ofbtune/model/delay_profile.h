@@ -13,7 +13,8 @@ class DelayProfile {
 
   /// tau(t) = offset_s.
   static DelayProfile Constant(double offset_s);
-  /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s.
+  /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s; a Constant(offset_s) when the
+  /// amplitude or the frequency is 0 (the profile is constant then).
   static DelayProfile Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s);
   /// Piecewise-linear through (times_s[i], delays_s[i]); held constant outside the table.
   /// times_s strictly increasing, at least one sample.

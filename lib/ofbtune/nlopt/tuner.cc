@@ -287,6 +287,10 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
   // Before, after and the long-run check in one batch (keeps every thread busy).
   std::vector<std::pair<std::optional<Gains>, double>> requests{{std::nullopt, 1.0}, {summary.gains, 1.0}};
   if (o.long_run_factor > 0.0) requests.push_back({summary.gains, o.long_run_factor});
+  if (callbacks.on_final_stage)
+    callbacks.on_final_stage("re-simulating the best gains and the start gains on " +
+                             std::to_string(problem.scenarios().size()) + " scenario(s)" +
+                             (o.long_run_factor > 0.0 ? ", with the long-run check" : ""));
   std::vector<CandidateEvaluation> finals = problem.EvaluateGainsBatch(requests, summary.threads);
   const CandidateEvaluation& before = finals[0];
   const CandidateEvaluation& after = finals[1];

@@ -19,6 +19,9 @@ struct TuningCallbacks {
   /// Issues the certificate of the final gains (the Ipopt certifier in `ofbtune tune`). Absent:
   /// no certificate (certified mode then ends in kCertificateNotConfirmed).
   std::function<CertificateRecord(const Gains& gains, const DelaySet& set)> certifier;
+  /// Called when the search is over and the final re-simulation of the best gains starts
+  /// (which is not interrupted by should_stop: its results are what gets reported).
+  std::function<void(const std::string& what)> on_final_stage;
 };
 
 /// Runs the search (start point, global stage, local polish), re-simulates the best gains and

@@ -10,6 +10,8 @@
 #include "ofbtune/simulation/detail/closed_loop.h"
 #include "ofbtune/simulation/detail/cvode_integrator.h"
 #include "ofbtune/error.h"
+#include "ofbtune/limits.h"
+#include "ofbtune/simulation/detail/run_monitor.h"
 #include "ofbtune/simulation/detail/rk4_integrator.h"
 #include "ofbtune/simulation/detail/run_recorder.h"
 
@@ -42,6 +44,7 @@ const char* ToString(SimulationStatus status) {
     case SimulationStatus::kCompleted: return "completed";
     case SimulationStatus::kDiverged: return "diverged";
     case SimulationStatus::kIntegratorFailed: return "integrator_failed";
+    case SimulationStatus::kInterrupted: return "interrupted";
   }
   return "unknown";
 }
@@ -55,10 +58,7 @@ double DefaultStep(const Scenario& s) {
   return h;
 }
 
-namespace {
-
-// The step the run uses, after checking an explicit one against the delay and stability rules.
-double ChooseStep(const Scenario& s) {
+double StepFor(const Scenario& s) {
   const bool rk4 = s.integrator.method == "rk4";
   double smallest = SmallestDelay(s);
   for (const auto& [name, d] : {std::pair<const char*, const DelayProfile*>{"delay.controller", &s.delay_controller},
@@ -78,7 +78,7 @@ double ChooseStep(const Scenario& s) {
               FormatNumber(smallest) + " s); t - tau(t) would fall inside the step being taken. Use step_s <= " +
               FormatNumber(smallest) + " (or 0 for the automatic step)");
   if (rk4)
-    Require(h * FastestRate(s) <= kStableRateProduct,
+    Require(StepStableAt(s, FastestRate(s)),
             s.source + ": integrator.step_s = " + FormatNumber(h) + " s is too long for RK4 at these gains (k + 3 alpha = " +
                 FormatNumber(FastestRate(s)) + " 1/s): need step_s * (k + 3 alpha) <= " + FormatNumber(kStableRateProduct) +
                 ", i.e. step_s <= " + FormatNumber(kStableRateProduct / FastestRate(s)) +
@@ -86,11 +86,47 @@ double ChooseStep(const Scenario& s) {
   return h;
 }
 
-}  // namespace
+bool StepStableAt(const Scenario& s, double fastest_rate) {
+  if (s.integrator.method != "rk4" || s.integrator.step_s <= 0.0) return true;
+  return s.integrator.step_s * fastest_rate <= kStableRateProduct;  // RK4 stability rule (README "The step rule")
+}
+
+void CheckRunSize(const Scenario& s, double step_s, const SimulationOptions& options) {
+  const std::string at = (s.source.empty() ? s.name : s.source) + ": ";
+  const double steps = s.duration_s / step_s;  // RK4: exact; CVODE: a lower bound (max step)
+  const double samples = s.duration_s * s.sample_rate_hz;
+  const std::string steps_text = "scenario.duration_s = " + FormatNumber(s.duration_s) + " s at a step of " +
+                                 FormatNumber(step_s) + " s (" + (s.integrator.step_s > 0.0 ? "integrator.step_s" : "automatic") +
+                                 ") needs " + FormatNumber(steps) + " integration steps";
+  const std::string samples_text = "scenario.duration_s x sample_rate_hz = " + FormatNumber(s.duration_s) + " s x " +
+                                   FormatNumber(s.sample_rate_hz) + " Hz = " + FormatNumber(samples) + " samples";
+  Require(steps <= Limits::kAbsurdCount, at + steps_text + ", beyond any run (even with --allow-long-runs: at most " +
+                                             Limits::Text(Limits::kAbsurdCount) + ")");
+  Require(samples <= Limits::kAbsurdCount, at + samples_text + ", beyond any run (even with --allow-long-runs: at most " +
+                                               Limits::Text(Limits::kAbsurdCount) + ")");
+  if (options.allow_long_runs) return;
+  const std::string lift = "; pass --allow-long-runs if you mean it";
+  Require(steps <= Limits::kMaxIntegrationSteps,
+          at + steps_text + ", more than the limit of " + Limits::Text(Limits::kMaxIntegrationSteps) + lift);
+  Require(samples <= Limits::kMaxSamples,
+          at + samples_text + ", more than the limit of " + Limits::Text(Limits::kMaxSamples) + lift);
+  if (!s.sensor.noise_std_rad.empty() || s.sensor.quantization_rad > 0.0) {
+    const double sensor = s.duration_s * s.sensor.rate_hz;
+    Require(sensor <= Limits::kMaxSamples,
+            at + "scenario.duration_s x sensor.rate_hz = " + FormatNumber(sensor) +
+                " sensor samples, more than the limit of " + Limits::Text(Limits::kMaxSamples) + lift);
+  }
+  if (options.record_series || options.record_state)
+    Require(samples <= Limits::kMaxSeriesRows,
+            at + "the recorded time series (--csv, --plot) would have " + FormatNumber(samples) +
+                " rows (duration_s x sample_rate_hz), more than the limit of " + Limits::Text(Limits::kMaxSeriesRows) +
+                lift);
+}
 
 SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options) {
   scenario.Validate();
-  const double step = ChooseStep(scenario);
+  const double step = StepFor(scenario);
+  CheckRunSize(scenario, step, options);
   SimulationSummary summary;
   summary.scenario = scenario.name;
   summary.method = scenario.integrator.method;
@@ -98,11 +134,14 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
   auto start = std::chrono::steady_clock::now();
   ClosedLoop loop(scenario);
   const double T = scenario.duration_s;
-  InputHistory history(loop.n(), static_cast<long>(T / std::max(step, 1e-5)) + 16);
+  // Room for every step up front (at most 1e7: a longer run grows the buffer as it goes).
+  InputHistory history(loop.n(), static_cast<long>(std::min(T / std::max(step, 1e-5), 1e7)) + 16);
   RunRecorder recorder(loop, scenario, options);
-  IntegrationResult r = scenario.integrator.method == "cvode"
-                            ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder)
-                            : IntegrateRk4(loop, T, step, history, recorder);
+  RunMonitor monitor(options, T);
+  IntegrationResult r =
+      scenario.integrator.method == "cvode"
+          ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder, monitor)
+          : IntegrateRk4(loop, T, step, history, recorder, monitor);
   recorder.Finish(&summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.status = r.status;
@@ -116,7 +155,10 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
 
 std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
                                              const SimulationOptions& options) {
-  for (const auto& s : scenarios) s.Validate();  // input errors surface on the caller's thread
+  for (const auto& s : scenarios) {  // input errors surface on the caller's thread, before any run
+    s.Validate();
+    CheckRunSize(s, StepFor(s), options);
+  }
   std::vector<SimulationSummary> results(scenarios.size());
   if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<int>(threads, static_cast<int>(scenarios.size()));

@@ -1,6 +1,8 @@
 #pragma once
 // The paper's closed loop (design.md §1), simulated with fixed-step RK4 or SUNDIALS CVODE, and
 // its figures of merit (design.md §2).
+#include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +25,7 @@ enum class SimulationStatus {
   kCompleted,         ///< ran to duration_s
   kDiverged,          ///< state non-finite or beyond divergence_bound (diverged_at_s is set)
   kIntegratorFailed,  ///< CVODE returned an error (message says which); figures are not valid
+  kInterrupted,       ///< SimulationOptions::cancel was set; figures are not valid
 };
 const char* ToString(SimulationStatus status);
 
@@ -54,6 +57,14 @@ struct SimulationSummary {
 struct SimulationOptions {
   bool record_series = false;  ///< keep every RMS sample as a TimeSeriesRow
   bool record_state = false;   ///< also keep the plant, observer, filter and U state in each row
+  /// Lift Limits::kMaxIntegrationSteps, kMaxSamples and kMaxSeriesRows (limits.h). Default
+  /// false: a run beyond them is refused before it starts (CheckRunSize).
+  bool allow_long_runs = false;
+  /// Polled every 1024 steps; once true, the run stops with status kInterrupted. Default none.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called about once a second of wall time during a run, with the simulated time reached and
+  /// the duration (from the thread running it). Default none.
+  std::function<void(double t_s, double duration_s)> progress;
 };
 
 /// The step the scenario gets when integrator.step_s = 0: no longer than the smallest delay
@@ -61,8 +72,24 @@ struct SimulationOptions {
 /// stable and accurate at the scenario's gains (rates grow like k + 3 alpha).
 double DefaultStep(const Scenario& scenario);
 
+/// The step a run of the scenario uses: DefaultStep, or the explicit integrator.step_s after
+/// checking it against the delay rule (<= the smallest delay) and, for RK4, the stability rule
+/// step * (k + 3 alpha) <= 1. Throws InputError naming the field, the value and the rule.
+double StepFor(const Scenario& scenario);
+
+/// True if the scenario's explicit RK4 step satisfies the stability rule at gains with
+/// k + 3 alpha = fastest_rate (always true for the automatic step and for CVODE).
+bool StepStableAt(const Scenario& scenario, double fastest_rate);
+
+/// Refuses a run that is too large to answer in reasonable time (limits.h): more than
+/// Limits::kMaxIntegrationSteps steps (duration / step), kMaxSamples RMS or sensor samples, or
+/// kMaxSeriesRows recorded rows, unless options.allow_long_runs. The message names the field, its
+/// value, the limit and --allow-long-runs. `step_s` is the step of the run (StepFor).
+void CheckRunSize(const Scenario& scenario, double step_s, const SimulationOptions& options);
+
 /// Runs one scenario. Never throws for numerical trouble (that is a status); throws InputError
-/// if the scenario is invalid (e.g. an explicit step that breaks the delay or stability rule).
+/// if the scenario is invalid (e.g. an explicit step that breaks the delay or stability rule) or
+/// too large (CheckRunSize).
 SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options = {});
 
 /// Runs independent scenarios on `threads` threads (0 = hardware concurrency). The results are

@@ -132,7 +132,8 @@ void TuningOptions::Validate() const {
   CheckNonNegative(max_time_s, "max_time_s");
   Require(std::isfinite(global_fraction) && global_fraction > 0.0 && global_fraction <= 1.0,
           "tuning option 'global_fraction' = " + FormatNumber(global_fraction) + ": must be in (0, 1]");
-  Require(population >= 0, "tuning option 'population' = " + std::to_string(population) + ": must be >= 0");
+  Require(population >= 0 && population <= 1000000, "tuning option 'population' = " + std::to_string(population) +
+                                                       ": must be in [0, 1e6] (NLopt allocates it up front)");
   Require(std::isfinite(local_step) && local_step > 0.0 && local_step <= 1.0,
           "tuning option 'local_step' = " + FormatNumber(local_step) + ": must be in (0, 1]");
   Require(threads >= 0, "tuning option 'threads' = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");

@@ -93,6 +93,10 @@ struct TuningOptions {
   /// whole set, to catch a slowly growing instability the search runs were too short to see
   /// (reported, and warned about; it does not change the gains). 0 = off. Default 2, >= 0.
   double long_run_factor = 2.0;
+  /// Lift the size limits of one run (limits.h: integration steps, samples); every run of the
+  /// set (search, final and long-run check, at the highest gains of the bounds) is checked
+  /// against them before the search starts. Default false.
+  bool allow_long_runs = false;
   /// Allow base scenario files whose plant parameters differ (same model and trajectory still
   /// required): robust tuning over a plant family. Default false: the files must agree.
   bool allow_plant_variants = false;
@@ -149,7 +153,7 @@ struct TuningOptions {
   /// when local_algorithm is "none").
   /// Default 0.6, in (0, 1]; 1 = no polish.
   double global_fraction = 0.6;
-  /// Population of the global stage (CRS2, ISRES, ESCH); 0 = NLopt's default. Default 0.
+  /// Population of the global stage (CRS2, ISRES, ESCH); 0 = NLopt's default. Default 0, <= 1e6.
   int population = 0;
   /// Relative initial step of the local polish, as a fraction of each log-range. Default 0.1.
   double local_step = 0.1;

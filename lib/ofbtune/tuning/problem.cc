@@ -201,6 +201,9 @@ TuningProblem::TuningProblem(std::vector<Scenario> base, const TuningOptions& op
     certificate_unavailable_ = e.what();
   }
 
+  simulation_options_.allow_long_runs = options_.allow_long_runs;
+  PlanRuns();
+
   auto add = [&](const std::string& name, const ParameterBounds& b) {
     names_.push_back(name);
     lower_.push_back(std::log(b.lower));
@@ -213,6 +216,51 @@ TuningProblem::TuningProblem(std::vector<Scenario> base, const TuningOptions& op
     add("ln gamma_v1", options_.gamma_v);
     add("ln gamma_v2", options_.gamma_v);
   }
+}
+
+void TuningProblem::PlanRuns() {
+  // The fastest closed-loop rate any candidate can have: k + 3 alpha at the upper bounds.
+  const double fastest = options_.k.upper + 3.0 * options_.alpha.upper;
+  std::vector<std::string> fixed;
+  for (auto& s : search_scenarios_)
+    if (!StepStableAt(s, fastest)) {
+      fixed.push_back("'" + s.name + "' (step_s = " + FormatNumber(s.integrator.step_s) + " s)");
+      s.integrator.step_s = 0.0;  // the automatic step, valid at every candidate
+    }
+  if (!fixed.empty()) {
+    std::string names;
+    for (size_t i = 0; i < fixed.size() && i < 3; ++i) names += (i ? ", " : "") + fixed[i];
+    if (fixed.size() > 3) names += " and " + std::to_string(fixed.size() - 3) + " more";
+    step_note_ = "the fixed RK4 step of " + names + " is too long for gains up to k + 3 alpha = " +
+                 FormatNumber(fastest) + " in the bounds (needs step_s * (k + 3 alpha) <= 1): the search simulates " +
+                 "every candidate with the automatic step; the final runs use the scenario's step where it is valid " +
+                 "at the tuned gains, the automatic step otherwise";
+  }
+  // Every run the tuner can start, checked now: the largest has the highest gains (shortest
+  // automatic step) and, for the long-run check, long_run_factor x the duration.
+  Gains highest = base_gains();
+  highest.alpha = options_.alpha.upper;
+  highest.k1 = options_.k.upper;
+  highest.k2 = highest.k3 = 0.0;
+  const double stretch = std::max(1.0, options_.long_run_factor);
+  for (const auto* set : {&scenarios_, &search_scenarios_})
+    for (const Scenario& s : *set) {
+      StepFor(WithGains(s, s.gains));  // the delay rule (and the "before" run)
+      Scenario longest = WithGains(s, highest);
+      if (set == &scenarios_) longest.duration_s *= stretch;
+      CheckRunSize(longest, longest.integrator.step_s > 0.0 ? longest.integrator.step_s : DefaultStep(longest),
+                   simulation_options_);
+    }
+}
+
+Scenario TuningProblem::WithGains(Scenario s, const Gains& gains) const {
+  s.gains = gains;
+  if (!StepStableAt(s, gains.k() + 3.0 * gains.alpha)) s.integrator.step_s = 0.0;  // see step_note()
+  return s;
+}
+
+std::vector<SimulationSummary> TuningProblem::Run(const std::vector<Scenario>& runs, int threads) const {
+  return SimulateBatch(runs, threads, simulation_options_);
 }
 
 std::vector<double> TuningProblem::StartPoint() const {
@@ -317,8 +365,8 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
   e.margin = SafeMargin(bm);
   e.certifiable = e.margin >= options_.min_margin;
   const auto& set = full ? scenarios_ : search_scenarios_;
-  std::vector<Scenario> runs = set;
-  for (auto& s : runs) s.gains = e.gains;
+  std::vector<Scenario> runs;
+  for (const auto& s : set) runs.push_back(WithGains(s, e.gains));
   if (!full && options_.aggregation == Aggregation::kWorst && options_.divergence_probe_fraction > 0.0) {
     // Divergence probe: the first part of every run, on the full run's time grid.
     std::vector<Scenario> probe = runs;
@@ -333,7 +381,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
       s.duration_s = m * h;
     }
     if (usable) {
-      std::vector<SimulationSummary> probed = SimulateBatch(probe, threads);
+      std::vector<SimulationSummary> probed = Run(probe, threads);
       bool diverged = false;
       for (const auto& r : probed) diverged = diverged || r.status != SimulationStatus::kCompleted;
       if (diverged) {
@@ -344,7 +392,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
       }
     }
   }
-  e.runs = SimulateBatch(runs, threads);
+  e.runs = Run(runs, threads);
   return Aggregate(std::move(e), set);
 }
 
@@ -353,12 +401,12 @@ CandidateEvaluation TuningProblem::EvaluateGains(const Gains& gains, int threads
   e.gains = gains;
   e.margin = MarginOf(gains);
   e.certifiable = e.margin >= options_.min_margin;
-  std::vector<Scenario> runs = scenarios_;
-  for (auto& s : runs) {
-    s.gains = gains;
-    s.duration_s *= duration_factor;
+  std::vector<Scenario> runs;
+  for (const auto& s : scenarios_) {
+    runs.push_back(WithGains(s, gains));
+    runs.back().duration_s *= duration_factor;
   }
-  e.runs = SimulateBatch(runs, threads);
+  e.runs = Run(runs, threads);
   return Aggregate(std::move(e), runs);
 }
 
@@ -372,13 +420,13 @@ std::vector<CandidateEvaluation> TuningProblem::EvaluateGainsBatch(
   std::vector<std::vector<Scenario>> sets(requests.size());
   for (size_t r : order) {
     for (Scenario s : scenarios_) {
-      if (requests[r].first) s.gains = *requests[r].first;
+      s = WithGains(s, requests[r].first.value_or(s.gains));
       s.duration_s *= requests[r].second;
       sets[r].push_back(s);
       all.push_back(s);
     }
   }
-  std::vector<SimulationSummary> runs = SimulateBatch(all, threads);
+  std::vector<SimulationSummary> runs = Run(all, threads);
   std::vector<CandidateEvaluation> out(requests.size());
   size_t at = 0;
   for (size_t r : order) {

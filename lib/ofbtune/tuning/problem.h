@@ -99,6 +99,11 @@ class TuningProblem {
   const std::vector<Scenario>& scenarios() const { return scenarios_; }
   const std::vector<Scenario>& search_scenarios() const { return search_scenarios_; }
   const DelaySet& delay_set() const { return delay_set_; }
+  /// Empty unless a scenario fixes an RK4 step that is too long for some gains in the bounds
+  /// (step * (k + 3 alpha) > 1): then the search simulates every candidate with the automatic
+  /// step, and the final runs use the scenario's step where it is valid at the tuned gains. The
+  /// sentence says so (decided before the search, shown in its first lines).
+  const std::string& step_note() const { return step_note_; }
   /// Empty when condition (21) can be evaluated over the delay set; otherwise why not (e.g. the
   /// delay's rate breaks Assumption 3). Only possible without --certify (then it is an error);
   /// the gains get an even split and the base omega, psi, and no certificate is issued.
@@ -138,6 +143,12 @@ class TuningProblem {
 
  private:
   CandidateEvaluation Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const;
+  /// Decides the step of the search runs and checks every run against the limits (limits.h)
+  /// at the highest gains of the bounds; sets step_note_. Throws InputError.
+  void PlanRuns();
+  /// `s` with `gains`, on the automatic step if its explicit RK4 step is unstable at them.
+  Scenario WithGains(Scenario s, const Gains& gains) const;
+  std::vector<SimulationSummary> Run(const std::vector<Scenario>& runs, int threads) const;
 
   TuningOptions options_;
   std::vector<Scenario> base_;
@@ -148,6 +159,8 @@ class TuningProblem {
 
   DelaySet delay_set_;
   std::string certificate_unavailable_;
+  std::string step_note_;
+  SimulationOptions simulation_options_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;
 };

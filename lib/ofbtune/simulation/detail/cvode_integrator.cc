@@ -98,7 +98,7 @@ std::vector<double> Breakpoints(const ClosedLoop& loop, double T) {
 }
 
 IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, double rtol, double atol,
-                                 InputHistory& history, RunRecorder& recorder) {
+                                 InputHistory& history, RunRecorder& recorder, RunMonitor& monitor) {
   IntegrationResult result;
   const int m = loop.state_size();
   thread_local std::unique_ptr<CvodeWorkspace> workspace;
@@ -178,6 +178,12 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
       // Restart at a breakpoint so that no multistep history straddles the discontinuity.
       CVodeReInit(ws.memory, t, ws.y);
       CVodeSetStopTime(ws.memory, stops[++next_stop]);
+    }
+    if (monitor.ShouldStop(t)) {
+      result.status = SimulationStatus::kInterrupted;
+      result.message = "interrupted at t = " + std::to_string(t) + " s";
+      result.rhs_evaluations = data.evaluations;
+      return result;
     }
     if (result.steps > step_limit) return fail("step budget (" + std::to_string(step_limit) + " steps)", -1);
   }

@@ -7,12 +7,13 @@
 // One CVODE instance (and SUNContext) per thread, created once and reused with CVodeReInit.
 #include "ofbtune/simulation/detail/closed_loop.h"
 #include "ofbtune/simulation/detail/integration_result.h"
+#include "ofbtune/simulation/detail/run_monitor.h"
 #include "ofbtune/simulation/detail/run_recorder.h"
 
 namespace ofbtune {
 
 IntegrationResult IntegrateCvode(ClosedLoop& loop, double duration_s, double max_step_s, double rtol, double atol,
-                                 InputHistory& history, RunRecorder& recorder);
+                                 InputHistory& history, RunRecorder& recorder, RunMonitor& monitor);
 
 /// The breakpoints of a run: times in (0, duration) where the delayed inputs or the sensor can
 /// be non-smooth (sorted, unique).

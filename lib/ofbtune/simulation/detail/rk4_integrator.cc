@@ -6,7 +6,7 @@
 namespace ofbtune {
 
 IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_s, InputHistory& history,
-                               RunRecorder& recorder) {
+                               RunRecorder& recorder, RunMonitor& monitor) {
   IntegrationResult result;
   const int m = loop.state_size();
   const int dense = loop.U_at() + loop.n();  // q, qd, xhat, xhatdot, p, nu, U: what samples read
@@ -62,6 +62,11 @@ IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_
     }
     std::swap(y, y_new);
     std::swap(k1, k4);
+    if (monitor.ShouldStop(t_end)) {
+      result.status = SimulationStatus::kInterrupted;
+      result.message = "interrupted at t = " + std::to_string(t_end) + " s";
+      return result;
+    }
   }
   return result;
 }

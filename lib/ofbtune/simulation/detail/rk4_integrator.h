@@ -5,11 +5,12 @@
 // delay, so t - tau(t) of every stage lies in the stored history.
 #include "ofbtune/simulation/detail/closed_loop.h"
 #include "ofbtune/simulation/detail/integration_result.h"
+#include "ofbtune/simulation/detail/run_monitor.h"
 #include "ofbtune/simulation/detail/run_recorder.h"
 
 namespace ofbtune {
 
 IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_s, InputHistory& history,
-                               RunRecorder& recorder);
+                               RunRecorder& recorder, RunMonitor& monitor);
 
 }  // namespace ofbtune

@@ -1,5 +1,6 @@
 #include "ofbtune/simulation/detail/run_recorder.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ofbtune {
@@ -7,7 +8,7 @@ namespace ofbtune {
 RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, const SimulationOptions& options)
     : loop_(loop), rate_(s.sample_rate_hz), count_(static_cast<long>(std::floor(s.duration_s * s.sample_rate_hz + 1e-9))),
       record_(options.record_series || options.record_state), record_state_(options.record_state), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_) {
-  if (record_) series_.reserve(count_);
+  if (record_) series_.reserve(std::min(count_, 1000000L));  // a longer series grows as it goes
 }
 
 void RunRecorder::Record(const double* y, const InputHistory& history) {
