@@ -326,7 +326,7 @@ int RunTune(int argc, char** argv) {
     if (!output.empty()) outputs.Stage(output, summary.GainsFileJson().dump(2) + "\n");
     if (!toml_path.empty()) outputs.Stage(toml_path, GainsToToml(summary.gains));
   }
-  if (!history_path.empty()) outputs.Stage(history_path, summary.HistoryCsv(problem.parameter_names()));
+  if (!history_path.empty() && !summary.history.empty()) outputs.Stage(history_path, summary.HistoryCsv(problem.parameter_names()));
   if (!plot_path.empty() && !summary.history.empty())
     outputs.StageWith(plot_path, [&](const std::string& temp) { RenderGnuplot(PlotScript(summary), temp, 900, 600); });
   outputs.Commit();

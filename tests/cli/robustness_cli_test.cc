@@ -225,7 +225,7 @@ TEST_CASE("region near 1e308: every grid value is finite (no 'alpha = inf')", "[
   CHECK(j["points"].back()["alpha"].get<double>() == 1.7e308);
 }
 
-TEST_CASE("--plot with --json: gnuplot's messages never reach stdout", "[cli][robust][plot]") {
+TEST_CASE("plots with JSON output: gnuplot's messages never reach stdout", "[cli][robust][plot]") {
   if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return;
   // A gnuplot that warns on stderr (and on stdout), then draws with the real one.
   const std::string bin = ScratchPath("noisy-gnuplot");

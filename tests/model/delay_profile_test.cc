@@ -53,3 +53,17 @@ TEST_CASE("Table II mismatch scales magnitude and offset", "[delay]") {
   CHECK(d.offset_s() == Approx(11e-3));
   CHECK(d.frequency_rad_s() == Approx(0.1));
 }
+
+TEST_CASE("a sinusoid without amplitude or frequency is a constant; huge frequencies answer at once", "[delay]") {
+  for (const auto& p : {ofbtune::DelayProfile::Sinusoid(0.0, 1e300, 0.01), ofbtune::DelayProfile::Sinusoid(0.002, 0.0, 0.01)}) {
+    CHECK(p.kind() == ofbtune::DelayProfile::Kind::kConstant);
+    CHECK(p.Value(3.0) == 0.01);
+    CHECK(p.MaxAbsRate(20.0) == 0.0);
+  }
+  // 1e300 rad/s over 20 s: a whole period many times over, so the extremes are +-amplitude (the
+  // loop over the critical points never ended here).
+  const auto fast = ofbtune::DelayProfile::Sinusoid(0.002, 1e300, 0.01);
+  CHECK(fast.MinValue(20.0) == Approx(0.008));
+  CHECK(fast.MaxValue(20.0) == Approx(0.012));
+  CHECK(fast.MaxAbsRate(20.0) == Approx(2e297));
+}

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include "ofbtune/error.h"
@@ -254,4 +256,54 @@ TEST_CASE("explicit steps that break the delay or stability rule are refused", "
   CHECK_THROWS_WITH(Simulate(s), Catch::Contains("too long for RK4"));
   s.integrator.step_s = 0.0;  // automatic: fine
   CHECK(Simulate(s).step_s * (s.gains.k() + 3 * s.gains.alpha) <= 0.5 + 1e-12);
+}
+
+TEST_CASE("run size limits are checked before a run; the cancel flag stops a run, progress reports", "[simulator][limits]") {
+  Scenario s = PaperScenario();
+  s.duration_s = 1e9;
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("integration steps") && Catch::Contains("--allow-long-runs"));
+  s.duration_s = 20.0;
+  s.sample_rate_hz = 1e7;  // 2e8 samples
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("sample_rate_hz") && Catch::Contains("1e+08"));
+  s.sample_rate_hz = 1e6;  // 2e7 samples: fine, but not as a recorded series
+  SimulationOptions record;
+  record.record_series = true;
+  CHECK_THROWS_WITH(Simulate(s, record), Catch::Contains("recorded time series"));
+  CHECK_THROWS_WITH(SimulateBatch({PaperScenario(), s}, 2, record), Catch::Contains("recorded time series"));
+
+  for (const char* method : {"rk4", "cvode"}) {
+    INFO(method);
+    Scenario run = PaperScenario();
+    run.integrator.method = method;
+    run.duration_s = 1e5;  // minutes of work; stopped at once
+    SimulationOptions options;
+    std::atomic<bool> cancel{true};
+    options.cancel = &cancel;
+    auto start = std::chrono::steady_clock::now();
+    SimulationSummary r = Simulate(run, options);
+    CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 1.0);
+    CHECK(r.status == SimulationStatus::kInterrupted);
+    CHECK(std::string(ToString(r.status)) == "interrupted");
+    CHECK(r.steps <= 1024);
+  }
+  Scenario run = PaperScenario();
+  run.duration_s = 1e5;  // minutes of work: the first progress report (after ~1 s) stops it
+  SimulationOptions options;
+  std::atomic<bool> cancel{false};
+  options.cancel = &cancel;
+  int reports = 0;
+  options.progress = [&](double t, double T) {
+    ++reports;
+    CHECK(t > 0.0);
+    CHECK(t < T);
+    CHECK(T == 1e5);
+    cancel.store(true);
+  };
+  auto start = std::chrono::steady_clock::now();
+  SimulationSummary r = Simulate(run, options);
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(reports == 1);
+  CHECK(r.status == SimulationStatus::kInterrupted);
+  CHECK(wall >= 1.0);
+  CHECK(wall < 5.0);
 }

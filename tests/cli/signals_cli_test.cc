@@ -1,0 +1,163 @@
+// Ctrl-C (SIGINT) and SIGTERM on the long-running commands (README "Reliability"): `simulate`
+// stops and writes nothing; `tune` keeps the best gains so far, marked interrupted, whenever the
+// first signal comes after the first evaluation (also during the final re-simulation), and
+// nothing before it. Also: a tune over a scenario with a fixed RK4 step decides the step first.
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "../cli_util.h"
+#include "../test_util.h"
+
+using namespace ofbtune::testing;
+
+namespace {
+
+struct Child {
+  pid_t pid = -1;
+  std::string out, err;  ///< paths of its stdout and stderr
+};
+
+Child Spawn(const std::vector<std::string>& args, const std::string& name) {
+  Child c{-1, ScratchPath(name + ".out"), ScratchPath(name + ".err")};
+  std::remove(c.out.c_str());
+  std::remove(c.err.c_str());
+  c.pid = ::fork();
+  REQUIRE(c.pid >= 0);
+  if (c.pid == 0) {
+    std::freopen(c.out.c_str(), "w", stdout);
+    std::freopen(c.err.c_str(), "w", stderr);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(99);
+  }
+  return c;
+}
+
+/// Waits (up to 60 s, however loaded the machine) until the child's stderr contains `text`.
+void WaitFor(const Child& c, const std::string& text) {
+  for (int i = 0; i < 1200 && Slurp(c.err).find(text) == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  REQUIRE_THAT(Slurp(c.err), Catch::Contains(text));
+}
+
+int ExitStatus(const Child& c) {
+  int raw = 0;
+  ::waitpid(c.pid, &raw, 0);
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string Row2(const std::string& name, double duration_s, const std::string& extra = "") {
+  return WriteScratch(name + ".toml", Replace(ScenarioText(), "duration_s = 20.0", "duration_s = " + std::to_string(duration_s)) + extra);
+}
+
+}  // namespace
+
+TEST_CASE("simulate: a long accepted run shows progress; SIGINT or SIGTERM stop it, nothing is written", "[cli][signals]") {
+  // 1.6e7 steps: accepted, minutes of work; sampled at 1 Hz so that the recorded series stays small.
+  const std::string scenario =
+      WriteScratch("long-sim.toml", Replace(Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 1e5"),
+                                            "sample_rate_hz = 1000.0", "sample_rate_hz = 1.0"));
+  const std::string csv = ScratchPath("long-sim.csv");
+  for (int signal : {SIGINT, SIGTERM}) {
+    INFO("signal " << signal);
+    std::remove(csv.c_str());
+    Child c = Spawn({BinaryPath("ofbtune"), "simulate", scenario, "--json", "--csv", csv}, "long-sim");
+    WaitFor(c, "simulate: t = ");  // progress on stderr, about once a second
+    ::kill(c.pid, signal);
+    CHECK(ExitStatus(c) == 130);
+    CHECK_FALSE(Exists(csv));
+    nlohmann::json j = nlohmann::json::parse(Slurp(c.out));
+    CHECK(j["status"] == "interrupted");
+    CHECK(j["rms_tracking_deg"].is_null());
+    CHECK_THAT(Slurp(c.err), Catch::Contains("interrupted; no output file written"));
+  }
+}
+
+TEST_CASE("tune: SIGTERM behaves like the first Ctrl-C (best gains written, marked interrupted)", "[cli][signals][tune]") {
+  const std::string scenario = Row2("tune-term", 2.0);
+  const std::string gains = ScratchPath("tune-term.json");
+  std::remove(gains.c_str());
+  Child c = Spawn({BinaryPath("ofbtune"), "tune", scenario, "--evaluations", "100000", "--threads", "1", "-o", gains},
+                  "tune-term");
+  WaitFor(c, "evaluations (start)");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(c.pid, SIGTERM);
+  CHECK(ExitStatus(c) == 130);
+  REQUIRE(Exists(gains));
+  nlohmann::json j = nlohmann::json::parse(Slurp(gains));
+  CHECK(j["metadata"]["interrupted"] == true);
+  CHECK(j["metadata"]["evaluations"].get<int>() >= 1);
+}
+
+TEST_CASE("tune: Ctrl-C before the first evaluation exits 130 and writes nothing", "[cli][signals][tune]") {
+  // The scenario comes through a pipe that stays empty until the signal has arrived: the
+  // signal lands while tune reads its input, deterministically before any evaluation.
+  const std::string fifo = ScratchPath("tune-fifo.toml");
+  std::remove(fifo.c_str());
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  const std::string gains = ScratchPath("tune-early.json"), history = ScratchPath("tune-early.csv");
+  std::remove(gains.c_str());
+  std::remove(history.c_str());
+  Child c = Spawn({BinaryPath("ofbtune"), "tune", fifo, "--evaluations", "5", "-o", gains, "--history", history},
+                  "tune-early");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // tune blocks opening the pipe
+  ::kill(c.pid, SIGINT);
+  std::ofstream(fifo) << Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 0.5");
+  CHECK(ExitStatus(c) == 130);
+  CHECK_FALSE(Exists(gains));
+  CHECK_FALSE(Exists(history));
+  CHECK_THAT(Slurp(c.out), Catch::Contains("interrupted before the first evaluation"));
+}
+
+TEST_CASE("tune: Ctrl-C during the final re-simulation: it finishes, the gains are written marked interrupted",
+          "[cli][signals][tune]") {
+  const std::string scenario = Row2("tune-final", 1.0);
+  const std::string gains = ScratchPath("tune-final.json");
+  std::remove(gains.c_str());
+  // Two evaluations of 1 s runs at low gains (steps >= 6 ms), then a long-run check of 1000 x 1 s
+  // on 4 scenarios (a second or two).
+  Child c = Spawn({BinaryPath("ofbtune"), "tune", scenario, "--evaluations", "2", "--mismatch", "0.3", "--alpha", "5:10",
+                   "--k", "20:50", "--long-run-factor", "1000", "-o", gains},
+                  "tune-final");
+  WaitFor(c, "re-simulating the best gains");
+  ::kill(c.pid, SIGINT);
+  CHECK(ExitStatus(c) == 130);
+  REQUIRE(Exists(gains));
+  nlohmann::json j = nlohmann::json::parse(Slurp(gains));
+  CHECK(j["metadata"]["interrupted"] == true);
+  CHECK(j["metadata"]["evaluations"] == 2);
+  CHECK(j["metadata"]["scenarios"].size() == 4);  // the re-simulation finished
+  CHECK_THAT(Slurp(c.out), Catch::Contains("interrupted during the final re-simulation"));
+}
+
+TEST_CASE("tune: a fixed RK4 step too long for the bounds is decided before the search, not in its middle",
+          "[cli][tune]") {
+  // step_s = 1 ms is valid at the scenario's gains (k + 3 alpha = 80) but not at k + 3 alpha > 1000.
+  const std::string scenario =
+      WriteScratch("fixed-step.toml", Replace(Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 1.0"),
+                                              "method = \"rk4\"", "method = \"rk4\"\nstep_s = 0.001"));
+  CommandResult r = RunCommand(BinaryPath("ofbtune") + " tune " + scenario +
+                               " --json --evaluations 12 --long-run-factor 0 --alpha 50:200 --k 1000:2000");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("note: the fixed RK4 step of 'table1-row2' (step_s = 0.001 s) is too long"));
+  CHECK(r.err.find("note:") < r.err.find("evaluations (start)"));  // said before the search
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["evaluations"] == 12);
+  // Bounds the fixed step can honour: no note, the step is used throughout.
+  CommandResult fine = RunCommand(BinaryPath("ofbtune") + " tune " + scenario +
+                                  " --json --evaluations 3 --long-run-factor 0 --alpha 1:20 --k 5:500");
+  CHECK(fine.status == 0);
+  CHECK(fine.err.find("note: the fixed RK4 step") == std::string::npos);
+}

@@ -1,0 +1,123 @@
+// io/files.h: input size limits, refusing non-files as outputs, and OutputSet's all-or-none.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/limits.h"
+
+using namespace ofbtune;
+
+namespace {
+
+std::string Scratch() {
+  static const std::string dir = [] {
+    char pattern[] = "/tmp/ofbtune-files-XXXXXX";
+    std::string d = ::mkdtemp(pattern);
+    static std::string remove = "rm -rf " + d;
+    std::atexit([] { (void)std::system(remove.c_str()); });
+    return d;
+  }();
+  return dir;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+int FilesIn(const std::string& dir) {
+  int n = 0;
+  std::FILE* p = ::popen(("ls -A " + dir + " | wc -l").c_str(), "r");
+  if (std::fscanf(p, "%d", &n) != 1) n = -1;
+  ::pclose(p);
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("ReadFile refuses directories, files over the size limit and endless devices", "[io][files]") {
+  const std::string big = Scratch() + "/big.toml";
+  int fd = ::open(big.c_str(), O_CREAT | O_TRUNC | O_WRONLY, 0644);
+  REQUIRE(fd >= 0);
+  REQUIRE(::ftruncate(fd, static_cast<off_t>(Limits::kMaxFileBytes) + 1) == 0);
+  ::close(fd);
+  CHECK_THAT(ErrorOf([&] { ReadFile(big); }), Catch::Contains("big.toml") && Catch::Contains("16 MiB"));
+  CHECK_THAT(ErrorOf([&] { CheckInputFileSize(big, "--config"); }), Catch::Contains("--config"));
+  CHECK_THAT(ErrorOf([&] { ReadFile(Scratch()); }), Catch::Contains("directory"));
+  CHECK_THAT(ErrorOf([&] { ReadFile("/dev/zero"); }), Catch::Contains("/dev/zero") && Catch::Contains("16 MiB"));
+  CHECK_THAT(ErrorOf([&] { ReadFile(Scratch() + "/missing"); }), Catch::Contains("cannot read"));
+  const std::string small = Scratch() + "/small.txt";
+  std::ofstream(small) << "abc";
+  CHECK(ReadFile(small) == "abc");
+}
+
+TEST_CASE("outputs must be regular files: /dev/full and directories are refused, untouched", "[io][files]") {
+  struct stat before {};
+  REQUIRE(::stat("/dev/full", &before) == 0);
+  CHECK_THAT(ErrorOf([] { WriteFileAtomically("/dev/full", "x"); }), Catch::Contains("not a regular file"));
+  CHECK_THAT(ErrorOf([] { CheckWritable("/dev/full"); }), Catch::Contains("/dev/full"));
+  struct stat after {};
+  REQUIRE(::stat("/dev/full", &after) == 0);
+  CHECK(S_ISCHR(after.st_mode));  // still the device: no temp file was renamed over it
+  CHECK(after.st_rdev == before.st_rdev);
+  CHECK_THAT(ErrorOf([] { WriteFileAtomically(Scratch(), "x"); }), Catch::Contains("directory"));
+  CHECK_THAT(ErrorOf([] { WriteFileAtomically("/proc/ofbtune-test", "x"); }), Catch::Contains("/proc/ofbtune-test"));
+}
+
+TEST_CASE("OutputSet: a write failure in any output leaves none of them written", "[io][files]") {
+  const std::string dir = Scratch() + "/set";
+  ::mkdir(dir.c_str(), 0755);
+  const std::string a = dir + "/a.json", b_dir = dir + "/sub", b = b_dir + "/b.csv";
+  ::mkdir(b_dir.c_str(), 0755);
+  std::ofstream(a) << "old a";
+  {
+    OutputSet set;
+    set.Add(a, "-o");
+    set.Add(b, "--history");
+    CHECK_THAT(ErrorOf([&] { set.Add(a, "--toml"); }), Catch::Contains("-o") && Catch::Contains("--toml"));
+    set.Stage(a, "new a");
+    REQUIRE(::rmdir(b_dir.c_str()) == 0);  // the fault: b's folder vanishes during the run
+    CHECK_THAT(ErrorOf([&] { set.Stage(b, "b"); }), Catch::Contains("b.csv"));
+    set.Commit();  // nothing staged any more: a keeps its old contents
+  }
+  std::ifstream in(a);
+  std::stringstream s;
+  s << in.rdbuf();
+  CHECK(s.str() == "old a");
+  CHECK(FilesIn(dir) == 1);  // no temp file left behind
+  {
+    OutputSet set;
+    set.Add(a, "-o");
+    set.Stage(a, "new a");
+  }  // destroyed without Commit: nothing written
+  CHECK(FilesIn(dir) == 1);
+  {
+    OutputSet set;
+    set.Add(a, "-o");
+    set.StageWith(a, [](const std::string& temp) { std::ofstream(temp) << "via writer"; });
+    set.Commit();
+  }
+  std::ifstream again(a);
+  std::stringstream t;
+  t << again.rdbuf();
+  CHECK(t.str() == "via writer");
+  CHECK(FilesIn(dir) == 1);
+  CHECK_FALSE(Exists(b));
+}
