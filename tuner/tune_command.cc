@@ -297,7 +297,8 @@ int RunTune(int argc, char** argv) {
   progress.Note(std::to_string(problem.scenarios().size()) + " scenario(s), " + std::to_string(problem.dimension()) +
                 "-dimensional search, budget " + std::to_string(o.max_evaluations) + " evaluations" +
                 (o.certify ? ", certified mode" : ""));
-  if (!problem.step_note().empty()) progress.Note("note: " + problem.step_note());
+  // Decided before the search and said in its first lines (even with -q: it is not progress).
+  if (!problem.step_note().empty()) std::fprintf(stderr, "tune: note: %s\n", problem.step_note().c_str());
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
   callbacks.should_stop = [] { return Interrupted(); };

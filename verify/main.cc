@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ofbverify: certify Theorem 1's sufficient condition (21) of the delayed output-feedback controller over a "
       "delay set (Ipopt certifier).\nExit status: 0 certified, 1 not certified, 2 bad input or solver failure, 70 internal "
-      "error (a bug: please report it)."};
+      "error (a bug: please report it), 130 interrupted (region: Ctrl-C / SIGTERM, nothing written)."};
   app.require_subcommand(1);
 
   CheckArgs check;

@@ -1,4 +1,5 @@
 // ofbverify region: the map of (alpha, k) the theorem can certify for a delay box.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -7,7 +8,9 @@
 #include "ofbtune/io/files.h"
 #include "ofbtune/certificate/region.h"
 #include "ofbtune/error.h"
+#include "ofbtune_cli/exit_status.h"
 #include "ofbtune_cli/gnuplot.h"
+#include "ofbtune_cli/interrupt.h"
 #include "region_plot.h"
 
 namespace ofbverify {
@@ -60,7 +63,23 @@ int RunRegion(const RegionArgs& a) {
     Require(ofbtune::GnuplotAvailable(), "--plot needs gnuplot, which is not installed (sudo apt-get install gnuplot-nox)");
     outputs.Add(a.plot_file, "--plot");
   }
-  const ofbtune::RegionResult r = ofbtune::ComputeRegion(options);
+  // A large grid (up to Limits::kMaxGridPoints, ~10 s) reports progress on stderr about once a
+  // second and stops on Ctrl-C / SIGTERM (exit 130, nothing written).
+  ofbtune::InterruptGuard interrupt_guard;
+  auto last_report = std::chrono::steady_clock::now();
+  const ofbtune::RegionResult r = ofbtune::ComputeRegion(options, [&](long done, long total) {
+    if (ofbtune::Interrupted()) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_report >= std::chrono::seconds(1)) {
+      last_report = now;
+      std::fprintf(stderr, "region: %ld of %ld grid points (%.0f %%), Ctrl-C stops\n", done, total, 100.0 * done / total);
+    }
+    return true;
+  });
+  if (!r.complete || ofbtune::Interrupted()) {
+    std::cerr << "ofbverify region: interrupted after " << r.points.size() << " grid points; nothing written\n";
+    return ofbtune::kExitInterrupted;
+  }
   if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());
   const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
                             " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);

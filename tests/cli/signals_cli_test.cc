@@ -161,3 +161,16 @@ TEST_CASE("tune: a fixed RK4 step too long for the bounds is decided before the 
   CHECK(fine.status == 0);
   CHECK(fine.err.find("note: the fixed RK4 step") == std::string::npos);
 }
+
+TEST_CASE("ofbverify region: a large grid shows progress; Ctrl-C stops it, nothing is written", "[cli][signals][verify]") {
+  const std::string csv = ScratchPath("region-interrupted.csv");
+  std::remove(csv.c_str());
+  Child c = Spawn({BinaryPath("ofbverify"), "region", "--delay-max-ms", "12", "--delay-rate-max", "2e-4", "--alpha",
+                   "0.5:10:1000", "--k", "10:400:1000", "--csv", csv},
+                  "region-interrupted");
+  WaitFor(c, "region: ");  // 1e6 points: several seconds, progress about once a second
+  ::kill(c.pid, SIGINT);
+  CHECK(ExitStatus(c) == 130);
+  CHECK_FALSE(Exists(csv));
+  CHECK_THAT(Slurp(c.err), Catch::Contains("interrupted after"));
+}

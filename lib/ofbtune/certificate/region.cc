@@ -66,18 +66,25 @@ RegionPoint BestSplit(double alpha, double k, const DelaySet& set, double k3_fra
   return p;
 }
 
-RegionResult ComputeRegion(const RegionOptions& options) {
+RegionResult ComputeRegion(const RegionOptions& options, const RegionProgress& progress) {
   options.Validate();
   const DelaySet set = DelaySet::Box(options.phi1_s, options.phi2);
   RegionResult out;
   out.alpha_n = options.alpha.n;
   out.k_n = options.k.n;
+  const long total = static_cast<long>(options.alpha.n) * options.k.n;
+  const std::vector<double> alphas = options.alpha.Values();
   for (double k : options.k.Values())
-    for (double alpha : options.alpha.Values()) {
+    for (double alpha : alphas) {
       RegionPoint p = BestSplit(alpha, k, set, options.k3_fraction, options.certificate);
       out.certified_count += p.certified;
       if (out.points.empty() || p.margin > out.best.margin) out.best = p;
       out.points.push_back(p);
+      const long done = static_cast<long>(out.points.size());
+      if (progress && done % 4096 == 0 && done < total && !progress(done, total)) {
+        out.complete = false;
+        return out;
+      }
     }
   return out;
 }

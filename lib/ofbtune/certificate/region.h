@@ -5,6 +5,7 @@
 // of k (it must stay > 0: lambda = (zeta2^2 + zeta4^2)/(4 k3) of (31)); the k1 : k2 split is then
 // optimised by golden-section search (the best margin is unimodal in k1 at fixed k, alpha; see
 // ComputeBestSplitMargin in certificate.h, which the tuner uses too).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,11 +52,16 @@ struct RegionResult {
   int alpha_n = 0, k_n = 0;
   int certified_count = 0;
   RegionPoint best;                 ///< the largest margin on the grid
+  bool complete = true;             ///< false: stopped by the progress callback (points partial)
   std::string BriefReport() const;
   /// Header "alpha,k,k1,k2,k3,margin,certified,omega,psi,binding_term" and one row per point.
   std::string Csv() const;
 };
 
-RegionResult ComputeRegion(const RegionOptions& options);
+/// Called every 4096 grid points with the points done and the total; returning false stops the
+/// computation (the result is then not complete).
+using RegionProgress = std::function<bool(long done, long total)>;
+
+RegionResult ComputeRegion(const RegionOptions& options, const RegionProgress& progress = {});
 
 }  // namespace ofbtune
