@@ -105,3 +105,18 @@ TEST_CASE("grid axes: parse, reject empty and malformed grids") {
   CHECK_THROWS_WITH(GridAxis::Parse("1:5:2.5", "--k"), Catch::Contains("malformed"));
   CHECK_THROWS_WITH(GridAxis::Parse("0:5:3", "--k"), Catch::Contains("> 0"));
 }
+
+TEST_CASE("grid axes near 1e308 stay finite and end at HI; a grid of more than 1e6 points is refused", "[region][limits]") {
+  const ofbtune::GridAxis axis{1e308, 1.7e308, 5};
+  const std::vector<double> v = axis.Values();
+  REQUIRE(v.size() == 5);
+  for (double x : v) CHECK(std::isfinite(x));  // (hi - lo) * i overflowed to inf here
+  CHECK(v.front() == 1e308);
+  CHECK(v.back() == 1.7e308);
+  ofbtune::RegionOptions options;
+  options.alpha = {1.0, 2.0, 1001};
+  options.k = {1.0, 2.0, 1000};
+  CHECK_THROWS_WITH(options.Validate(), Catch::Contains("grid points") && Catch::Contains("1e+06"));
+  options.alpha.n = 1000;
+  CHECK_NOTHROW(options.Validate());
+}
