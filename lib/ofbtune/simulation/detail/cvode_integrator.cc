@@ -137,7 +137,9 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
   stops.push_back(T);
   size_t next_stop = 0;
   CVodeSetStopTime(ws.memory, stops[next_stop]);
-  const long step_limit = 2000000;  // ~100 steps per ms of a 20 s run: beyond, report instead of hanging
+  // ~100 steps per ms of a 20 s run, or 10 x the steps at the max step of a longer (accepted)
+  // run: beyond, report instead of crawling on.
+  const long step_limit = static_cast<long>(std::max(2e6, 10.0 * T / max_step_s));
   double t = 0.0;
   while (t < T) {
     realtype t_reached = 0.0;
