@@ -170,6 +170,10 @@ TEST_CASE("absurd input to ofbtune tune: refused before the search, within a sec
       {"--weight-estimation inf", tune + "--weight-estimation inf", {2}, {"weight_estimation"}},
       {"--config of 100 MB", tune + "--config " + HugeFile("huge-config.toml", 100 << 20), {2}, {"--config", "16 MiB"}},
       {"--config is a directory", tune + "--config " + config_dir, {2}, {"--config"}},
+      {"--config with duration 1e9", tune + "--config " + WriteScratch("config-d.toml", "duration = 1e9\n"), {2},
+       {"integration steps"}},
+      {"--config with evaluations 1e300", tune + "--config " + WriteScratch("config-e.toml", "evaluations = 1e300\n"), {2},
+       {"evaluations"}},
       {"-o /dev/full", "tune " + scenario + " -q --evaluations 2 -o /dev/full", {2}, {"/dev/full"}},
       {"--history under /proc", tune + "--history /proc/ofbtune-test.csv", {2}, {"/proc/ofbtune-test.csv"}},
       {"-o is a directory", "tune " + scenario + " -q --evaluations 2 -o " + ScratchDir(), {2}, {"directory"}},
@@ -194,6 +198,14 @@ TEST_CASE("absurd input to ofbverify: answered within a second", "[cli][robust][
       {"check phi2 -1", check + "--delay-max-ms 1 --delay-rate-max -1", {2}, {}, true},
       {"check bounds of 100 MB", check + "--delay-max-ms 1 --delay-rate-max 0 --bounds " + HugeFile("huge-bounds.json", 100 << 20),
        {2}, {"16 MiB"}, true},
+      {"check bounds hidden_neurons 1e300",
+       check + "--delay-max-ms 1 --delay-rate-max 0 --bounds " +
+           WriteScratch("bounds-n.json", R"({"W_bar": 1, "epsilon_bar": 0, "d_bar": 0, "xdd_bar": 0, "hidden_neurons": 1e300})"),
+       {2}, {"hidden_neurons"}, true},
+      {"check bounds W_bar 1e400",
+       check + "--delay-max-ms 1 --delay-rate-max 0 --bounds " +
+           WriteScratch("bounds-w.json", R"({"W_bar": 1e400, "epsilon_bar": 0, "d_bar": 0, "xdd_bar": 0})"),
+       {2}, {}, true},
       {"check --scenario degenerate sinusoid",
        check + "--scenario " +
            Variant("verify-a0", "amplitude_ms = 2.0\nfrequency = 0.1", "amplitude_ms = 0.0\nfrequency = 1e300") + " --profile",
