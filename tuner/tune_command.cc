@@ -284,6 +284,7 @@ int RunTune(int argc, char** argv) {
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
   callbacks.should_stop = [] { return Interrupted(); };
+  callbacks.cancel_runs = &InterruptFlag();
   callbacks.on_final_stage = [&](const std::string& what) { progress.Note(what); };
   callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
   TuningSummary summary;

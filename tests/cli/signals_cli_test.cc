@@ -174,3 +174,21 @@ TEST_CASE("ofbverify region: a large grid shows progress; Ctrl-C stops it, nothi
   CHECK_FALSE(Exists(csv));
   CHECK_THAT(Slurp(c.err), Catch::Contains("interrupted after"));
 }
+
+TEST_CASE("tune: Ctrl-C during a long accepted candidate stops it at once (the candidate is void)", "[cli][signals][tune]") {
+  const std::string scenario = Row2("tune-long", 2.0);
+  const std::string gains = ScratchPath("tune-long.json");
+  std::remove(gains.c_str());
+  // 1e5 s runs (1.6e7 steps each, minutes): accepted with --allow-long-runs.
+  Child c = Spawn({BinaryPath("ofbtune"), "tune", scenario, "--duration", "1e5", "--allow-long-runs", "--evaluations", "5",
+                   "-o", gains},
+                  "tune-long");
+  WaitFor(c, "scenario(s)");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto start = std::chrono::steady_clock::now();
+  ::kill(c.pid, SIGINT);
+  CHECK(ExitStatus(c) == 130);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0);
+  CHECK_FALSE(Exists(gains));  // no candidate was completed: nothing to report
+  CHECK_THAT(Slurp(c.out), Catch::Contains("interrupted during the first evaluation"));
+}

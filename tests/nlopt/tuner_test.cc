@@ -278,7 +278,7 @@ TEST_CASE("tune: a delay outside Assumption 3 is tuned without a certificate, an
   std::vector<Scenario> fast = WithDelay({Row(2)}, DelayProfile::Sinusoid(5e-3, 100.0, 20e-3));
   TuningProblem p(fast, o);
   CHECK(p.certificate_unavailable().find("Assumption 3") != std::string::npos);
-  TuningSummary s = Tune(p, TuningCallbacks{nullptr, nullptr, IpoptCertifier, nullptr});
+  TuningSummary s = Tune(p, TuningCallbacks{nullptr, nullptr, IpoptCertifier, nullptr, nullptr});
   REQUIRE(s.found);
   CHECK(s.exportable());
   CHECK_FALSE(s.certificate.available);  // the certifier was not called

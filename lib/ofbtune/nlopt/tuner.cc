@@ -42,6 +42,9 @@ std::string ResultName(nlopt::result r) {
   }
 }
 
+/// Thrown when the cancel flag stopped a candidate's runs: the candidate is void.
+struct CandidateInterrupted {};
+
 /// Why an objective call asked NLopt to stop.
 enum class StopReason { kNone, kBudget, kTime, kInterrupt, kError };
 
@@ -65,7 +68,9 @@ struct SearchState {
 
   /// Evaluates x (counted against the budget); returns its cost.
   double Evaluate(const std::vector<double>& x) {
-    CandidateEvaluation e = problem->Evaluate(x, threads);
+    CandidateEvaluation e = problem->Evaluate(x, threads, false, callbacks->cancel_runs);
+    for (const auto& run : e.runs)
+      if (run.status == SimulationStatus::kInterrupted) throw CandidateInterrupted{};
     ++summary->evaluations;
     bool acceptable = !options->certify || e.certifiable;
     if (acceptable && (!have_best || e.cost < best.cost)) {
@@ -103,6 +108,9 @@ double Objective(unsigned n, const double* x, double* /*grad*/, void* data) {
   if (s->stop != StopReason::kNone) throw nlopt::forced_stop();
   try {
     return s->Evaluate(xv);
+  } catch (const CandidateInterrupted&) {
+    s->stop = StopReason::kInterrupt;
+    throw nlopt::forced_stop();
   } catch (...) {
     s->error = std::current_exception();
     s->stop = StopReason::kError;
@@ -225,7 +233,15 @@ TuningSummary Tune(TuningProblem& problem, const TuningCallbacks& callbacks) {
     summary.wall_time_s = s.Elapsed();
     return summary;
   }
-  summary.start_search_cost = s.Evaluate(x0);
+  try {
+    summary.start_search_cost = s.Evaluate(x0);
+  } catch (const CandidateInterrupted&) {
+    summary.termination = TuningTermination::kInterrupted;
+    summary.interrupted = true;
+    summary.message = "interrupted during the first evaluation; nothing to report";
+    summary.wall_time_s = s.Elapsed();
+    return summary;
+  }
   // Without a polish the global stage gets the whole budget (the start point took one).
   const int global_budget =
       polish ? std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1)

@@ -3,6 +3,7 @@
 // polish, on a TuningProblem; in certified mode with the constraint best-margin(21) >= min_margin
 // (ISRES / COBYLA take it directly, other algorithms are wrapped in AUGLAG). No NLopt header
 // here: only the .cc includes <nlopt.hpp>.
+#include <atomic>
 #include <functional>
 
 #include "ofbtune/tuning/problem.h"
@@ -22,6 +23,10 @@ struct TuningCallbacks {
   /// Called when the search is over and the final re-simulation of the best gains starts
   /// (which is not interrupted by should_stop: its results are what gets reported).
   std::function<void(const std::string& what)> on_final_stage;
+  /// Optional: also stops the simulations of the candidate being evaluated (a long accepted run
+  /// stops at once, not at the next evaluation); that candidate is then void: not counted, not
+  /// recorded, never the best. The flag should_stop reads, typically.
+  const std::atomic<bool>* cancel_runs = nullptr;
 };
 
 /// Runs the search (start point, global stage, local polish), re-simulates the best gains and

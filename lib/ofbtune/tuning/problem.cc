@@ -270,8 +270,11 @@ Scenario TuningProblem::WithGains(Scenario s, const Gains& gains) const {
   return s;
 }
 
-std::vector<SimulationSummary> TuningProblem::Run(const std::vector<Scenario>& runs, int threads) const {
-  return SimulateBatch(runs, threads, simulation_options_);
+std::vector<SimulationSummary> TuningProblem::Run(const std::vector<Scenario>& runs, int threads,
+                                                 const std::atomic<bool>* cancel) const {
+  SimulationOptions options = simulation_options_;
+  options.cancel = cancel;
+  return SimulateBatch(runs, threads, options);
 }
 
 std::vector<double> TuningProblem::StartPoint() const {
@@ -368,7 +371,8 @@ double TuningProblem::CertificateConstraint(const std::vector<double>& x) const 
   return std::min(options_.min_margin - m, 1.0e6);
 }
 
-CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int threads, bool full) const {
+CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int threads, bool full,
+                                            const std::atomic<bool>* cancel) const {
   CandidateEvaluation e;
   e.x = x;
   BestMargin bm;
@@ -392,7 +396,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
       s.duration_s = m * h;
     }
     if (usable) {
-      std::vector<SimulationSummary> probed = Run(probe, threads);
+      std::vector<SimulationSummary> probed = Run(probe, threads, cancel);
       bool diverged = false;
       for (const auto& r : probed) diverged = diverged || r.status != SimulationStatus::kCompleted;
       if (diverged) {
@@ -403,7 +407,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
       }
     }
   }
-  e.runs = Run(runs, threads);
+  e.runs = Run(runs, threads, cancel);
   return Aggregate(std::move(e), set);
 }
 

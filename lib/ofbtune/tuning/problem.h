@@ -131,7 +131,9 @@ class TuningProblem {
   double CertificateConstraint(const std::vector<double>& x) const;
   /// Simulates the set (search duration, or full when `full`) with `threads` threads and
   /// aggregates. The result does not depend on `threads`.
-  CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false) const;
+  /// `cancel` (may be null) stops the runs (status kInterrupted; the evaluation is then void).
+  CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false,
+                               const std::atomic<bool>* cancel = nullptr) const;
   /// Simulates `gains` as they are on the full set (for the before / after table).
   /// `duration_factor` stretches every run (the long-run stability check of the final gains).
   CandidateEvaluation EvaluateGains(const Gains& gains, int threads, double duration_factor = 1.0) const;
@@ -148,7 +150,8 @@ class TuningProblem {
   void PlanRuns();
   /// `s` with `gains`, on the automatic step if its explicit RK4 step is unstable at them.
   Scenario WithGains(Scenario s, const Gains& gains) const;
-  std::vector<SimulationSummary> Run(const std::vector<Scenario>& runs, int threads) const;
+  std::vector<SimulationSummary> Run(const std::vector<Scenario>& runs, int threads,
+                                     const std::atomic<bool>* cancel = nullptr) const;
 
   TuningOptions options_;
   std::vector<Scenario> base_;
