@@ -100,7 +100,7 @@ int RunCheck(const CheckArgs& a) {
         {"solve_note", c.solve_note},
         {"gains_file", a.gains_file},
         {"delay_set",
-         {{"kind", set.kind == ofbtune::DelaySet::Kind::kBox ? "box" : "curve"},
+         {{"kind", ofbtune::ToString(set.kind)},
           {"phi1_s", set.phi1_s},
           {"phi2", set.phi2},
           {"points", set.points.size()},

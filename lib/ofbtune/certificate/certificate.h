@@ -83,6 +83,8 @@ struct DelaySet {
   /// the source: "(the profile's whole range)" or "(the first 10 s of the run only)".
   std::string Describe() const;
 };
+/// "box" or "curve".
+const char* ToString(DelaySet::Kind kind);
 
 /// "flags" (kGiven), "profile range" or "run window": the `source` of the JSON outputs.
 std::string SourceName(DelaySet::Source source);

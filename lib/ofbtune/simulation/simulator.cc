@@ -59,7 +59,7 @@ double DefaultStep(const Scenario& s) {
 }
 
 double StepFor(const Scenario& s) {
-  const bool rk4 = s.integrator.method == "rk4";
+  const bool rk4 = s.integrator.method == IntegratorMethod::kRk4;
   double smallest = SmallestDelay(s);
   for (const auto& [name, d] : {std::pair<const char*, const DelayProfile*>{"delay.controller", &s.delay_controller},
                                 {"delay.plant", &s.delay_plant}}) {
@@ -87,7 +87,7 @@ double StepFor(const Scenario& s) {
 }
 
 bool StepStableAt(const Scenario& s, double fastest_rate) {
-  if (s.integrator.method != "rk4" || s.integrator.step_s <= 0.0) return true;
+  if (s.integrator.method != IntegratorMethod::kRk4 || s.integrator.step_s <= 0.0) return true;
   return s.integrator.step_s * fastest_rate <= kStableRateProduct;  // RK4 stability rule (README "The step rule")
 }
 
@@ -139,7 +139,7 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
   RunRecorder recorder(loop, scenario, options);
   RunMonitor monitor(options, T);
   IntegrationResult r =
-      scenario.integrator.method == "cvode"
+      scenario.integrator.method == IntegratorMethod::kCvode
           ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder, monitor)
           : IntegrateRk4(loop, T, step, history, recorder, monitor);
   recorder.Finish(&summary);
@@ -213,7 +213,7 @@ std::string SimulationSummary::FullReport() const {
     << "rms estimation      [" << Joined(rms_estimation_deg_per_s) << "] deg/s\n"
     << "rms torque          [" << Joined(rms_torque_Nm) << "] N m\n"
     << "peak torque         [" << Joined(peak_torque_Nm) << "] N m\n"
-    << "integrator          " << method << ", step " << step_s * 1e3 << " ms, " << steps << " steps, "
+    << "integrator          " << ToString(method) << ", step " << step_s * 1e3 << " ms, " << steps << " steps, "
     << rhs_evaluations << " rhs evaluations\n"
     << "wall time           " << wall_time_s * 1e3 << " ms\n";
   return s.str();
