@@ -30,13 +30,13 @@ TEST_CASE("tuner certificate set: the profile's whole range, whatever the run le
   CHECK(box.phi1_s == Approx(12e-3));
   CHECK(box.phi2 == Approx(2e-4));
   CHECK(box.source == DelaySet::Source::kProfileRange);
-  o.delay_set = CertificateDelaySet::kCurve;
+  o.delay_set = DelaySet::Kind::kCurve;
   const DelaySet curve = CertificateDelaySetFor({Row2(10.0)}, o);
   CHECK(curve.phi1_s == Approx(12e-3));
   CHECK(curve.source == DelaySet::Source::kProfileRange);
   o.certify_run_window_only = true;
   CHECK(CertificateDelaySetFor({Row2(10.0)}, o).phi1_s == Approx(10e-3 + 2e-3 * std::sin(1.0)));
-  o.delay_set = CertificateDelaySet::kBox;
+  o.delay_set = DelaySet::Kind::kBox;
   const DelaySet window = CertificateDelaySetFor({Row2(10.0)}, o);
   CHECK(window.source == DelaySet::Source::kRunWindow);
   CHECK(window.window_s == 10.0);
@@ -50,7 +50,7 @@ TEST_CASE("tuner certificate set: delays that print alike but differ are not one
   b.delay_controller = DelayProfile::Sinusoid(2e-3, 0.1, 10e-3 + 1e-12);
   REQUIRE(a.delay_controller.Describe() == b.delay_controller.Describe());  // 6 printed digits
   TuningOptions o;
-  o.delay_set = CertificateDelaySet::kCurve;
+  o.delay_set = DelaySet::Kind::kCurve;
   CHECK_THROWS_WITH(CertificateDelaySetFor({a, b}, o), Catch::Contains("differ beyond the printed digits"));
   CHECK_NOTHROW(CertificateDelaySetFor({a, Row2(20.0)}, o));
 }
