@@ -1,4 +1,5 @@
 // ofbverify region: the map of (alpha, k) the theorem can certify for a delay box.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -7,7 +8,9 @@
 #include "ofbtune/io/files.h"
 #include "ofbtune/certificate/region.h"
 #include "ofbtune/error.h"
+#include "ofbtune_cli/exit_status.h"
 #include "ofbtune_cli/gnuplot.h"
+#include "ofbtune_cli/interrupt.h"
 #include "region_plot.h"
 
 namespace ofbverify {
@@ -52,18 +55,37 @@ int RunRegion(const RegionArgs& a) {
   options.phi1_s = a.delay_max_ms * 1e-3;
   options.phi2 = a.delay_rate_max;
   options.Validate();
-  // Check outputs before the work starts.
-  if (!a.csv_file.empty()) ofbtune::CheckWritable(a.csv_file);
+  // Outputs are checked before the work starts and written together after it (all or none).
+  ofbtune::OutputSet outputs;
+  outputs.Add(a.csv_file, "--csv");
   if (!a.plot_file.empty()) {
     Require(options.alpha.n >= 2 && options.k.n >= 2, "--plot needs a grid of at least 2 x 2 points");
     Require(ofbtune::GnuplotAvailable(), "--plot needs gnuplot, which is not installed (sudo apt-get install gnuplot-nox)");
-    ofbtune::CheckWritable(a.plot_file);
+    outputs.Add(a.plot_file, "--plot");
   }
-  const ofbtune::RegionResult r = ofbtune::ComputeRegion(options);
-  if (!a.csv_file.empty()) ofbtune::WriteFileAtomically(a.csv_file, r.Csv());
+  // A large grid (up to Limits::kMaxGridPoints, ~10 s) reports progress on stderr about once a
+  // second and stops on Ctrl-C / SIGTERM (exit 130, nothing written).
+  ofbtune::InterruptGuard interrupt_guard;
+  auto last_report = std::chrono::steady_clock::now();
+  const ofbtune::RegionResult r = ofbtune::ComputeRegion(options, [&](long done, long total) {
+    if (ofbtune::Interrupted()) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_report >= std::chrono::seconds(1)) {
+      last_report = now;
+      std::fprintf(stderr, "region: %ld of %ld grid points (%.0f %%), Ctrl-C stops\n", done, total, 100.0 * done / total);
+    }
+    return true;
+  });
+  if (!r.complete || ofbtune::Interrupted()) {
+    std::cerr << "ofbverify region: interrupted after " << r.points.size() << " grid points; nothing written\n";
+    return ofbtune::kExitInterrupted;
+  }
+  if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());
   const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
                             " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);
-  if (!a.plot_file.empty()) WriteRegionPlot(r, title, a.plot_file);
+  if (!a.plot_file.empty())
+    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, title, temp); });
+  outputs.Commit();
 
   if (a.json) {
     nlohmann::json points = nlohmann::json::array();

@@ -109,6 +109,11 @@ class TuningProblem {
   const std::vector<Scenario>& scenarios() const { return scenarios_; }
   const std::vector<Scenario>& search_scenarios() const { return search_scenarios_; }
   const DelaySet& delay_set() const { return delay_set_; }
+  /// Empty unless a scenario fixes an RK4 step that is too long for some gains in the bounds
+  /// (step * (k + 3 alpha) > 1): then the search simulates every candidate with the automatic
+  /// step, and the final runs use the scenario's step where it is valid at the tuned gains. The
+  /// sentence says so (decided before the search, shown in its first lines).
+  const std::string& step_note() const { return step_note_; }
   /// Empty when condition (21) can be evaluated over the delay set; otherwise why not (e.g. the
   /// delay's rate breaks Assumption 3). Only possible without --certify (then it is an error);
   /// the gains get an even split and the base omega, psi, and no certificate is issued.
@@ -137,7 +142,9 @@ class TuningProblem {
   double CertificateConstraint(const std::vector<double>& x) const;
   /// Simulates the set (search duration, or full when `full`) with `threads` threads and
   /// aggregates. The result does not depend on `threads`.
-  CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false) const;
+  /// `cancel` (may be null) stops the runs (status kInterrupted; the evaluation is then void).
+  CandidateEvaluation Evaluate(const std::vector<double>& x, int threads, bool full = false,
+                               const std::atomic<bool>* cancel = nullptr) const;
   /// Simulates `gains` as they are on the full set (for the before / after table).
   /// `duration_factor` stretches every run (the long-run stability check of the final gains).
   CandidateEvaluation EvaluateGains(const Gains& gains, int threads, double duration_factor = 1.0) const;
@@ -149,6 +156,13 @@ class TuningProblem {
 
  private:
   CandidateEvaluation Aggregate(CandidateEvaluation e, const std::vector<Scenario>& set) const;
+  /// Decides the step of the search runs and checks every run against the limits (limits.h)
+  /// at the highest gains of the bounds; sets step_note_. Throws InputError.
+  void PlanRuns();
+  /// `s` with `gains`, on the automatic step if its explicit RK4 step is unstable at them.
+  Scenario WithGains(Scenario s, const Gains& gains) const;
+  std::vector<SimulationSummary> Run(const std::vector<Scenario>& runs, int threads,
+                                     const std::atomic<bool>* cancel = nullptr) const;
 
   TuningOptions options_;
   std::vector<Scenario> base_;
@@ -159,6 +173,8 @@ class TuningProblem {
 
   DelaySet delay_set_;
   std::string certificate_unavailable_;
+  std::string step_note_;
+  SimulationOptions simulation_options_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;
 };

@@ -98,7 +98,7 @@ std::vector<double> Breakpoints(const ClosedLoop& loop, double T) {
 }
 
 IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, double rtol, double atol,
-                                 InputHistory& history, RunRecorder& recorder) {
+                                 InputHistory& history, RunRecorder& recorder, RunMonitor& monitor) {
   IntegrationResult result;
   const int m = loop.state_size();
   thread_local std::unique_ptr<CvodeWorkspace> workspace;
@@ -137,7 +137,9 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
   stops.push_back(T);
   size_t next_stop = 0;
   CVodeSetStopTime(ws.memory, stops[next_stop]);
-  const long step_limit = 2000000;  // ~100 steps per ms of a 20 s run: beyond, report instead of hanging
+  // ~100 steps per ms of a 20 s run, or 10 x the steps at the max step of a longer (accepted)
+  // run: beyond, report instead of crawling on.
+  const long step_limit = static_cast<long>(std::max(2e6, 10.0 * T / max_step_s));
   double t = 0.0;
   while (t < T) {
     realtype t_reached = 0.0;
@@ -178,6 +180,12 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
       // Restart at a breakpoint so that no multistep history straddles the discontinuity.
       CVodeReInit(ws.memory, t, ws.y);
       CVodeSetStopTime(ws.memory, stops[++next_stop]);
+    }
+    if (monitor.ShouldStop(t)) {
+      result.status = SimulationStatus::kInterrupted;
+      result.message = "interrupted at t = " + std::to_string(t) + " s";
+      result.rhs_evaluations = data.evaluations;
+      return result;
     }
     if (result.steps > step_limit) return fail("step budget (" + std::to_string(step_limit) + " steps)", -1);
   }
