@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Installs every Debian package the build, the tests and the plots need. Idempotent.
 set -euo pipefail
+# Sanitizers and fuzzing (scripts/sanitize.sh, scripts/fuzz.sh): gcc's runtimes libasan8, libubsan1,
+# libtsan2 come with build-essential (libgcc-12-dev); clang-14 + libclang-rt-14-dev hold libFuzzer
+# (libclang_rt.fuzzer-x86_64.a) and clang's sanitizer runtimes; ccache keeps their rebuilds cheap.
 packages=(build-essential cmake pkg-config libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev
-          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox)
+          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
+          clang clang-14 libclang-rt-14-dev ccache)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

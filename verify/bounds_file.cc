@@ -13,7 +13,10 @@ using ofbtune::InputError;
 using ofbtune::Require;
 
 ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path) {
-  const std::string text = ofbtune::ReadFile(path);
+  return ParseBoundsFile(ofbtune::ReadFile(path), path);
+}
+
+ofbtune::UltimateBoundInputs ParseBoundsFile(const std::string& text, const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

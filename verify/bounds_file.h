@@ -9,5 +9,7 @@
 namespace ofbverify {
 
 ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path);
+/// Same, from the text of a bounds file; `where` names the source in messages.
+ofbtune::UltimateBoundInputs ParseBoundsFile(const std::string& json_text, const std::string& where);
 
 }  // namespace ofbverify

@@ -99,4 +99,8 @@ TEST_CASE("grid axes: parse, reject empty and malformed grids") {
   CHECK_THROWS_WITH(GridAxis::Parse("1:5", "--k"), Catch::Contains("malformed"));
   CHECK_THROWS_WITH(GridAxis::Parse("1:5:2.5", "--k"), Catch::Contains("malformed"));
   CHECK_THROWS_WITH(GridAxis::Parse("0:5:3", "--k"), Catch::Contains("> 0"));
+  // N beyond int is refused before the conversion (fuzz_grid_axis: the cast was undefined, a
+  // UBSan float-cast-overflow report; the gcc build said "empty grid" by luck of the wrap).
+  CHECK_THROWS_WITH(GridAxis::Parse("1:2:-1e300", "--k"), Catch::Contains("malformed"));
+  CHECK_THROWS_WITH(GridAxis::Parse("1:2:-3e9", "--k"), Catch::Contains("malformed"));
 }

@@ -53,3 +53,17 @@ TEST_CASE("Table II mismatch scales magnitude and offset", "[delay]") {
   CHECK(d.offset_s() == Approx(11e-3));
   CHECK(d.frequency_rad_s() == Approx(0.1));
 }
+
+TEST_CASE("sinusoid bounds of a very fast or very long delay come at once", "[delay][bad-input]") {
+  // fuzz_scenario_toml / fuzz_delay_spec: the extremes loop visited every critical point of the
+  // sine, ~frequency * duration / pi of them, and never ended once theta += pi was lost to
+  // rounding (frequency 1e20 rad/s). Two critical points already give both extremes.
+  const auto fast = DelayProfile::Sinusoid(2e-3, 1e20, 10e-3);
+  CHECK(fast.MaxValue(20.0) == Approx(12e-3));
+  CHECK(fast.MinValue(20.0) == Approx(8e-3));
+  CHECK(fast.MaxAbsRate(20.0) == Approx(2e17));
+  CHECK_THROWS_AS(fast.Validate(20.0, "test"), InputError);  // rate >= 1
+  const auto slow = DelayProfile::Sinusoid(2e-3, 1e-3, 10e-3);
+  CHECK(slow.MinValue(1e300) == Approx(8e-3));
+  CHECK(slow.MaxValue(1e300) == Approx(12e-3));
+}

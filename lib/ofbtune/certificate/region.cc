@@ -13,7 +13,8 @@ GridAxis GridAxis::Parse(const std::string& text, const std::string& flag) {
   char tail = 0;
   double n = 0.0;
   const int got = std::sscanf(text.c_str(), "%lf:%lf:%lf%c", &a.lo, &a.hi, &n, &tail);
-  Require(got == 3 && std::isfinite(a.lo) && std::isfinite(a.hi) && n == std::floor(n) && n < 1e6,
+  // n is range-checked before the cast: converting a double beyond int (e.g. -1e300) is undefined.
+  Require(got == 3 && std::isfinite(a.lo) && std::isfinite(a.hi) && n == std::floor(n) && std::abs(n) < 1e6,
           flag + " '" + text + "' is malformed; expected LO:HI:N with numbers LO <= HI and a whole N >= 1, e.g. 0.5:10:50");
   a.n = static_cast<int>(n);
   a.Validate(flag);

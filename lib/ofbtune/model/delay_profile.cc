@@ -19,7 +19,11 @@ void SineExtremes(double a, double phase, double theta_end, double* lo, double* 
   *hi = std::max(v0, v1);
   double first = kPi / 2 - phase;
   double m = std::ceil(-first / kPi);
-  for (double theta = first + m * kPi; theta <= theta_end; theta += kPi) {
+  // Consecutive critical points give +a and -a, so the first two inside the range reach both
+  // extremes; looping over all of them would take ~theta_end / pi steps (forever once theta +=
+  // pi no longer changes theta, e.g. frequency 1e20 rad/s).
+  int seen = 0;
+  for (double theta = first + m * kPi; theta <= theta_end && seen < 2; theta += kPi, ++seen) {
     double v = a * std::sin(theta + phase);
     *lo = std::min(*lo, v);
     *hi = std::max(*hi, v);

@@ -82,16 +82,17 @@ Gains GainsFromJson(const nlohmann::json& json, const std::string& where) {
   return g;
 }
 
-Gains ReadGainsFile(const std::string& path) {
-  std::string text = ReadFile(path);
+Gains ParseGains(const std::string& json_text, const std::string& where) {
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(text);
+    json = nlohmann::json::parse(json_text);
   } catch (const nlohmann::json::exception& e) {  // syntax errors and numbers out of range (2e400)
-    throw InputError(path + ": not valid JSON: " + e.what());
+    throw InputError(where + ": not valid JSON: " + e.what());
   }
-  return GainsFromJson(json, path);
+  return GainsFromJson(json, where);
 }
+
+Gains ReadGainsFile(const std::string& path) { return ParseGains(ReadFile(path), path); }
 
 nlohmann::json GainsToJson(const Gains& g) {
   auto gamma = [](const std::vector<double>& v) { return v.size() == 1 ? nlohmann::json(v[0]) : nlohmann::json(v); };

@@ -37,6 +37,8 @@ const std::vector<std::string>& GainsFileKeys();
 /// required), psi (optional), metadata (optional object, ignored). Any other key is an error.
 /// Throws InputError with the path and the key on any problem.
 Gains ReadGainsFile(const std::string& path);
+/// Same, from the text of a gains file; `where` names the source in messages.
+Gains ParseGains(const std::string& json_text, const std::string& where);
 /// Same, from an already parsed JSON object; `where` names the source in messages.
 Gains GainsFromJson(const nlohmann::json& json, const std::string& where);
 /// The gains as a JSON object (without metadata).

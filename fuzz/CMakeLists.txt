@@ -1,0 +1,19 @@
+# libFuzzer targets, one per parser plus the simulation property fuzzer (README "Reliability").
+# Each fuzz/<name>.cc becomes the executable fuzz_<name>; its seed corpus is fuzz/corpus/<name>/.
+set(OFBTUNE_FUZZ_TARGETS scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis
+                         simulate_property)
+add_custom_target(fuzz_all)
+foreach(name ${OFBTUNE_FUZZ_TARGETS})
+  add_executable(fuzz_${name} ${name}.cc)
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_${name} PRIVATE ofbtune::core)
+  ofbtune_set_warnings(fuzz_${name})
+  add_dependencies(fuzz_all fuzz_${name})
+endforeach()
+# The parsers that live in the programs' sources, built into their fuzz targets.
+target_sources(fuzz_bounds_json PRIVATE ${PROJECT_SOURCE_DIR}/verify/bounds_file.cc)
+target_include_directories(fuzz_bounds_json PRIVATE ${PROJECT_SOURCE_DIR}/verify)
+target_link_libraries(fuzz_bounds_json PRIVATE ofbtune::ipopt)
+target_sources(fuzz_tune_options PRIVATE ${PROJECT_SOURCE_DIR}/tuner/tune_arguments.cc)
+target_include_directories(fuzz_tune_options PRIVATE ${PROJECT_SOURCE_DIR}/tuner)
+target_link_libraries(fuzz_tune_options PRIVATE CLI11::CLI11)

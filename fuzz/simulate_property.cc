@@ -1,0 +1,147 @@
+// Property fuzzer of the simulator (lib/ofbtune/simulation/simulator.cc): the fuzz bytes choose a
+// *valid* scenario (gains within the tuner's default bounds, TuningOptions in
+// lib/ofbtune/tuning/options.h; delays within Assumption 3's limits, phi2 < 1/3; sensor noise,
+// quantization, a torque limit; either integrator; a short run) and Simulate must
+//   - throw nothing but InputError,
+//   - report every figure finite, with one entry per joint, in a run reported as completed.
+// libFuzzer's -timeout catches a hang.
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "fuzz_util.h"
+#include "ofbtune/simulation/simulator.h"
+
+namespace {
+
+using ofbtune::DelayProfile;
+
+double LogUniform(FuzzedDataProvider& in, double lo, double hi) {
+  return lo * std::pow(hi / lo, in.ConsumeProbability<double>());
+}
+double Uniform(FuzzedDataProvider& in, double lo, double hi) { return in.ConsumeFloatingPointInRange(lo, hi); }
+
+// A delay with 0 or min tau >= 1 ms, max tau <= 60 ms and |d tau/dt| < 1/3 over [0, duration].
+DelayProfile RandomDelay(FuzzedDataProvider& in, double duration_s) {
+  switch (in.ConsumeIntegralInRange(0, 3)) {
+    case 0:
+      return DelayProfile::Constant(0.0);
+    case 1:
+      return DelayProfile::Constant(Uniform(in, 1e-3, 60e-3));
+    case 2: {
+      const double offset = Uniform(in, 2e-3, 50e-3);
+      const double frequency = Uniform(in, -20.0, 20.0);
+      double amplitude = Uniform(in, 0.0, offset - 1e-3);  // min tau = offset - amplitude >= 1 ms
+      if (std::abs(amplitude * frequency) >= 0.3) amplitude = 0.3 / std::max(std::abs(frequency), 1e-9) * 0.99;
+      return DelayProfile::Sinusoid(std::min(amplitude, offset - 1e-3), frequency, offset);
+    }
+    default: {
+      const int knots = in.ConsumeIntegralInRange(1, 6);
+      std::vector<double> times, delays;
+      double t = Uniform(in, -0.1, 0.5 * duration_s), d = Uniform(in, 1e-3, 60e-3);
+      for (int i = 0; i < knots; ++i) {
+        times.push_back(t);
+        delays.push_back(d);
+        const double dt = Uniform(in, 1e-3, duration_s);
+        // slope within +-0.3, delay kept in [1, 60] ms
+        d = std::clamp(d + Uniform(in, -0.3, 0.3) * dt, 1e-3, 60e-3);
+        if (std::abs(d - delays.back()) > 0.3 * dt) d = delays.back();
+        t += dt;
+      }
+      return DelayProfile::Table(times, delays);
+    }
+  }
+}
+
+std::vector<double> Vector(FuzzedDataProvider& in, int n, double lo, double hi) {
+  std::vector<double> v;
+  for (int i = 0; i < n; ++i) v.push_back(Uniform(in, lo, hi));
+  return v;
+}
+
+ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
+  ofbtune::Scenario s;
+  s.name = s.source = "fuzz";
+  const bool pendulum = in.ConsumeBool();
+  const int n = pendulum ? 1 : 2;
+  if (pendulum) {
+    s.plant.model = "pendulum";
+    s.plant.mass = Uniform(in, 0.1, 5.0);
+    s.plant.length = Uniform(in, 0.1, 2.0);
+    s.plant.gravity = Uniform(in, 0.0, 20.0);
+    s.trajectory.amplitude_rad = {Uniform(in, 0.0, 1.0)};
+  } else {
+    s.plant.p = {Uniform(in, 0.5, 6.0), Uniform(in, 0.05, 0.5), Uniform(in, 0.05, 0.5)};
+    s.trajectory.amplitude_rad = Vector(in, n, 0.0, 1.0);
+  }
+  s.plant.friction = Vector(in, n, 0.0, 10.0);
+  s.plant.disturbance_amplitude = Vector(in, n, -1.0, 1.0);
+  s.plant.disturbance_frequency = Uniform(in, 0.0, 5.0);
+  s.plant.initial_position = Vector(in, n, -0.5, 0.5);
+  s.plant.initial_velocity = Vector(in, n, -0.5, 0.5);
+  if (in.ConsumeBool()) s.plant.torque_limit = Vector(in, n, 1.0, 200.0);
+  s.trajectory.kind = in.ConsumeBool() ? "paper" : "sinusoid";
+  s.trajectory.frequency = Uniform(in, 0.0, 5.0);
+  s.trajectory.ramp = Uniform(in, 0.0, 1.0);
+  s.duration_s = Uniform(in, 0.2, 1.0);
+  s.sample_rate_hz = Uniform(in, 50.0, 2000.0);
+  // The tuner's default search box (TuningOptions): alpha 0.5-200, k 5-2000, Gamma_w 1-1e5,
+  // Gamma_v 1-1e4; the split k = k1 + k2 + k3 of (6) with k3 a small share.
+  s.gains.alpha = LogUniform(in, 0.5, 200.0);
+  const double k = LogUniform(in, 5.0, 2000.0);
+  s.gains.k3 = k * Uniform(in, 1e-3, 0.3);
+  s.gains.k1 = (k - s.gains.k3) * Uniform(in, 0.05, 0.95);
+  s.gains.k2 = k - s.gains.k3 - s.gains.k1;
+  s.observer.hidden_neurons = in.ConsumeIntegralInRange(1, 10);
+  s.observer.activation = in.ConsumeBool() ? "tanh" : "sigmoid";
+  s.observer.seed = in.ConsumeIntegral<uint16_t>();
+  if (in.ConsumeBool()) s.observer.weight_bound = Vector(in, 3, 0.1, 200.0);
+  s.gains.gamma_w = {LogUniform(in, 1.0, 1e5)};
+  s.gains.gamma_v1 = {LogUniform(in, 1.0, 1e4)};
+  s.gains.gamma_v2 = {LogUniform(in, 1.0, 1e4)};
+  if (in.ConsumeBool()) s.gains.gamma_w.assign(s.observer.hidden_neurons + 1, LogUniform(in, 1.0, 1e5));
+  s.delay_controller = RandomDelay(in, s.duration_s);
+  s.delay_plant = s.delay_controller;  // the nominal case tau_p = tau_c, or a mismatch:
+  if (in.ConsumeBool()) {
+    s.delay_plant = RandomDelay(in, s.duration_s);
+  } else if (in.ConsumeBool()) {  // Table II-like scaling, kept only where it is still a delay
+    const DelayProfile scaled = s.delay_controller.Scaled(Uniform(in, -0.3, 0.3), Uniform(in, -0.3, 0.3));
+    if (scaled.MinValue(s.duration_s) >= 1e-4 && scaled.MaxAbsRate(s.duration_s) < 1.0 / 3.0) s.delay_plant = scaled;
+  }
+  if (in.ConsumeBool()) s.sensor.noise_std_rad = Vector(in, n, 0.0, 0.01);
+  if (in.ConsumeBool()) s.sensor.quantization_rad = Uniform(in, 0.0, 1e-3);
+  s.sensor.rate_hz = Uniform(in, 100.0, 5000.0);
+  s.sensor.seed = in.ConsumeIntegral<uint16_t>();
+  if (in.ConsumeIntegralInRange(0, 7) == 0) s.integrator.method = "cvode";
+  return s;
+}
+
+void CheckFigures(const ofbtune::SimulationSummary& r, int n) {
+  for (const auto* figures : {&r.rms_tracking_deg, &r.rms_estimation_deg_per_s, &r.rms_torque_Nm, &r.peak_torque_Nm}) {
+    if (static_cast<int>(figures->size()) != n) ofbtune_fuzz::Fail("a figure has not one entry per joint");
+    for (double v : *figures)
+      if (!std::isfinite(v) || v < 0.0) ofbtune_fuzz::Fail("non-finite or negative figure in a completed run");
+  }
+  for (double v : r.max_weight_norms)
+    if (!std::isfinite(v)) ofbtune_fuzz::Fail("non-finite weight norm in a completed run");
+  if (r.steps <= 0) ofbtune_fuzz::Fail("a completed run took no step");
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  FuzzedDataProvider in(data, size);
+  const ofbtune::Scenario s = RandomScenario(in);
+  try {
+    s.Validate();
+  } catch (const ofbtune::InputError& e) {
+    // The generator above only builds scenarios within the documented limits.
+    ofbtune_fuzz::Fail(std::string("the generator built an invalid scenario: ") + e.what());
+  }
+  ofbtune_fuzz::AcceptInputError([&] {
+    const ofbtune::SimulationSummary r = ofbtune::Simulate(s);
+    if (r.status == ofbtune::SimulationStatus::kCompleted) CheckFigures(r, s.dof());
+  });
+  return 0;
+}

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Runs the tests under sanitizers (README "Reliability"):
+#   1. AddressSanitizer + UndefinedBehaviorSanitizer (gcc; UBSan plus float-cast-overflow, which
+#      -fsanitize=undefined leaves out): the whole project in ./build-asan, the WHOLE ctest suite.
+#   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — SimulateBatch and every test
+#      that tunes on 2 threads (the tuning problem, the NLopt tuner, `ofbtune tune --threads 2`).
+# Any report fails the run (-fno-sanitize-recover=all, halt_on_error). Uses ccache if present.
+#   ./scripts/sanitize.sh [--asan-only | --tsan-only]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+run_asan=1 run_tsan=1
+case "${1:-}" in
+  "") ;;
+  --asan-only) run_tsan=0 ;;
+  --tsan-only) run_asan=0 ;;
+  -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  *) echo "sanitize.sh: unknown option '$1' (allowed: --asan-only, --tsan-only)" >&2; exit 2 ;;
+esac
+launcher=()
+command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+# configure_build DIR FLAGS TARGET...: a RelWithDebInfo-like -O1 build with FLAGS, log in DIR.log.
+configure_build() {
+  local dir=$1 flags=$2; shift 2
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g $flags" \
+    -DCMAKE_EXE_LINKER_FLAGS="$flags" "${launcher[@]}" > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
+  nice -n 10 cmake --build "$dir" -j2 "$@" >> "$dir.log" 2>&1 || { tail -60 "$dir.log"; exit 1; }
+}
+
+start=$(date +%s)
+if [ $run_asan -eq 1 ]; then
+  # NDEBUG stays off (Debug): the asserts on internal invariants run too.
+  configure_build build-asan "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
+  echo "sanitize: ASan+UBSan build ok ($(( $(date +%s) - start )) s)"
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
+  (cd build-asan && ctest -j2 --output-on-failure --timeout 1500) > build-asan/ctest.log 2>&1 || {
+    grep -E 'tests passed|Failed|\*\*\*' build-asan/ctest.log | tail -30; echo "sanitize: ASan+UBSan FAILED (build-asan/ctest.log)"; exit 1; }
+  echo "sanitize: ASan+UBSan: $(grep 'tests passed' build-asan/ctest.log) ($(( $(date +%s) - start )) s so far)"
+fi
+if [ $run_tsan -eq 1 ]; then
+  t0=$(date +%s)
+  configure_build build-tsan "-fsanitize=thread -fno-omit-frame-pointer" \
+    --target simulation_tests tuning_tests nlopt_tests cli_tests ofbtune ofbverify
+  echo "sanitize: TSan build ok ($(( $(date +%s) - t0 )) s)"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
+  # The tests that run code on several threads: SimulateBatch, and tuning (threads = 0 means all
+  # cores, 2 here) in tests/tuning and tests/nlopt, and the CLI runs with --threads 2.
+  (cd build-tsan && ctest -j2 --output-on-failure --timeout 1500 \
+     -R '^(simulation_tests: .*batch|tuning_tests: |nlopt_tests: |cli_tests: tune CLI: export)') > build-tsan/ctest.log 2>&1 || {
+    grep -E 'tests passed|Failed|\*\*\*' build-tsan/ctest.log | tail -30; echo "sanitize: TSan FAILED (build-tsan/ctest.log)"; exit 1; }
+  echo "sanitize: TSan: $(grep 'tests passed' build-tsan/ctest.log)"
+fi
+echo "sanitize: no finding ($(( $(date +%s) - start )) s)"

@@ -1,0 +1,137 @@
+// The command line of `ofbtune tune` (and its --config file) into TuningOptions; see
+// tune_arguments.h.
+#include "tune_arguments.h"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/number_list.h"
+#include "ofbtune/tuning/problem.h"
+
+namespace ofbtune {
+namespace {
+
+/// "LO:HI" or "LO,HI" -> bounds (validated later by TuningOptions::Validate).
+ParameterBounds ParseBounds(const std::string& text, const std::string& flag) {
+  auto sep = text.find_first_of(":,");
+  Require(sep != std::string::npos, flag + " '" + text + "': expected LO:HI (e.g. 0.5:60)");
+  try {
+    size_t used_lo = 0, used_hi = 0;
+    std::string lo = text.substr(0, sep), hi = text.substr(sep + 1);
+    ParameterBounds b{std::stod(lo, &used_lo), std::stod(hi, &used_hi)};
+    Require(used_lo == lo.size() && used_hi == hi.size(), "");
+    return b;
+  } catch (const std::exception&) {
+    throw InputError(flag + " '" + text + "': expected two numbers LO:HI (e.g. 0.5:60)");
+  }
+}
+
+std::vector<double> ParseList(const std::string& text, const std::string& flag) {
+  return ParseNumberList(text, [&](const std::string&) {
+    return flag + " '" + text + "': expected comma-separated fractions (e.g. -0.3,0.3)";
+  });
+}
+
+}  // namespace
+
+std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args, std::ostream& out,
+                                      std::ostream& err) {
+  CLI::App app{"ofbtune tune: search alpha, k (split and omega, psi from the best margin of (21)) and optionally "
+               "the adaptation gains of the paper's controller for a delay spec, robust over plant-delay mismatch, "
+               "optionally certified by Theorem 1; export the gains.",
+               "ofbtune tune"};
+  TuneArguments& a = *args;
+  TuningOptions& o = a.options;
+  std::vector<std::string>& files = a.scenario_files;
+  std::string& delay_spec = a.delay_spec;
+  std::string alpha_bounds, k_bounds, gamma_w_bounds, gamma_v_bounds, magnitude_variants, offset_variants,
+      aggregation = "worst", delay_set = "box";
+  double mismatch = -1.0, duration = 0.0, search_duration = 0.0, max_torque = 0.0, phi1_ms = -1.0, phi2 = -1.0;
+  long long seed = 1;
+
+  app.add_option("scenarios", files, "Scenario TOML files: the base scenarios (plant, trajectory, observer, gains)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--delay", delay_spec,
+                 "Delay spec replacing the scenarios' delay: sinusoid:AMP_MS,FREQ_RAD_S,OFFSET_MS or constant:MS "
+                 "(with no scenario file: the paper's plant)");
+  app.add_option("--mismatch", mismatch,
+                 "Table II mismatch set: plant delay magnitude -F and +F, offset +F (e.g. 0.3)");
+  app.add_option("--magnitude-variants", magnitude_variants, "Plant-delay magnitude fractions, e.g. -0.3,0.3");
+  app.add_option("--offset-variants", offset_variants, "Plant-delay offset fractions, e.g. 0.3");
+  app.add_option("--duration", duration, "Override every scenario's duration, s");
+  app.add_option("--search-duration", search_duration, "Duration during the search only, s (final runs: full)");
+  app.add_option("--divergence-probe", o.divergence_probe_fraction,
+                 "Run the first F of each scenario first; skip the full runs if one diverges (default 0.1; 0 = off)");
+  app.add_option("--long-run-factor", o.long_run_factor,
+                 "Also run the tuned gains F x the duration to catch slow instabilities (default 2; 0 = off)");
+  app.add_flag("--allow-plant-variants", o.allow_plant_variants,
+               "Allow scenario files with different plant parameters (same model and trajectory)");
+  app.add_option("--alpha", alpha_bounds, "Bounds of alpha, LO:HI (default 0.5:200)");
+  app.add_option("--k", k_bounds, "Bounds of k = k1 + k2 + k3, LO:HI (default 5:2000)");
+  app.add_flag("--tune-adaptation", o.tune_adaptation, "Also search Gamma_w, Gamma_v1, Gamma_v2 (log space)");
+  app.add_option("--gamma-w", gamma_w_bounds, "Bounds of Gamma_w, LO:HI (default 1:1e5)");
+  app.add_option("--gamma-v", gamma_v_bounds, "Bounds of Gamma_v1 and Gamma_v2, LO:HI (default 1:1e4)");
+  app.add_option("--k3-fraction", o.k3_fraction, "k3 = F k (default 0.01)");
+  app.add_option("--weight-estimation", o.weight_estimation, "Weight of RMS estimation deg/s in the cost (default 1)");
+  app.add_option("--weight-torque", o.weight_torque, "Weight of RMS torque N m in the cost (default 0)");
+  app.add_option("--aggregation", aggregation, "worst (default) or mean over the scenario set");
+  app.add_option("--max-torque", max_torque, "Peak torque limit per joint, N m (default: the scenario's torque_limit)");
+  app.add_flag("--certify", o.certify, "Only accept gains that Theorem 1 certifies; confirm with Ipopt");
+  app.add_option("--min-margin", o.min_margin, "Required margin of (21) in --certify mode (default 1e-3)");
+  app.add_option("--delay-set", delay_set, "Certificate delay set: box (default) or curve (the profile's curve)");
+  app.add_option("--phi1-ms", phi1_ms, "Certificate box: max delay, ms (default: from the controller delay)");
+  app.add_option("--phi2", phi2, "Certificate box: max |d tau/dt| (default: from the controller delay)");
+  app.add_option("--algorithm", o.algorithm,
+                 "Global stage: " + TuningAlgorithmList(true) + " (default GN_CRS2_LM; GN_ISRES with --certify)");
+  app.add_option("--local", o.local_algorithm,
+                 "Local polish: " + TuningAlgorithmList(false) + ", none (default LN_BOBYQA; LN_COBYLA with --certify)");
+  app.add_option("--evaluations", o.max_evaluations, "Budget of candidate evaluations (default 200)");
+  app.add_option("--max-time", o.max_time_s, "Wall-time budget of the search, s (default: none)");
+  app.add_option("--global-fraction", o.global_fraction, "Share of the budget for the global stage (default 0.6)");
+  app.add_option("--population", o.population, "Population of the global stage (default: NLopt's)");
+  app.add_option("--seed", seed, "Seed (nlopt::srand); same seed + budget = same gains (default 1)");
+  app.add_option("--threads", o.threads, "Threads simulating one candidate's scenarios (default 0 = all cores)");
+  app.add_option("-o,--output", a.output, "Write the gains JSON (with metadata) here");
+  app.add_option("--toml", a.toml_path, "Write the [gains] TOML table here");
+  app.add_option("--history", a.history_path, "Write every evaluation to this CSV file");
+  app.add_option("--plot", a.plot_path, "Draw best cost vs evaluations to this PNG (gnuplot)");
+  app.add_flag("--json", a.json, "Print a machine-readable summary (JSON) instead of the table");
+  app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  app.set_config("--config", "", "Read options from a TOML/INI file (key = value, same names as the flags)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e, out, err);
+    return code == 0 ? 0 : 2;
+  }
+
+  // ---- Everything about the input is checked before the search starts. ----
+  Require(!files.empty() || !delay_spec.empty(), "give scenario files and/or --delay SPEC (see --help)");
+  Require(seed >= 0, "--seed " + std::to_string(seed) + ": must be >= 0");
+  o.seed = static_cast<std::uint64_t>(seed);
+  if (!alpha_bounds.empty()) o.alpha = ParseBounds(alpha_bounds, "--alpha");
+  if (!k_bounds.empty()) o.k = ParseBounds(k_bounds, "--k");
+  if (!gamma_w_bounds.empty()) o.gamma_w = ParseBounds(gamma_w_bounds, "--gamma-w");
+  if (!gamma_v_bounds.empty()) o.gamma_v = ParseBounds(gamma_v_bounds, "--gamma-v");
+  if (app.count("--mismatch")) {
+    Require(std::isfinite(mismatch) && mismatch > 0.0 && mismatch < 1.0,
+            "--mismatch " + FormatNumber(mismatch) + ": must be a fraction in (0, 1), e.g. 0.3");
+    o.magnitude_variants = {-mismatch, mismatch};
+    o.offset_variants = {mismatch};
+  }
+  if (!magnitude_variants.empty()) o.magnitude_variants = ParseList(magnitude_variants, "--magnitude-variants");
+  if (!offset_variants.empty()) o.offset_variants = ParseList(offset_variants, "--offset-variants");
+  if (app.count("--duration")) o.duration_s = duration;
+  if (app.count("--search-duration")) o.search_duration_s = search_duration;
+  if (app.count("--max-torque")) o.max_torque_Nm = max_torque;
+  if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
+  if (app.count("--phi2")) o.phi2 = phi2;
+  o.aggregation = ParseAggregation(aggregation, "--aggregation");
+  Require(delay_set == "box" || delay_set == "curve", "--delay-set '" + delay_set + "': allowed box, curve");
+  o.delay_set = delay_set == "box" ? CertificateDelaySet::kBox : CertificateDelaySet::kCurve;
+  o.Validate();
+  return std::nullopt;
+}
+
+}  // namespace ofbtune
