@@ -1,6 +1,10 @@
 #pragma once
 // Shared by the fuzz targets: bad input (InputError) is a normal outcome; anything else that
 // escapes (another exception, a crash, a sanitizer report, a failed check) is a finding.
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -10,9 +14,41 @@
 
 namespace ofbtune_fuzz {
 
-/// Runs `body`, swallowing InputError only.
+/// Holds one input to `seconds` of CPU time (ITIMER_PROF, SIGPROF): over it, the target aborts
+/// and libFuzzer saves the input. libFuzzer's own -timeout counts wall time, which a shared
+/// machine stretches for a fuzzer under nice -n 19; the CPU time is what the input itself costs.
+class CpuTimeLimit {
+ public:
+  explicit CpuTimeLimit(double seconds = 1.0) {
+    static const bool installed = [] {
+      struct sigaction action {};
+      action.sa_handler = [](int) {
+        static const char message[] = "fuzz: the input took more than its CPU-time limit (1 s)\n";
+        (void)!::write(2, message, sizeof message - 1);
+        std::abort();
+      };
+      return ::sigaction(SIGPROF, &action, nullptr) == 0;
+    }();
+    (void)installed;
+    Arm(seconds);
+  }
+  ~CpuTimeLimit() { Arm(0.0); }
+  CpuTimeLimit(const CpuTimeLimit&) = delete;
+  CpuTimeLimit& operator=(const CpuTimeLimit&) = delete;
+
+ private:
+  static void Arm(double seconds) {
+    itimerval t{};
+    t.it_value.tv_sec = static_cast<long>(seconds);
+    t.it_value.tv_usec = static_cast<long>((seconds - static_cast<long>(seconds)) * 1e6);
+    ::setitimer(ITIMER_PROF, &t, nullptr);
+  }
+};
+
+/// Runs `body` within 1 s of CPU time, swallowing InputError only.
 template <class Body>
 void AcceptInputError(Body&& body) {
+  const CpuTimeLimit limit;
   try {
     body();
   } catch (const ofbtune::InputError&) {

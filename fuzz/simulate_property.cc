@@ -3,8 +3,9 @@
 // lib/ofbtune/tuning/options.h; delays within Assumption 3's limits, phi2 < 1/3; sensor noise,
 // quantization, a torque limit; either integrator; a short run) and Simulate must
 //   - throw nothing but InputError,
-//   - report every figure finite, with one entry per joint, in a run reported as completed.
-// libFuzzer's -timeout catches a hang.
+//   - report every figure finite, with one entry per joint, in a run reported as completed, with
+//     the peak torque within the saturation limit and the weight norms within their bounds,
+//   - take under 1 s of CPU time (fuzz_util.h; libFuzzer's -timeout backstops a hang).
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <algorithm>
@@ -113,18 +114,30 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
   if (in.ConsumeBool()) s.sensor.quantization_rad = Uniform(in, 0.0, 1e-3);
   s.sensor.rate_hz = Uniform(in, 100.0, 5000.0);
   s.sensor.seed = in.ConsumeIntegral<uint16_t>();
-  if (in.ConsumeIntegralInRange(0, 7) == 0) s.integrator.method = "cvode";
+  if (in.ConsumeIntegralInRange(0, 7) == 0) {
+    // CVODE restarts at every held noise sample (~40 steps each): a slower sensor keeps one
+    // input well under its 1 s (measured: 0.6 s CPU in Release for 0.2 s at 4 kHz).
+    s.integrator.method = "cvode";
+    s.sensor.rate_hz = std::min(s.sensor.rate_hz, 200.0);
+  }
   return s;
 }
 
-void CheckFigures(const ofbtune::SimulationSummary& r, int n) {
+void CheckFigures(const ofbtune::Scenario& s, const ofbtune::SimulationSummary& r) {
+  const int n = s.dof();
   for (const auto* figures : {&r.rms_tracking_deg, &r.rms_estimation_deg_per_s, &r.rms_torque_Nm, &r.peak_torque_Nm}) {
     if (static_cast<int>(figures->size()) != n) ofbtune_fuzz::Fail("a figure has not one entry per joint");
     for (double v : *figures)
       if (!std::isfinite(v) || v < 0.0) ofbtune_fuzz::Fail("non-finite or negative figure in a completed run");
   }
-  for (double v : r.max_weight_norms)
-    if (!std::isfinite(v)) ofbtune_fuzz::Fail("non-finite weight norm in a completed run");
+  // The torque is saturated per joint (closed_loop.cc) and the projection of (8) keeps the
+  // weights within their bounds (Assumption 4).
+  for (size_t j = 0; j < s.plant.torque_limit.size(); ++j)
+    if (r.peak_torque_Nm[j] > s.plant.torque_limit[j] * (1 + 1e-12)) ofbtune_fuzz::Fail("peak torque above the limit");
+  for (size_t i = 0; i < r.max_weight_norms.size(); ++i)
+    if (!std::isfinite(r.max_weight_norms[i]) || r.max_weight_norms[i] > s.observer.weight_bound[i] * (1 + 1e-9))
+      ofbtune_fuzz::Fail("weight norm " + std::to_string(r.max_weight_norms[i]) + " beyond its bound " +
+                         std::to_string(s.observer.weight_bound[i]));
   if (r.steps <= 0) ofbtune_fuzz::Fail("a completed run took no step");
 }
 
@@ -141,7 +154,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   ofbtune_fuzz::AcceptInputError([&] {
     const ofbtune::SimulationSummary r = ofbtune::Simulate(s);
-    if (r.status == ofbtune::SimulationStatus::kCompleted) CheckFigures(r, s.dof());
+    if (r.status == ofbtune::SimulationStatus::kCompleted) CheckFigures(s, r);
   });
   return 0;
 }

@@ -6,10 +6,10 @@
 #   ./scripts/fuzz.sh --time 60 gains_json fuzz one target 60 s
 #   ./scripts/fuzz.sh --ci                 replay every seed corpus, then fuzz each target 30 s
 #   ./scripts/fuzz.sh --merge              minimise build-fuzz/corpus/* into fuzz/corpus/* (-merge=1)
-# A crash, sanitizer report, hang or failed property leaves the input in build-fuzz/artifacts/<target>/
-# and makes the script exit 1. Fuzzers run under nice -n 19, where a busy shared machine can starve
-# one input for seconds, so while fuzzing the per-input timeout is 5 s (a hang is still caught);
-# the corpus replay (--ci, --merge) holds every kept input to 1 s.
+# A crash, sanitizer report, input over 1 s or failed property leaves the input in
+# build-fuzz/artifacts/<target>/ and makes the script exit 1. The 1 s is CPU time, checked by the
+# targets themselves (fuzz/fuzz_util.h): the fuzzers run under nice -n 19, where a busy shared
+# machine stretches wall time; libFuzzer's wall-clock -timeout=30 is only a backstop.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property)
@@ -43,7 +43,7 @@ mkdir -p "$log_dir"
 # replay TARGET: every seed file once (no mutation); any finding fails.
 replay() {
   local t=$1
-  ./build-fuzz/bin/fuzz_"$t" -timeout=1 -rss_limit_mb=2048 fuzz/corpus/"$t"/* > "$log_dir/$t.replay.log" 2>&1
+  ./build-fuzz/bin/fuzz_"$t" -timeout=30 -rss_limit_mb=2048 fuzz/corpus/"$t"/* > "$log_dir/$t.replay.log" 2>&1
 }
 
 # run TARGET: fuzz for time_s seconds; prints the summary line of libFuzzer's last status.
@@ -51,7 +51,7 @@ run() {
   local t=$1 work=build-fuzz/corpus/$1 artifacts=build-fuzz/artifacts/$1/
   mkdir -p "$work" "$artifacts"
   local status=0
-  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=5 \
+  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=30 \
     -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts" > "$log_dir/$t.log" 2>&1 || status=$?
   local last execs
   last=$(grep -E '^#[0-9]+' "$log_dir/$t.log" | tail -1 | sed -E 's/^#([0-9]+)\s+\S+\s+/\1 /' || true)
@@ -66,7 +66,7 @@ if [ "$mode" = merge ]; then
   for t in "${selected[@]}"; do
     mkdir -p build-fuzz/corpus/"$t" build-fuzz/merged/"$t"
     rm -rf build-fuzz/merged/"$t" && mkdir -p build-fuzz/merged/"$t"
-    ./build-fuzz/bin/fuzz_"$t" -merge=1 -timeout=1 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
+    ./build-fuzz/bin/fuzz_"$t" -merge=1 -timeout=30 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
       > "$log_dir/$t.merge.log" 2>&1
     rm -f fuzz/corpus/"$t"/* && cp build-fuzz/merged/"$t"/* fuzz/corpus/"$t"/
     echo "$t: $(ls fuzz/corpus/"$t" | wc -l) corpus files"
