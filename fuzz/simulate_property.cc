@@ -115,10 +115,15 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
   s.sensor.rate_hz = Uniform(in, 100.0, 5000.0);
   s.sensor.seed = in.ConsumeIntegral<uint16_t>();
   if (in.ConsumeIntegralInRange(0, 7) == 0) {
-    // CVODE restarts at every held noise sample (~40 steps each): a slower sensor keeps one
-    // input well under its 1 s (measured: 0.6 s CPU in Release for 0.2 s at 4 kHz).
+    // CVODE is the slow reference: it restarts at every held noise sample, crawls across every
+    // quantization level (q is quantized continuously: each crossing is a jump of the right-hand
+    // side at a time it does not know) and through stiff diverging runs. Measured in Release:
+    // 0.6 s CPU for 0.2 s of a quantized pendulum, 1.0 s for 0.94 s of a diverging arm at
+    // k = 1182. No quantization, a slower sensor and 0.2 s keep one input under 1 s.
     s.integrator.method = "cvode";
+    s.sensor.quantization_rad = 0.0;
     s.sensor.rate_hz = std::min(s.sensor.rate_hz, 200.0);
+    s.duration_s = std::min(s.duration_s, 0.2);
   }
   return s;
 }

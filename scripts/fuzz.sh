@@ -9,7 +9,7 @@
 # A crash, sanitizer report, input over 1 s or failed property leaves the input in
 # build-fuzz/artifacts/<target>/ and makes the script exit 1. The 1 s is CPU time, checked by the
 # targets themselves (fuzz/fuzz_util.h): the fuzzers run under nice -n 19, where a busy shared
-# machine stretches wall time; libFuzzer's wall-clock -timeout=30 is only a backstop.
+# machine stretches wall time; libFuzzer's wall-clock -timeout=120 is only a backstop.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property)
@@ -32,6 +32,8 @@ done
 command -v clang++ > /dev/null || { echo "fuzz.sh: clang++ not found; run ./scripts/install-deps.sh" >&2; exit 2; }
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# ccache keys on paths relative to the clone, so that a fresh clone anywhere hits the cache.
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOFBTUNE_FUZZ=ON \
   -DOFBTUNE_BUILD_TESTS=OFF "${launcher[@]}" > build-fuzz.log 2>&1 || { cat build-fuzz.log; exit 1; }
 nice -n 10 cmake --build build-fuzz -j2 --target "${selected[@]/#/fuzz_}" >> build-fuzz.log 2>&1 || { tail -60 build-fuzz.log; exit 1; }
@@ -43,7 +45,7 @@ mkdir -p "$log_dir"
 # replay TARGET: every seed file once (no mutation); any finding fails.
 replay() {
   local t=$1
-  ./build-fuzz/bin/fuzz_"$t" -timeout=30 -rss_limit_mb=2048 fuzz/corpus/"$t"/* > "$log_dir/$t.replay.log" 2>&1
+  ./build-fuzz/bin/fuzz_"$t" -timeout=120 -rss_limit_mb=2048 fuzz/corpus/"$t"/* > "$log_dir/$t.replay.log" 2>&1
 }
 
 # run TARGET: fuzz for time_s seconds; prints the summary line of libFuzzer's last status.
@@ -51,7 +53,7 @@ run() {
   local t=$1 work=build-fuzz/corpus/$1 artifacts=build-fuzz/artifacts/$1/
   mkdir -p "$work" "$artifacts"
   local status=0
-  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=30 \
+  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=120 \
     -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts" > "$log_dir/$t.log" 2>&1 || status=$?
   local last execs
   last=$(grep -E '^#[0-9]+' "$log_dir/$t.log" | tail -1 | sed -E 's/^#([0-9]+)\s+\S+\s+/\1 /' || true)
@@ -66,7 +68,7 @@ if [ "$mode" = merge ]; then
   for t in "${selected[@]}"; do
     mkdir -p build-fuzz/corpus/"$t" build-fuzz/merged/"$t"
     rm -rf build-fuzz/merged/"$t" && mkdir -p build-fuzz/merged/"$t"
-    ./build-fuzz/bin/fuzz_"$t" -merge=1 -timeout=30 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
+    ./build-fuzz/bin/fuzz_"$t" -merge=1 -timeout=120 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
       > "$log_dir/$t.merge.log" 2>&1
     rm -f fuzz/corpus/"$t"/* && cp build-fuzz/merged/"$t"/* fuzz/corpus/"$t"/
     echo "$t: $(ls fuzz/corpus/"$t" | wc -l) corpus files"

@@ -18,6 +18,8 @@ case "${1:-}" in
 esac
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# ccache keys on paths relative to the clone, so that a fresh clone anywhere hits the cache.
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 
 # configure_build DIR FLAGS TARGET...: a RelWithDebInfo-like -O1 build with FLAGS, log in DIR.log.
 configure_build() {
@@ -48,7 +50,7 @@ if [ $run_tsan -eq 1 ]; then
   # The tests that run code on several threads: SimulateBatch, and tuning (threads = 0 means all
   # cores, 2 here) in tests/tuning and tests/nlopt, and the CLI runs with --threads 2.
   (cd build-tsan && ctest -j2 --output-on-failure --timeout 1500 \
-     -R '^(simulation_tests: .*batch|tuning_tests: |nlopt_tests: |cli_tests: tune CLI: export)') > build-tsan/ctest.log 2>&1 || {
+     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|cli_tests:tune CLI: export)') > build-tsan/ctest.log 2>&1 || {
     grep -E 'tests passed|Failed|\*\*\*' build-tsan/ctest.log | tail -30; echo "sanitize: TSan FAILED (build-tsan/ctest.log)"; exit 1; }
   echo "sanitize: TSan: $(grep 'tests passed' build-tsan/ctest.log)"
 fi
