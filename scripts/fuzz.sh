@@ -5,7 +5,7 @@
 #   ./scripts/fuzz.sh                      fuzz every target 600 s, two at a time
 #   ./scripts/fuzz.sh --time 60 gains_json fuzz one target 60 s
 #   ./scripts/fuzz.sh --ci                 replay every seed corpus, then fuzz each target 30 s
-#   ./scripts/fuzz.sh --merge              minimise build-fuzz/corpus/* into fuzz/corpus/* (-merge=1)
+#   ./scripts/fuzz.sh --merge              minimise build-fuzz/corpus/* into fuzz/corpus/* (-merge=1, edges)
 # A crash, sanitizer report, input over 1 s or failed property leaves the input in
 # build-fuzz/artifacts/<target>/ and makes the script exit 1. The 1 s is CPU time, checked by the
 # targets themselves (fuzz/fuzz_util.h): the fuzzers run under nice -n 19, where a busy shared
@@ -68,7 +68,9 @@ if [ "$mode" = merge ]; then
   for t in "${selected[@]}"; do
     mkdir -p build-fuzz/corpus/"$t" build-fuzz/merged/"$t"
     rm -rf build-fuzz/merged/"$t" && mkdir -p build-fuzz/merged/"$t"
-    ./build-fuzz/bin/fuzz_"$t" -merge=1 -timeout=120 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
+    # Edges only (-use_counters=0): the seeds keep every edge the runs reached in a few hundred
+    # files; the larger corpus with hit-count features stays in build-fuzz/corpus/.
+    nice -n 19 ./build-fuzz/bin/fuzz_"$t" -merge=1 -use_counters=0 -timeout=120 build-fuzz/merged/"$t" fuzz/corpus/"$t" build-fuzz/corpus/"$t" \
       > "$log_dir/$t.merge.log" 2>&1
     rm -f fuzz/corpus/"$t"/* && cp build-fuzz/merged/"$t"/* fuzz/corpus/"$t"/
     echo "$t: $(ls fuzz/corpus/"$t" | wc -l) corpus files"

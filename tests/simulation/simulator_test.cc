@@ -144,6 +144,22 @@ TEST_CASE("projection keeps the weights within small bounds under huge adaptatio
   for (double v : Figures(r)) CHECK(std::isfinite(v));
 }
 
+TEST_CASE("initial weights outside the projection bounds start on them, with either integrator",
+          "[simulator][projection]") {
+  // fuzz_simulate_property: with weight_bound 0.1 and V1(0), V2(0) drawn in [-1, 1], CVODE
+  // reported max |V1| = 1.9 (it integrated from outside the ball and stayed there); RK4 said 0.1.
+  Scenario s = PaperScenario();
+  s.duration_s = 0.5;
+  s.observer.weight_bound = {0.5, 0.3, 0.2};  // drawn V1(0), V2(0) have norms ~1.8
+  for (const char* method : {"rk4", "cvode"}) {
+    s.integrator.method = method;
+    auto r = Simulate(s);
+    INFO(method);
+    REQUIRE(r.status == SimulationStatus::kCompleted);
+    for (int b = 0; b < 3; ++b) CHECK(r.max_weight_norms[b] <= s.observer.weight_bound[b] * (1 + 1e-9));
+  }
+}
+
 TEST_CASE("a constant delay and a zero-amplitude sinusoid give the same result", "[simulator]") {
   Scenario a = PaperScenario();
   a.duration_s = 5.0;

@@ -37,6 +37,10 @@ ClosedLoop::ClosedLoop(const Scenario& s)
       y[V2_at() + i * N_ + j] = s.observer.initial_V2 ? (*s.observer.initial_V2)(i, j)
                                                       : 2.0 * HashedUnit(s.observer.seed, i * N_ + j, 2) - 1.0;
     }
+  // The projection of (8) keeps the weights within their bounds only from inside them (design.md
+  // §1): initial weights outside a bound start on it, for both integrators (RK4 clamped its first
+  // stage, CVODE integrated from outside and stayed there).
+  ClampWeights(y);
 }
 
 void ClosedLoop::InitialState(double* y) const { std::copy(initial_state_.begin(), initial_state_.end(), y); }
