@@ -66,23 +66,24 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
   s.name = s.source = "fuzz";
   const bool pendulum = in.ConsumeBool();
   const int n = pendulum ? 1 : 2;
+  ofbtune::PlantParameters& p = s.plant.parameters;  // the models' keys (two_link_arm.cc, pendulum.cc)
   if (pendulum) {
     s.plant.model = "pendulum";
-    s.plant.mass = Uniform(in, 0.1, 5.0);
-    s.plant.length = Uniform(in, 0.1, 2.0);
-    s.plant.gravity = Uniform(in, 0.0, 20.0);
+    p["mass"] = {Uniform(in, 0.1, 5.0)};
+    p["length"] = {Uniform(in, 0.1, 2.0)};
+    p["gravity"] = {Uniform(in, 0.0, 20.0)};
     s.trajectory.amplitude_rad = {Uniform(in, 0.0, 1.0)};
   } else {
-    s.plant.p = {Uniform(in, 0.5, 6.0), Uniform(in, 0.05, 0.5), Uniform(in, 0.05, 0.5)};
+    p["p"] = {Uniform(in, 0.5, 6.0), Uniform(in, 0.05, 0.5), Uniform(in, 0.05, 0.5)};
     s.trajectory.amplitude_rad = Vector(in, n, 0.0, 1.0);
   }
-  s.plant.friction = Vector(in, n, 0.0, 10.0);
-  s.plant.disturbance_amplitude = Vector(in, n, -1.0, 1.0);
-  s.plant.disturbance_frequency = Uniform(in, 0.0, 5.0);
+  p["friction"] = Vector(in, n, 0.0, 10.0);
+  p["disturbance_amplitude"] = Vector(in, n, -1.0, 1.0);
+  p["disturbance_frequency"] = {Uniform(in, 0.0, 5.0)};
   s.plant.initial_position = Vector(in, n, -0.5, 0.5);
   s.plant.initial_velocity = Vector(in, n, -0.5, 0.5);
   if (in.ConsumeBool()) s.plant.torque_limit = Vector(in, n, 1.0, 200.0);
-  s.trajectory.kind = in.ConsumeBool() ? "paper" : "sinusoid";
+  s.trajectory.kind = in.ConsumeBool() ? ofbtune::TrajectoryKind::kPaper : ofbtune::TrajectoryKind::kSinusoid;
   s.trajectory.frequency = Uniform(in, 0.0, 5.0);
   s.trajectory.ramp = Uniform(in, 0.0, 1.0);
   s.duration_s = Uniform(in, 0.2, 1.0);
@@ -95,7 +96,7 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
   s.gains.k1 = (k - s.gains.k3) * Uniform(in, 0.05, 0.95);
   s.gains.k2 = k - s.gains.k3 - s.gains.k1;
   s.observer.hidden_neurons = in.ConsumeIntegralInRange(1, 10);
-  s.observer.activation = in.ConsumeBool() ? "tanh" : "sigmoid";
+  s.observer.activation = in.ConsumeBool() ? ofbtune::Activation::kTanh : ofbtune::Activation::kSigmoid;
   s.observer.seed = in.ConsumeIntegral<uint16_t>();
   if (in.ConsumeBool()) s.observer.weight_bound = Vector(in, 3, 0.1, 200.0);
   s.gains.gamma_w = {LogUniform(in, 1.0, 1e5)};
@@ -120,7 +121,7 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
     // side at a time it does not know) and through stiff diverging runs. Measured in Release:
     // 0.6 s CPU for 0.2 s of a quantized pendulum, 1.0 s for 0.94 s of a diverging arm at
     // k = 1182. No quantization, a slower sensor and 0.2 s keep one input under 1 s.
-    s.integrator.method = "cvode";
+    s.integrator.method = ofbtune::IntegratorMethod::kCvode;
     s.sensor.quantization_rad = 0.0;
     s.sensor.rate_hz = std::min(s.sensor.rate_hz, 200.0);
     s.duration_s = std::min(s.duration_s, 0.2);
@@ -139,10 +140,13 @@ void CheckFigures(const ofbtune::Scenario& s, const ofbtune::SimulationSummary& 
   // weights within their bounds (Assumption 4).
   for (size_t j = 0; j < s.plant.torque_limit.size(); ++j)
     if (r.peak_torque_Nm[j] > s.plant.torque_limit[j] * (1 + 1e-12)) ofbtune_fuzz::Fail("peak torque above the limit");
+  // RK4 clamps onto the ball at every stage; CVODE's smooth projection holds the bound up to its
+  // integration error (rtol 1e-6 by default).
+  const double slack = s.integrator.method == ofbtune::IntegratorMethod::kRk4 ? 1e-9 : 100 * s.integrator.rtol;
   for (size_t i = 0; i < r.max_weight_norms.size(); ++i)
-    if (!std::isfinite(r.max_weight_norms[i]) || r.max_weight_norms[i] > s.observer.weight_bound[i] * (1 + 1e-9))
-      ofbtune_fuzz::Fail("weight norm " + std::to_string(r.max_weight_norms[i]) + " beyond its bound " +
-                         std::to_string(s.observer.weight_bound[i]));
+    if (!std::isfinite(r.max_weight_norms[i]) || r.max_weight_norms[i] > s.observer.weight_bound[i] * (1 + slack))
+      ofbtune_fuzz::Fail("weight norm " + ofbtune::FormatNumber(r.max_weight_norms[i]) + " beyond its bound " +
+                         ofbtune::FormatNumber(s.observer.weight_bound[i]));
   if (r.steps <= 0) ofbtune_fuzz::Fail("a completed run took no step");
 }
 

@@ -80,6 +80,9 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   app.add_flag("--certify", o.certify, "Only accept gains that Theorem 1 certifies; confirm with Ipopt");
   app.add_option("--min-margin", o.min_margin, "Required margin of (21) in --certify mode (default 1e-3)");
   app.add_option("--delay-set", delay_set, "Certificate delay set: box (default) or curve (the profile's curve)");
+  app.add_flag("--run-window-only", o.certify_run_window_only,
+               "Certify over the delays the runs reach in [0, duration] only, not the controller delay's whole range "
+               "(the report says \"certified over the first T s only\")");
   app.add_option("--phi1-ms", phi1_ms, "Certificate box: max delay, ms (default: from the controller delay)");
   app.add_option("--phi2", phi2, "Certificate box: max |d tau/dt| (default: from the controller delay)");
   app.add_option("--algorithm", o.algorithm,
@@ -128,8 +131,7 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
   if (app.count("--phi2")) o.phi2 = phi2;
   o.aggregation = ParseAggregation(aggregation, "--aggregation");
-  Require(delay_set == "box" || delay_set == "curve", "--delay-set '" + delay_set + "': allowed box, curve");
-  o.delay_set = delay_set == "box" ? CertificateDelaySet::kBox : CertificateDelaySet::kCurve;
+  o.delay_set = ParseCertificateDelaySet(delay_set, "--delay-set");
   o.Validate();
   return std::nullopt;
 }

@@ -91,26 +91,6 @@ class Progress {
   bool dirty_ = false;
 };
 
-CertificateRecord RunCertifier(const Gains& gains, const DelaySet& set, const TuningOptions& o) {
-  CertificateOptions co = CertificateOptionsFor(o);
-  co.omega_start = gains.omega;
-  if (gains.psi) co.psi_start = *gains.psi;
-  CertificateSummary c = Certify(gains, set, co);
-  CertificateRecord r;
-  r.available = true;
-  r.certified = c.certified();
-  r.verdict = c.status == CertificateSummary::Status::kCertified
-                  ? "certified"
-                  : (c.status == CertificateSummary::Status::kNotCertified ? "not certified" : "solver failed");
-  r.solver_status = c.solver_status;
-  r.reason = c.reason;
-  r.margin = c.margin;
-  r.omega = c.omega;
-  r.psi = c.psi;
-  r.terms = c.terms;
-  return r;
-}
-
 std::string PlotScript(const TuningSummary& s) {
   std::ostringstream d;
   d.precision(12);
@@ -176,7 +156,7 @@ int RunTune(int argc, char** argv) {
   TuningCallbacks callbacks;
   callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
   callbacks.should_stop = [] { return g_interrupted.load(); };
-  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return RunCertifier(g, set, o); };
+  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
   g_interrupted.store(false);
   struct sigaction action {}, previous {};
   action.sa_handler = OnSigint;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
@@ -30,7 +31,16 @@ void SineExtremes(double a, double phase, double theta_end, double* lo, double* 
   }
 }
 
+constexpr EnumName<DelayProfile::Kind> kDelayKinds[] = {{DelayProfile::Kind::kConstant, "constant"},
+                                                        {DelayProfile::Kind::kSinusoid, "sinusoid"},
+                                                        {DelayProfile::Kind::kTable, "table"}};
+
 }  // namespace
+
+const char* DelayProfile::ToString(Kind kind) { return EnumToString(kind, kDelayKinds); }
+DelayProfile::Kind DelayProfile::ParseKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kDelayKinds, where);
+}
 
 DelayProfile DelayProfile::Constant(double offset_s) {
   DelayProfile p;
@@ -181,6 +191,18 @@ double DelayProfile::MaxAbsRate(double duration_s) const {
   double lo = 0.0, hi = 0.0;
   RateExtremes(*this, duration_s, &lo, &hi);
   return std::max(std::abs(lo), std::abs(hi));
+}
+
+double DelayProfile::RangeWindow() const {
+  switch (kind_) {
+    case Kind::kConstant:
+      return 1.0;
+    case Kind::kSinusoid:
+      return frequency_rad_s_ != 0.0 ? 2.0 * kPi / std::abs(frequency_rad_s_) : 1.0;  // one period
+    case Kind::kTable:
+      return std::max(times_s_.back(), 0.0) + 1.0;  // every piece, then the hold after the last point
+  }
+  return 1.0;
 }
 
 void DelayProfile::Validate(double duration_s, const std::string& where) const {

@@ -15,6 +15,10 @@ class DelayProfile {
   static DelayProfile Constant(double offset_s);
   /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s.
   static DelayProfile Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s);
+  /// The name of a kind: "constant", "sinusoid", "table" (the [delay.*] kind key).
+  static const char* ToString(Kind kind);
+  /// The kind of a name; throws InputError naming `where` and the allowed names.
+  static Kind ParseKind(const std::string& text, const std::string& where);
   /// Piecewise-linear through (times_s[i], delays_s[i]); held constant outside the table.
   /// times_s strictly increasing, at least one sample.
   static DelayProfile Table(std::vector<double> times_s, std::vector<double> delays_s);
@@ -31,6 +35,16 @@ class DelayProfile {
   double MinValue(double duration_s) const;
   /// max |d tau/dt| over [0, duration_s]  (phi2 of Assumption 3 for this run).
   double MaxAbsRate(double duration_s) const;
+
+  /// The whole range of the profile, t >= 0 (design.md §3: the delay set of a certificate, which
+  /// covers the controller running for ever, never one run's window). RangeWindow() is a window
+  /// [0, T] that reaches every (tau, d tau/dt) the profile ever takes: one period 2 pi/|w| of a
+  /// sinusoid (1 s if w = 0), the table's last time plus 1 s of the hold after it, 1 s for a
+  /// constant. The Range* values are the bounds over that window.
+  double RangeWindow() const;
+  double RangeMaxValue() const { return MaxValue(RangeWindow()); }      ///< phi1 = c + |A| for a sinusoid
+  double RangeMinValue() const { return MinValue(RangeWindow()); }
+  double RangeMaxAbsRate() const { return MaxAbsRate(RangeWindow()); }  ///< phi2 = |A w| for a sinusoid
 
   /// Throws InputError (naming `where`) if tau < 0 or d tau/dt >= 1 anywhere in [0, duration_s]
   /// (the input would arrive before it was sent), or a parameter is not finite.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/certificate/certificate.h"
 #include "ofbtune/model/delay_profile.h"
 
 namespace ofbtune {
@@ -23,7 +24,7 @@ enum class Aggregation {
   kMean,   ///< arithmetic mean over scenarios
 };
 const char* ToString(Aggregation aggregation);
-/// "worst" or "mean"; throws InputError naming `where` otherwise.
+/// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
 
 /// The delay set D over which condition (21) is evaluated (design.md §3).
@@ -31,6 +32,9 @@ enum class CertificateDelaySet {
   kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
   kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
 };
+const char* ToString(CertificateDelaySet set);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {
@@ -45,6 +49,12 @@ const std::vector<AlgorithmInfo>& TuningAlgorithms();
 const AlgorithmInfo* FindTuningAlgorithm(const std::string& name);
 /// "GN_CRS2_LM (crs2), GN_DIRECT_L (direct), ..." for error messages.
 std::string TuningAlgorithmList(bool global);
+
+/// The two stages of a search, defaults applied (TuningOptions::Algorithms()).
+struct SearchAlgorithms {
+  const AlgorithmInfo* global = nullptr;  ///< never null
+  const AlgorithmInfo* local = nullptr;   ///< null: no polish (local_algorithm "none")
+};
 
 struct TuningOptions {
   // ---------------------------------------------------------------------------------------
@@ -67,8 +77,9 @@ struct TuningOptions {
   /// Gamma_v1 and Gamma_v2 of (8), each its own decision variable. Default [1, 1e4].
   ParameterBounds gamma_v{1.0, 1.0e4};
   /// k3 = k3_fraction * k. The margin of (21) does not depend on k3 except through k, so a small
-  /// k3 leaves the most for k1, k2; (32)'s lambda would want it larger. Default 0.01, in (0, 0.5).
-  double k3_fraction = 0.01;
+  /// k3 leaves the most for k1, k2; (32)'s lambda would want it larger. Default 0.01
+  /// (kDefaultK3Fraction, the same as `ofbverify region`), in (0, 0.5).
+  double k3_fraction = kDefaultK3Fraction;
 
   // ---------------------------------------------------------------------------------------
   // Scenario set: every base scenario (file or delay spec), plus for each one a plant-delay
@@ -123,6 +134,10 @@ struct TuningOptions {
   /// Required best margin of (21) in certified mode. Default 1e-3; must be > 0 when certifying.
   double min_margin = 1.0e-3;
   CertificateDelaySet delay_set = CertificateDelaySet::kBox;  ///< Default box (the theorem's).
+  /// Certify over the part of the controller delay that the runs reach ([0, duration]) instead
+  /// of the profile's whole range (design.md §3). Default false: a certificate covers the
+  /// controller running for ever; with true the report says "certified over the first T s only".
+  bool certify_run_window_only = false;
   /// Override phi1 (s) / phi2 of the certificate box. Default: from the controller delay(s).
   std::optional<double> phi1_s;
   std::optional<double> phi2;
@@ -158,6 +173,11 @@ struct TuningOptions {
   /// Threads that simulate the scenarios of one candidate; 0 = hardware concurrency. Default 0.
   /// The result does not depend on it.
   int threads = 0;
+
+  /// The global and local algorithm of a run: `algorithm` / `local_algorithm`, or their
+  /// defaults for the mode; "none" (any letter case) = no polish. Throws InputError for an
+  /// unknown name, or a global name given as local (and vice versa), listing the valid ones.
+  SearchAlgorithms Algorithms() const;
 
   /// Throws InputError naming the field, its value and the rule, on the first violation.
   void Validate() const;

@@ -7,6 +7,7 @@
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/number_list.h"
+#include "ofbtune/model/plant.h"
 
 namespace ofbtune {
 namespace {
@@ -71,7 +72,7 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
   const Scenario& a = base.front();
   for (size_t i = 1; i < base.size(); ++i) {
     const Scenario& b = base[i];
-    RequireSame(a.plant.model, b.plant.model, a, b, "plant.model");
+    RequireSame(a.plant.ModelName(), b.plant.ModelName(), a, b, "plant.model");
     RequireSame(a.dof(), b.dof(), a, b, "the number of joints");
     RequireSame(a.observer.hidden_neurons, b.observer.hidden_neurons, a, b, "observer.hidden_neurons");
     RequireSame(a.trajectory.kind, b.trajectory.kind, a, b, "trajectory.kind");
@@ -79,15 +80,15 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
     RequireSame(a.trajectory.frequency, b.trajectory.frequency, a, b, "trajectory.frequency");
     RequireSame(a.trajectory.ramp, b.trajectory.ramp, a, b, "trajectory.ramp");
     if (allow_plant_variants) continue;
-    RequireSame(a.plant.p, b.plant.p, a, b, "plant.p");
-    RequireSame(a.plant.friction, b.plant.friction, a, b, "plant.friction");
-    RequireSame(a.plant.disturbance_amplitude, b.plant.disturbance_amplitude, a, b, "plant.disturbance_amplitude");
-    RequireSame(a.plant.disturbance_frequency, b.plant.disturbance_frequency, a, b, "plant.disturbance_frequency");
-    RequireSame(a.plant.mass, b.plant.mass, a, b, "plant.mass");
-    RequireSame(a.plant.length, b.plant.length, a, b, "plant.length");
-    RequireSame(a.plant.gravity, b.plant.gravity, a, b, "plant.gravity");
-    RequireSame(a.plant.initial_position, b.plant.initial_position, a, b, "plant.initial_position");
-    RequireSame(a.plant.initial_velocity, b.plant.initial_velocity, a, b, "plant.initial_velocity");
+    const PlantParameters pa = ResolvedPlantParameters(a.plant), pb = ResolvedPlantParameters(b.plant);
+    for (const auto& [key, value] : pa) {
+      auto it = pb.find(key);
+      RequireSame(value, it == pb.end() ? std::vector<double>{} : it->second, a, b, "plant." + key);
+    }
+    const std::vector<double> zeros(static_cast<size_t>(a.dof()), 0.0);  // empty initial state = 0
+    auto or_zeros = [&](const std::vector<double>& v) { return v.empty() ? zeros : v; };
+    RequireSame(or_zeros(a.plant.initial_position), or_zeros(b.plant.initial_position), a, b, "plant.initial_position");
+    RequireSame(or_zeros(a.plant.initial_velocity), or_zeros(b.plant.initial_velocity), a, b, "plant.initial_velocity");
     RequireSame(a.plant.torque_limit, b.plant.torque_limit, a, b, "plant.torque_limit");
   }
 }
@@ -118,24 +119,42 @@ std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const 
 
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options) {
   Require(!base.empty(), "tune: no scenario");
+  // The whole range of the profile (design.md §3), or each run's window when asked for.
+  auto window = [&](const Scenario& s) -> std::optional<double> {
+    if (!options.certify_run_window_only) return std::nullopt;
+    return options.duration_s.value_or(s.duration_s);
+  };
   if (options.delay_set == CertificateDelaySet::kCurve) {
-    const DelayProfile& p = base.front().delay_controller;
-    for (const auto& s : base)
-      Require(s.delay_controller.Describe() == p.Describe(),
-              "tune: --delay-set curve needs one controller delay, but '" + base.front().name + "' has " +
-                  p.Describe() + " and '" + s.name + "' has " + s.delay_controller.Describe());
-    double duration = options.duration_s.value_or(base.front().duration_s);
-    return DelaySet::Curve(p, duration);
+    const Scenario& first = base.front();
+    for (const auto& s : base) {
+      Require(s.delay_controller.SameAs(first.delay_controller),
+              "tune: --delay-set curve needs one controller delay, but '" + first.name + "' has " +
+                  first.delay_controller.Describe() + " and '" + s.name + "' has " + s.delay_controller.Describe() +
+                  (s.delay_controller.Describe() == first.delay_controller.Describe()
+                       ? " (they differ beyond the printed digits)"
+                       : ""));
+      Require(window(s) == window(first), "tune: --delay-set curve with the run window only needs one duration, but '" +
+                                              first.name + "' and '" + s.name + "' differ");
+    }
+    return DelaySet::ProfileCurve(first.delay_controller, window(first));
   }
-  double phi1 = 0.0, phi2 = 0.0;
+  DelaySet box;
   for (const auto& s : base) {
-    double duration = options.duration_s.value_or(s.duration_s);
-    phi1 = std::max(phi1, s.delay_controller.MaxValue(duration));    // phi1 = max tau, Assumption 3
-    phi2 = std::max(phi2, s.delay_controller.MaxAbsRate(duration));  // phi2 = max |tau_dot|
+    const DelaySet b = DelaySet::ProfileBox(s.delay_controller, window(s));
+    box.phi1_s = std::max(box.phi1_s, b.phi1_s);  // phi1 = max tau, Assumption 3
+    box.phi2 = std::max(box.phi2, b.phi2);        // phi2 = max |tau_dot|
+    box.source = b.source;
+    box.window_s = std::max(box.window_s, b.window_s);
   }
-  if (options.phi1_s) phi1 = *options.phi1_s;
-  if (options.phi2) phi2 = *options.phi2;
-  return DelaySet::Box(phi1, phi2);
+  if (!options.phi1_s && !options.phi2) return box;
+  DelaySet given = DelaySet::Box(options.phi1_s.value_or(box.phi1_s), options.phi2.value_or(box.phi2));
+  return given;  // source kGiven: the flags decide (at least in part)
+}
+
+int CountMismatchVariants(const std::vector<Scenario>& set) {
+  int n = 0;
+  for (const auto& s : set) n += s.delay_plant.SameAs(s.delay_controller) ? 0 : 1;
+  return n;
 }
 
 CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
@@ -145,15 +164,8 @@ CertificateOptions CertificateOptionsFor(const TuningOptions& options) {
   return co;
 }
 
-BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
-  Gains g;
-  BestSplit out;
-  // k = k1 + k2 + k3, after (6)
-  out.margin = ComputeBestSplitMargin(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options), &g);
-  out.k1 = g.k1;
-  out.k2 = g.k2;
-  out.k3 = g.k3;
-  return out;
+BestSplit TunerBestSplit(double alpha, double k, const DelaySet& set, const TuningOptions& options) {
+  return ComputeBestSplit(alpha, k, set, options.k3_fraction, CertificateOptionsFor(options));
 }
 
 double ScenarioCost(const SimulationSummary& run, const Scenario& scenario, const TuningOptions& options,
@@ -246,7 +258,7 @@ CertifiableScan TuningProblem::ScanCertifiable() const {
     double alpha = std::exp(lower_[0] + i * da);
     for (int j = 0; j < n; ++j) {
       double k = std::exp(lower_[1] + j * dk);
-      BestSplit split = ComputeBestSplit(alpha, k, delay_set_, options_);
+      BestSplit split = TunerBestSplit(alpha, k, delay_set_, options_);
       double m = SafeMargin(split.margin);
       ++scan.points;
       if (m > scan.best_margin) scan.best_margin = m, scan.best_alpha = alpha, scan.best_k = k;
@@ -268,12 +280,14 @@ CertifiableScan TuningProblem::ScanCertifiable() const {
   return scan;
 }
 
-void TuningProblem::RestrictTo(const CertifiableScan& scan) {
-  if (scan.certifiable == 0) return;
-  lower_[0] = std::max(lower_[0], std::log(scan.alpha_box.lower));
-  upper_[0] = std::min(upper_[0], std::log(scan.alpha_box.upper));
-  lower_[1] = std::max(lower_[1], std::log(scan.k_box.lower));
-  upper_[1] = std::min(upper_[1], std::log(scan.k_box.upper));
+TuningProblem TuningProblem::RestrictedTo(const CertifiableScan& scan) const {
+  TuningProblem restricted = *this;
+  if (scan.certifiable == 0) return restricted;
+  restricted.lower_[0] = std::max(lower_[0], std::log(scan.alpha_box.lower));
+  restricted.upper_[0] = std::min(upper_[0], std::log(scan.alpha_box.upper));
+  restricted.lower_[1] = std::max(lower_[1], std::log(scan.k_box.lower));
+  restricted.upper_[1] = std::min(upper_[1], std::log(scan.k_box.upper));
+  return restricted;
 }
 
 Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) const {
@@ -292,7 +306,7 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
     if (margin) *margin = BestMargin{-std::numeric_limits<double>::infinity(), false, g.omega, g.psi.value_or(0.0), {}};
     return g;
   }
-  BestSplit split = ComputeBestSplit(g.alpha, k, delay_set_, options_);
+  BestSplit split = TunerBestSplit(g.alpha, k, delay_set_, options_);
   g.k1 = split.k1;
   g.k2 = split.k2;
   g.k3 = split.k3;
@@ -303,7 +317,7 @@ Gains TuningProblem::GainsAt(const std::vector<double>& x, BestMargin* margin) c
 }
 
 double TuningProblem::CertificateConstraint(const std::vector<double>& x) const {
-  BestSplit split = ComputeBestSplit(std::exp(x[0]), std::exp(x[1]), delay_set_, options_);
+  BestSplit split = TunerBestSplit(std::exp(x[0]), std::exp(x[1]), delay_set_, options_);
   double m = SafeMargin(split.margin);
   // c(x) = min_margin - margin(21) <= 0; capped so that optimisers never see an infinity.
   return std::min(options_.min_margin - m, 1.0e6);
@@ -324,7 +338,7 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
     std::vector<Scenario> probe = runs;
     bool usable = true;
     for (auto& s : probe) {
-      if (s.integrator.method != "rk4") usable = false;
+      if (s.integrator.method != IntegratorMethod::kRk4) usable = false;
       const double T = s.duration_s;
       const double step = s.integrator.step_s > 0.0 ? s.integrator.step_s : DefaultStep(s);
       const double h = T / std::max(1.0, std::ceil(T / step - 1e-9));  // the full run's uniform step
