@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
 #include "ofbtune/io/number_list.h"
 #include "ofbtune/tuning/problem.h"
 
@@ -31,6 +32,15 @@ std::vector<double> ParseList(const std::string& text, const std::string& flag) 
   return ParseNumberList(text, [&](const std::string&) {
     return flag + " '" + text + "': expected comma-separated fractions (e.g. -0.3,0.3)";
   });
+}
+
+/// The size limit applies to the option file that CLI11 reads itself (--config FILE).
+void CheckConfigFile(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--config" && i + 1 < argc) CheckInputFileSize(argv[i + 1], "--config");
+    if (a.rfind("--config=", 0) == 0) CheckInputFileSize(a.substr(9), "--config");
+  }
 }
 
 }  // namespace
@@ -101,7 +111,13 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   app.add_option("--plot", a.plot_path, "Draw best cost vs evaluations to this PNG (gnuplot)");
   app.add_flag("--json", a.json, "Print a machine-readable summary (JSON) instead of the table");
   app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  app.add_flag("--allow-long-runs", o.allow_long_runs,
+               "Accept runs beyond 1e8 integration steps / samples each (README \"Limits\")");
   app.set_config("--config", "", "Read options from a TOML/INI file (key = value, same names as the flags)");
+  app.footer("Exit status: 0 ok, 1 nothing certifiable (--certify), 2 bad input (nothing written), 3 Ipopt did not "
+             "confirm (--certify), 4 optimiser failure, 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (best "
+             "gains so far written, marked interrupted; nothing before the first evaluation).");
+  CheckConfigFile(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -131,7 +147,7 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
   if (app.count("--phi2")) o.phi2 = phi2;
   o.aggregation = ParseAggregation(aggregation, "--aggregation");
-  o.delay_set = ParseCertificateDelaySet(delay_set, "--delay-set");
+  o.delay_set = ParseDelaySetKind(delay_set, "--delay-set");
   o.Validate();
   return std::nullopt;
 }

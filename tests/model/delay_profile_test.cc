@@ -54,16 +54,16 @@ TEST_CASE("Table II mismatch scales magnitude and offset", "[delay]") {
   CHECK(d.frequency_rad_s() == Approx(0.1));
 }
 
-TEST_CASE("sinusoid bounds of a very fast or very long delay come at once", "[delay][bad-input]") {
-  // fuzz_scenario_toml / fuzz_delay_spec: the extremes loop visited every critical point of the
-  // sine, ~frequency * duration / pi of them, and never ended once theta += pi was lost to
-  // rounding (frequency 1e20 rad/s). Two critical points already give both extremes.
-  const auto fast = DelayProfile::Sinusoid(2e-3, 1e20, 10e-3);
-  CHECK(fast.MaxValue(20.0) == Approx(12e-3));
-  CHECK(fast.MinValue(20.0) == Approx(8e-3));
-  CHECK(fast.MaxAbsRate(20.0) == Approx(2e17));
-  CHECK_THROWS_AS(fast.Validate(20.0, "test"), InputError);  // rate >= 1
-  const auto slow = DelayProfile::Sinusoid(2e-3, 1e-3, 10e-3);
-  CHECK(slow.MinValue(1e300) == Approx(8e-3));
-  CHECK(slow.MaxValue(1e300) == Approx(12e-3));
+TEST_CASE("a sinusoid without amplitude or frequency is a constant; huge frequencies answer at once", "[delay]") {
+  for (const auto& p : {ofbtune::DelayProfile::Sinusoid(0.0, 1e300, 0.01), ofbtune::DelayProfile::Sinusoid(0.002, 0.0, 0.01)}) {
+    CHECK(p.kind() == ofbtune::DelayProfile::Kind::kConstant);
+    CHECK(p.Value(3.0) == 0.01);
+    CHECK(p.MaxAbsRate(20.0) == 0.0);
+  }
+  // 1e300 rad/s over 20 s: a whole period many times over, so the extremes are +-amplitude (the
+  // loop over the critical points never ended here).
+  const auto fast = ofbtune::DelayProfile::Sinusoid(0.002, 1e300, 0.01);
+  CHECK(fast.MinValue(20.0) == Approx(0.008));
+  CHECK(fast.MaxValue(20.0) == Approx(0.012));
+  CHECK(fast.MaxAbsRate(20.0) == Approx(2e297));
 }

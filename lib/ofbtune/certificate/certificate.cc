@@ -6,11 +6,19 @@
 #include <sstream>
 
 #include "ofbtune/certificate/condition_terms.h"
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
 
-const char* ToString(DelaySet::Kind kind) { return kind == DelaySet::Kind::kBox ? "box" : "curve"; }
+namespace {
+constexpr EnumName<DelaySet::Kind> kDelaySetKinds[] = {{DelaySet::Kind::kBox, "box"}, {DelaySet::Kind::kCurve, "curve"}};
+}  // namespace
+
+const char* ToString(DelaySet::Kind kind) { return EnumToString(kind, kDelaySetKinds); }
+DelaySet::Kind ParseDelaySetKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kDelaySetKinds, where);
+}
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -222,7 +230,7 @@ DelaySet DelaySet::Box(double phi1_s, double phi2) {
 DelaySet DelaySet::ProfileBox(const DelayProfile& profile, std::optional<double> window_s) {
   const double window = window_s.value_or(profile.RangeWindow());
   const std::string what = "delay box of " + profile.Describe() +
-                           (window_s ? " over the first " + FormatNumber(window) + " s" : std::string());
+                           (window_s ? " over the first " + FormatNumber(window) + " s" : " over its whole range");
   Require(std::isfinite(window) && window > 0.0, what + ": the window " + FormatNumber(window) + " s must be > 0");
   profile.Validate(window, what);
   const double phi1 = profile.MaxValue(window), phi2 = profile.MaxAbsRate(window);  // design.md §3
@@ -235,7 +243,8 @@ DelaySet DelaySet::ProfileBox(const DelayProfile& profile, std::optional<double>
 
 DelaySet DelaySet::ProfileCurve(const DelayProfile& profile, std::optional<double> window_s, int samples) {
   const double window = window_s.value_or(profile.RangeWindow());
-  const std::string what = "delay curve (" + profile.Describe() + ")";
+  const std::string what = "delay curve (" + profile.Describe() +
+                           (window_s ? ", the first " + FormatNumber(window) + " s)" : ", its whole range)");
   Require(std::isfinite(window) && window > 0.0,
           "delay curve: window = " + FormatNumber(window) + " s must be a finite number > 0");
   Require(samples >= 2, "delay curve: samples = " + std::to_string(samples) + " must be >= 2");
@@ -535,15 +544,6 @@ BestMargin ComputeBestMargin(const Gains& gains, const DelaySet& set, const Cert
   best.margin = best.terms.margin;
   best.certified = best.margin > 0.0;  // (21) holds strictly
   return best;
-}
-
-Gains BestSplit::AsGains() const {
-  Gains g;
-  g.alpha = alpha;
-  g.k1 = k1;
-  g.k2 = k2;
-  g.k3 = k3;
-  return g;
 }
 
 BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction,

@@ -85,6 +85,8 @@ struct DelaySet {
 };
 /// "box" or "curve".
 const char* ToString(DelaySet::Kind kind);
+/// "box" or "curve"; throws InputError naming `where` and the allowed names.
+DelaySet::Kind ParseDelaySetKind(const std::string& text, const std::string& where);
 
 /// "flags" (kGiven), "profile range" or "run window": the `source` of the JSON outputs.
 std::string SourceName(DelaySet::Source source);
@@ -178,8 +180,6 @@ struct BestSplit {
   double alpha = 0.0, k = 0.0;
   double k1 = 0.0, k2 = 0.0, k3 = 0.0;
   BestMargin margin;  ///< at the split: margin, certified, omega, psi (the ones to export), terms
-  /// The gains of the split (other fields: Gains defaults).
-  Gains AsGains() const;
 };
 BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k3_fraction = kDefaultK3Fraction,
                            const CertificateOptions& options = {});

@@ -1,10 +1,12 @@
 #include "ofbtune/certificate/region.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "ofbtune/error.h"
+#include "ofbtune/limits.h"
 
 namespace ofbtune {
 
@@ -29,13 +31,18 @@ void GridAxis::Validate(const std::string& flag) const {
 
 std::vector<double> GridAxis::Values() const {
   std::vector<double> v;
-  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : lo + (hi - lo) * i / (n - 1));
+  // lo + (hi - lo) t with t = i / (n - 1) in [0, 1]: (hi - lo) * i would overflow near 1e308.
+  for (int i = 0; i < n; ++i) v.push_back(n == 1 ? lo : std::min(hi, lo + (hi - lo) * (static_cast<double>(i) / (n - 1))));
   return v;
 }
 
 void RegionOptions::Validate() const {
   alpha.Validate("--alpha");
   k.Validate("--k");
+  const double points = static_cast<double>(alpha.n) * k.n;
+  Require(points <= Limits::kMaxGridPoints, "--alpha x --k = " + std::to_string(alpha.n) + " x " + std::to_string(k.n) +
+                                                " = " + FormatNumber(points) + " grid points, more than the limit of " +
+                                                Limits::Text(Limits::kMaxGridPoints));
   DelaySet::Box(phi1_s, phi2);  // phi1 >= 0, 0 <= phi2 < 1/3 (Assumption 3)
   Require(k3_fraction > 0.0 && k3_fraction < 0.5,
           "region options: k3_fraction = " + FormatNumber(k3_fraction) + " must be in (0, 0.5)");
@@ -57,18 +64,25 @@ RegionPoint ToRegionPoint(const BestSplit& split) {
   return p;
 }
 
-RegionResult ComputeRegion(const RegionOptions& options) {
+RegionResult ComputeRegion(const RegionOptions& options, const RegionProgress& progress) {
   options.Validate();
   const DelaySet set = DelaySet::Box(options.phi1_s, options.phi2);
   RegionResult out;
   out.alpha_n = options.alpha.n;
   out.k_n = options.k.n;
+  const long total = static_cast<long>(options.alpha.n) * options.k.n;
+  const std::vector<double> alphas = options.alpha.Values();
   for (double k : options.k.Values())
-    for (double alpha : options.alpha.Values()) {
+    for (double alpha : alphas) {
       const RegionPoint p = ToRegionPoint(ComputeBestSplit(alpha, k, set, options.k3_fraction, options.certificate));
       out.certified_count += p.certified;
       if (out.points.empty() || p.margin > out.best.margin) out.best = p;
       out.points.push_back(p);
+      const long done = static_cast<long>(out.points.size());
+      if (progress && done % 4096 == 0 && done < total && !progress(done, total)) {
+        out.complete = false;
+        return out;
+      }
     }
   return out;
 }

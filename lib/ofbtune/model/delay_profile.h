@@ -13,7 +13,8 @@ class DelayProfile {
 
   /// tau(t) = offset_s.
   static DelayProfile Constant(double offset_s);
-  /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s.
+  /// tau(t) = amplitude_s * sin(frequency_rad_s * t) + offset_s; a Constant(offset_s) when the
+  /// amplitude or the frequency is 0 (the profile is constant then).
   static DelayProfile Sinusoid(double amplitude_s, double frequency_rad_s, double offset_s);
   /// The name of a kind: "constant", "sinusoid", "table" (the [delay.*] kind key).
   static const char* ToString(Kind kind);

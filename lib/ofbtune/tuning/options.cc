@@ -37,18 +37,12 @@ void CheckPositive(double v, const std::string& field) {
 // "max" is an alias of "worst" (ToString gives the first name of a value).
 constexpr EnumName<Aggregation> kAggregations[] = {
     {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kWorst, "max"}};
-constexpr EnumName<CertificateDelaySet> kCertificateDelaySets[] = {{CertificateDelaySet::kBox, "box"},
-                                                                   {CertificateDelaySet::kCurve, "curve"}};
 
 }  // namespace
 
 const char* ToString(Aggregation aggregation) { return EnumToString(aggregation, kAggregations); }
 Aggregation ParseAggregation(const std::string& text, const std::string& where) {
   return ParseEnum(text, kAggregations, where);
-}
-const char* ToString(CertificateDelaySet set) { return EnumToString(set, kCertificateDelaySets); }
-CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where) {
-  return ParseEnum(text, kCertificateDelaySets, where);
 }
 
 const std::vector<AlgorithmInfo>& TuningAlgorithms() {
@@ -141,7 +135,8 @@ void TuningOptions::Validate() const {
   CheckNonNegative(max_time_s, "max_time_s");
   Require(std::isfinite(global_fraction) && global_fraction > 0.0 && global_fraction <= 1.0,
           "tuning option 'global_fraction' = " + FormatNumber(global_fraction) + ": must be in (0, 1]");
-  Require(population >= 0, "tuning option 'population' = " + std::to_string(population) + ": must be >= 0");
+  Require(population >= 0 && population <= 1000000, "tuning option 'population' = " + std::to_string(population) +
+                                                       ": must be in [0, 1e6] (NLopt allocates it up front)");
   Require(std::isfinite(local_step) && local_step > 0.0 && local_step <= 1.0,
           "tuning option 'local_step' = " + FormatNumber(local_step) + ": must be in (0, 1]");
   Require(threads >= 0, "tuning option 'threads' = " + std::to_string(threads) + ": must be >= 0 (0 = all cores)");

@@ -27,15 +27,6 @@ const char* ToString(Aggregation aggregation);
 /// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
 
-/// The delay set D over which condition (21) is evaluated (design.md §3).
-enum class CertificateDelaySet {
-  kBox,    ///< {0 <= tau <= phi1, |tau_dot| <= phi2}, phi1/phi2 of the controller delay profile(s)
-  kCurve,  ///< the curve (tau(t), tau_dot(t)) of the controller delay profile (less conservative)
-};
-const char* ToString(CertificateDelaySet set);
-/// "box" or "curve"; throws InputError naming `where` and the allowed names.
-CertificateDelaySet ParseCertificateDelaySet(const std::string& text, const std::string& where);
-
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
 struct AlgorithmInfo {
   std::string name;        ///< e.g. "GN_CRS2_LM"
@@ -104,6 +95,10 @@ struct TuningOptions {
   /// whole set, to catch a slowly growing instability the search runs were too short to see
   /// (reported, and warned about; it does not change the gains). 0 = off. Default 2, >= 0.
   double long_run_factor = 2.0;
+  /// Lift the size limits of one run (limits.h: integration steps, samples); every run of the
+  /// set (search, final and long-run check, at the highest gains of the bounds) is checked
+  /// against them before the search starts. Default false.
+  bool allow_long_runs = false;
   /// Allow base scenario files whose plant parameters differ (same model and trajectory still
   /// required): robust tuning over a plant family. Default false: the files must agree.
   bool allow_plant_variants = false;
@@ -133,7 +128,10 @@ struct TuningOptions {
   bool certify = false;
   /// Required best margin of (21) in certified mode. Default 1e-3; must be > 0 when certifying.
   double min_margin = 1.0e-3;
-  CertificateDelaySet delay_set = CertificateDelaySet::kBox;  ///< Default box (the theorem's).
+  /// The delay set D of (21) (design.md §3): kBox {0 <= tau <= phi1, |tau_dot| <= phi2} with
+  /// phi1, phi2 of the controller delay profile(s), or kCurve, the curve (tau(t), tau_dot(t)) of
+  /// the controller delay profile (less conservative). Default box (the theorem's).
+  DelaySet::Kind delay_set = DelaySet::Kind::kBox;
   /// Certify over the part of the controller delay that the runs reach ([0, duration]) instead
   /// of the profile's whole range (design.md §3). Default false: a certificate covers the
   /// controller running for ever; with true the report says "certified over the first T s only".
@@ -164,7 +162,7 @@ struct TuningOptions {
   /// when local_algorithm is "none").
   /// Default 0.6, in (0, 1]; 1 = no polish.
   double global_fraction = 0.6;
-  /// Population of the global stage (CRS2, ISRES, ESCH); 0 = NLopt's default. Default 0.
+  /// Population of the global stage (CRS2, ISRES, ESCH); 0 = NLopt's default. Default 0, <= 1e6.
   int population = 0;
   /// Relative initial step of the local polish, as a fraction of each log-range. Default 0.1.
   double local_step = 0.1;
