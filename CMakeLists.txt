@@ -11,6 +11,16 @@ option(OFBTUNE_BUILD_TESTS "Build the Catch2 tests" ON)
 option(OFBTUNE_BUILD_PYTHON "Build the Python module (skipped with a message if Python 3 or pybind11 is absent)" ON)
 # The static libraries are linked into the Python extension module, a shared object.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# libFuzzer targets in fuzz/ (clang only; their own build folder, see scripts/fuzz.sh). Everything
+# in that build is instrumented with -fsanitize=fuzzer-no-link,address,undefined.
+option(OFBTUNE_FUZZ "Build the libFuzzer targets in fuzz/ (clang, own build folder)" OFF)
+if(OFBTUNE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ofbtune: OFBTUNE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++; sudo apt-get install clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- Dependencies: Debian packages only; scripts/install-deps.sh installs all of them. ---
 macro(ofbtune_require found package)
@@ -53,6 +63,9 @@ add_subdirectory(verify)
 add_subdirectory(bench)
 if(OFBTUNE_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+if(OFBTUNE_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # --- Install: libraries, headers (lib/CMakeLists.txt), executables, scenarios, CMake package,

@@ -61,6 +61,8 @@ int main() {
   return &ofbtune::Tune != nullptr && !run.diverged ? 0 : 1;
 }
 CC
-${launcher:+$launcher} c++ -O1 -o "$work/pc" "$work/pc.cc" $flags >"$work/pc.log" 2>&1 || { cat "$work/pc.log"; fail "compiling and linking with pkg-config's flags"; }
+# CXXFLAGS / LDFLAGS as for any build (scripts/sanitize.sh sets its sanitizer flags there; the
+# example's CMake configure above reads them too).
+${launcher:+$launcher} c++ -O1 ${CXXFLAGS:-} -o "$work/pc" "$work/pc.cc" $flags ${LDFLAGS:-} >"$work/pc.log" 2>&1 || { cat "$work/pc.log"; fail "compiling and linking with pkg-config's flags"; }
 "$work/pc" | grep -q "^0.2.0 completed " || fail "the pkg-config program did not run"
 echo "install test: ok"
