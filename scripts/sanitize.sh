@@ -5,7 +5,8 @@
 #   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — SimulateBatch and every test
 #      that tunes on 2 threads (the tuning problem, the NLopt tuner, `ofbtune tune --threads 2`).
 # The Python module is left out of these builds (an extension module cannot load the sanitizer
-# runtimes into /usr/bin/python3); its tests run in the normal build. Any report fails the run (-fno-sanitize-recover=all, halt_on_error). Uses ccache if present.
+# runtimes into /usr/bin/python3); its tests run in the normal build. Any report fails the run
+# (-fno-sanitize-recover=all, halt_on_error). Uses ccache if present.
 #   ./scripts/sanitize.sh [--asan-only | --tsan-only]
 set -euo pipefail
 cd "$(dirname "$0")/.."
