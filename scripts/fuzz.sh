@@ -13,10 +13,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property)
-mode=fuzz time_s=600 jobs=2 selected=()
+mode=fuzz time_s=600 jobs=2 selected=() seed_arg=
+# CI fuzzes from a fixed libFuzzer seed: the same mutations in every CI run (a fresh clone starts
+# from the seed corpus alone), so a CI result is reproducible; by hand each run explores anew.
 while [ $# -gt 0 ]; do
   case "$1" in
-    --ci) mode=ci time_s=30 ;;
+    --ci) mode=ci time_s=30 seed_arg=-seed=1 ;;
     --merge) mode=merge ;;
     --time) time_s="$2"; shift ;;
     --jobs) jobs="$2"; shift ;;
@@ -53,7 +55,7 @@ run() {
   local t=$1 work=build-fuzz/corpus/$1 artifacts=build-fuzz/artifacts/$1/
   mkdir -p "$work" "$artifacts"
   local status=0
-  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=120 \
+  nice -n 19 ./build-fuzz/bin/fuzz_"$t" "$work" fuzz/corpus/"$t" -max_total_time="$time_s" -timeout=120 $seed_arg \
     -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 -artifact_prefix="$artifacts" > "$log_dir/$t.log" 2>&1 || status=$?
   local last execs
   last=$(grep -E '^#[0-9]+' "$log_dir/$t.log" | tail -1 | sed -E 's/^#([0-9]+)\s+\S+\s+/\1 /' || true)
