@@ -37,6 +37,8 @@ if [ $run_asan -eq 1 ]; then
   asan_flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
   configure_build build-asan "$asan_flags"
   echo "sanitize: ASan+UBSan build ok ($(( $(date +%s) - start )) s)"
+  # Wall-time bounds of the tests catch hangs; sanitized code runs several times slower.
+  export OFBTUNE_TEST_TIME_SCALE=10
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"

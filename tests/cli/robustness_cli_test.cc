@@ -19,6 +19,7 @@
 #include "../test_util.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/exit_status.h"
+#include "../time_scale.h"
 
 using namespace ofbtune;
 using namespace ofbtune::testing;
@@ -71,7 +72,7 @@ void RunCases(const std::vector<Case>& cases, const std::string& never_written) 
     INFO("status " << r.status << ", " << wall << " s, stderr: " << r.err);
     CHECK(c.statuses.count(r.status) == 1);
     for (const auto& m : c.messages) CHECK_THAT(r.err, Catch::Contains(m));
-    CHECK(wall < kAnswerWithin_s);
+    CHECK(wall < kAnswerWithin_s * ofbtune::testing::TimeScale());
     if (c.statuses == std::set<int>{2}) CHECK_FALSE(Exists(never_written));
   }
   WARN(cases.size() << " cases, slowest answered in " << slowest << " s");

@@ -16,6 +16,7 @@
 
 #include "../cli_util.h"
 #include "../test_util.h"
+#include "../time_scale.h"
 
 using namespace ofbtune::testing;
 
@@ -111,7 +112,8 @@ TEST_CASE("tune: Ctrl-C before the first evaluation exits 130 and writes nothing
   std::remove(history.c_str());
   Child c = Spawn({BinaryPath("ofbtune"), "tune", fifo, "--evaluations", "5", "-o", gains, "--history", history},
                   "tune-early");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // tune blocks opening the pipe
+  // tune blocks opening the pipe (its handlers are installed by then; a sanitizer build starts slower)
+  std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * ofbtune::testing::TimeScale()));
   ::kill(c.pid, SIGINT);
   std::ofstream(fifo) << Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 0.5");
   CHECK(ExitStatus(c) == 130);
@@ -188,7 +190,7 @@ TEST_CASE("tune: Ctrl-C during a long accepted candidate stops it at once (the c
   auto start = std::chrono::steady_clock::now();
   ::kill(c.pid, SIGINT);
   CHECK(ExitStatus(c) == 130);
-  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0 * ofbtune::testing::TimeScale());
   CHECK_FALSE(Exists(gains));  // no candidate was completed: nothing to report
   CHECK_THAT(Slurp(c.out), Catch::Contains("interrupted during the first evaluation"));
 }

@@ -10,6 +10,7 @@
 #include "ofbtune/ipopt/certifier.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/io/scenario_file.h"
+#include "../time_scale.h"
 
 using namespace ofbtune;
 
@@ -231,7 +232,7 @@ TEST_CASE("tune: the wall-time budget stops the search", "[tune][nlopt]") {
   CHECK(s.termination == TuningTermination::kMaxTime);
   CHECK(s.found);
   CHECK(s.evaluations < 1000000);
-  CHECK(s.wall_time_s < 10.0);
+  CHECK(s.wall_time_s < 10.0 * ofbtune::testing::TimeScale());
 }
 
 TEST_CASE("tune: a peak-torque limit is respected by the tuned gains", "[tune][nlopt]") {

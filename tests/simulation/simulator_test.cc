@@ -6,6 +6,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune/simulation/simulator.h"
 #include "../test_util.h"
+#include "../time_scale.h"
 
 using namespace ofbtune;
 using namespace ofbtune::testing;
@@ -209,7 +210,7 @@ TEST_CASE("divergence is reported as diverged, quickly, not as a crash or a good
     CHECK(r.diverged);
     REQUIRE(r.diverged_at_s.has_value());
     CHECK(*r.diverged_at_s < s.duration_s);
-    CHECK(r.wall_time_s < 5.0);
+    CHECK(r.wall_time_s < 5.0 * ofbtune::testing::TimeScale());
   }
   // The same gains with a matched delay stay bounded: the detector is not trigger-happy.
   s.integrator.method = IntegratorMethod::kRk4;
@@ -321,5 +322,5 @@ TEST_CASE("run size limits are checked before a run; the cancel flag stops a run
   CHECK(reports == 1);
   CHECK(r.status == SimulationStatus::kInterrupted);
   CHECK(wall >= 1.0);
-  CHECK(wall < 5.0);
+  CHECK(wall < 5.0 * ofbtune::testing::TimeScale());
 }
