@@ -42,9 +42,10 @@ if [ $run_asan -eq 1 ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
-  # The install test builds a program and examples/custom_plant against the instrumented libraries.
-  export CXXFLAGS="$asan_flags" LDFLAGS="$asan_flags"
-  (cd build-asan && ctest -j2 --output-on-failure --timeout 1500) > build-asan/ctest.log 2>&1 || {
+  # The install test builds a program and examples/custom_plant against the instrumented libraries
+  # (CXXFLAGS, LDFLAGS for the ctest run only: the TSan build below must not see them).
+  (cd build-asan && CXXFLAGS="$asan_flags" LDFLAGS="$asan_flags" ctest -j2 --output-on-failure --timeout 1500) \
+    > build-asan/ctest.log 2>&1 || {
     grep -E 'tests passed|Failed|\*\*\*' build-asan/ctest.log | tail -30; echo "sanitize: ASan+UBSan FAILED (build-asan/ctest.log)"; exit 1; }
   echo "sanitize: ASan+UBSan: $(grep 'tests passed' build-asan/ctest.log) ($(( $(date +%s) - start )) s so far)"
 fi
@@ -53,7 +54,6 @@ if [ $run_tsan -eq 1 ]; then
   configure_build build-tsan "-fsanitize=thread -fno-omit-frame-pointer" \
     --target simulation_tests tuning_tests nlopt_tests cli_tests ofbtune ofbverify
   echo "sanitize: TSan build ok ($(( $(date +%s) - t0 )) s)"
-  unset CXXFLAGS LDFLAGS
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
   # The tests that run code on several threads: SimulateBatch, and tuning (threads = 0 means all
   # cores, 2 here) in tests/tuning and tests/nlopt, and the CLI runs with --threads 2.
