@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/model/plant_perturbation.h"
 #include "ofbtune/model/scenario.h"
 
 namespace ofbtune {
@@ -56,6 +57,13 @@ struct PlantModel {
   /// across threads, so it may cache. Required. `make` and `validate` may be called from
   /// several threads at once (SimulateBatch), so they must not change shared state.
   std::function<std::unique_ptr<Plant>(const PlantParameters& resolved)> make;
+  /// The resolved parameters of the true plant for a perturbation of the nominal `resolved`
+  /// ones (plant uncertainty). Throws InputError, prefixed by `where`, naming an item of the
+  /// perturbation the model cannot represent (e.g. a payload on a model without link geometry).
+  /// Optional: a model without it supports no plant uncertainty. Same threading rule as `make`.
+  std::function<PlantParameters(const PlantParameters& resolved, const PlantPerturbation& perturbation,
+                                const std::string& where)>
+      perturb;
 };
 
 /// Adds a model to the registry (thread-safe). Throws InputError if the name is empty or taken,
