@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -187,4 +188,50 @@ TEST_CASE("a plant registered at run time is read from [plant] with its own keys
   // The unknown-model message lists the registered models, the new one included.
   CHECK_THAT(ErrorOf("[plant]\nmodel = \"three_link_arm\"\n"),
              Catch::Contains("case.toml:2: plant.model = 'three_link_arm' is unknown") && Catch::Contains("file_spring"));
+}
+
+TEST_CASE("[trajectory] kinds sinusoid and waypoints parse, with per-joint values in SI", "[scenario]") {
+  const std::string base = ScenarioText();
+  const std::string table = "[trajectory]\nkind = \"paper\"\namplitude_deg = [40.0, 20.0]\nfrequency = 1.5\nramp = 0.01\n";
+  REQUIRE(base.find(table) != std::string::npos);
+  Scenario s = ParseScenario(Replace(base, table,
+                                     "[trajectory]\nkind = \"sinusoid\"\namplitude_deg = [30.0, 10.0]\n"
+                                     "frequency = [1.0, 2.0]\nphase_deg = [0.0, 90.0]\n"),
+                             "case.toml");
+  CHECK(s.trajectory.kind == TrajectoryKind::kSinusoid);
+  CHECK(s.trajectory.frequency_per_joint == std::vector<double>{1.0, 2.0});
+  CHECK(s.trajectory.phase_rad[1] == Approx(M_PI / 2));
+  CHECK(s.trajectory.ramp == 0.0);  // no smooth start unless asked
+  s = ParseScenario(Replace(base, table,
+                            "[trajectory]\nkind = \"waypoints\"\ntimes_s = [0.0, 1.0, 3.0]\n"
+                            "positions_deg = [[0.0, 0.0], [30.0, -10.0], [0.0, 5.0]]\n"),
+                    "case.toml");
+  CHECK(s.trajectory.kind == TrajectoryKind::kWaypoints);
+  CHECK(s.trajectory.waypoint_positions_rad[1][0] == Approx(30.0 / kDegreesPerRadian));
+}
+
+TEST_CASE("bad waypoints name the key and its line", "[scenario]") {
+  const std::string base = ScenarioText();
+  const std::string table = "[trajectory]\nkind = \"paper\"\namplitude_deg = [40.0, 20.0]\nfrequency = 1.5\nramp = 0.01\n";
+  const size_t line = static_cast<size_t>(std::count(base.begin(), base.begin() + base.find(table), '\n')) + 1;
+  auto with = [&](const std::string& times, const std::string& positions) {
+    return ErrorOf(Replace(base, table, "[trajectory]\nkind = \"waypoints\"\ntimes_s = " + times +
+                                            "\npositions_deg = " + positions + "\n"));
+  };
+  const std::string times_line = "case.toml:" + std::to_string(line + 2) + ": trajectory.times_s";
+  const std::string rows_line = "case.toml:" + std::to_string(line + 3) + ": trajectory.positions_deg";
+  CHECK_THAT(with("[0.0, 2.0, 1.0]", "[[0, 0], [1, 1], [2, 2]]"),
+             Catch::Contains(times_line) && Catch::Contains("strictly increasing"));
+  CHECK_THAT(with("[0.0, 1.0]", "[[0, 0], [1, 1, 1]]"),
+             Catch::Contains(rows_line) && Catch::Contains("row 2 has 3 entries; it must have 2"));
+  CHECK_THAT(with("[0.0]", "[[0, 0]]"), Catch::Contains(times_line) && Catch::Contains("at least 2"));
+  CHECK_THAT(with("[0.0, nan]", "[[0, 0], [1, 1]]"), Catch::Contains(times_line) && Catch::Contains("finite"));
+  CHECK_THAT(with("[0.0, 1.0]", "[[0, 0], [1, nan]]"), Catch::Contains(rows_line) && Catch::Contains("finite"));
+  CHECK_THAT(with("[0.0, 1.0, 2.0]", "[[0, 0], [1, 1]]"), Catch::Contains(rows_line) && Catch::Contains("one per entry"));
+  CHECK_THAT(ErrorOf(Replace(base, table, "[trajectory]\nkind = \"waypoints\"\ntimes_s = [0.0, 1.0]\n")),
+             Catch::Contains("needs times_s and positions_deg"));
+  CHECK_THAT(ErrorOf(Replace(base, table, "[trajectory]\nkind = \"paper\"\nphase_deg = [0.0, 1.0]\n")),
+             Catch::Contains("unknown key 'phase_deg'"));
+  CHECK_THAT(ErrorOf(Replace(base, table, "[trajectory]\nkind = \"sinusoid\"\nfrequency = [1.0]\n")),
+             Catch::Contains("trajectory.frequency has 1 entries; it must have 2"));
 }

@@ -324,3 +324,35 @@ TEST_CASE("run size limits are checked before a run; the cancel flag stops a run
   CHECK(wall >= 1.0);
   CHECK(wall < 5.0 * ofbtune::testing::TimeScale());
 }
+
+TEST_CASE("plant uncertainty: the true plant is integrated, the controller keeps the nominal model",
+          "[simulator][uncertainty]") {
+  Scenario nominal = PaperScenario();
+  nominal.duration_s = 4.0;
+  SimulationOptions record;
+  record.record_series = true;
+  const SimulationSummary base = Simulate(nominal, record);
+  // An identity draw is a second plant object with the same parameters: bit-identical results.
+  Scenario identity = nominal;
+  identity.plant_perturbation = PlantPerturbation{};
+  const SimulationSummary same = Simulate(identity, record);
+  CHECK(Figures(same) == Figures(base));
+  REQUIRE(same.series.size() == base.series.size());
+  CHECK(same.series.back().q == base.series.back().q);
+  CHECK(same.series.back().torque == base.series.back().torque);
+  // A heavier true arm (M x 1.5) under the nominal controller is not the same as a heavier
+  // nominal arm: tau_u = M_hat u uses the nominal M.
+  Scenario heavy = nominal;
+  heavy.plant_perturbation = PlantPerturbation{};
+  heavy.plant_perturbation->mass_scale = {1.5};
+  heavy.plant_perturbation->inertia_scale = {1.5};
+  Scenario heavy_nominal = nominal;
+  heavy_nominal.plant.parameters["p"] = {3.473 * 1.5, 0.196 * 1.5, 0.242 * 1.5};
+  const SimulationSummary perturbed = Simulate(heavy, record), rescaled = Simulate(heavy_nominal, record);
+  REQUIRE(perturbed.status == SimulationStatus::kCompleted);
+  CHECK(Figures(perturbed) != Figures(base));
+  CHECK(MaxRelativeDifference(perturbed, rescaled) > 1e-3);
+  // In the rescaled run the controller knows M: its torque is 1.5 x the torque the perturbed run
+  // applies at the same u, so the first samples (same state, nearly) show the ratio.
+  CHECK(rescaled.series[0].torque[0] / perturbed.series[0].torque[0] == Approx(1.5).epsilon(1e-3));
+}

@@ -20,6 +20,7 @@ class TableReader {
 
   bool present() const { return table_ != nullptr; }
   bool has(const std::string& key) const { return table_ && table_->contains(key); }
+  bool IsArray(const std::string& key) const { return has(key) && table_->get(key)->is_array(); }
 
   std::optional<double> Number(const std::string& key) {
     const toml::node* node = Find(key);
@@ -79,6 +80,56 @@ class TableReader {
       for (size_t j = 0; j < values[i].size(); ++j) m(i, j) = values[i][j];
     return m;
   }
+  /// An array of `width` rows of `width` finite numbers each (a row's line in the message).
+  std::optional<std::vector<std::vector<double>>> Rows(const std::string& key, size_t width) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    const toml::array* rows = node->as_array();
+    if (!rows) throw Error(key, *node, "must be an array of rows (arrays of numbers)");
+    std::vector<std::vector<double>> out;
+    for (const auto& r : *rows) {
+      const toml::array* row = r.as_array();
+      const std::string which = "row " + std::to_string(out.size() + 1);
+      if (!row) throw Error(key, r, which + " must be an array of numbers");
+      out.emplace_back();
+      for (const auto& e : *row) {
+        if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, which + " must hold only numbers");
+        const double x = *e.value<double>();
+        if (!std::isfinite(x)) throw Error(key, e, which + " must hold finite numbers (got " + FormatNumber(x) + ")");
+        out.back().push_back(x);
+      }
+      if (out.back().size() != width)
+        throw Error(key, r, which + " has " + std::to_string(out.back().size()) + " entries; it must have " +
+                                std::to_string(width) + " (one per joint)");
+    }
+    return out;
+  }
+  /// Numbers(key), each finite (the entry's line in the message).
+  std::optional<std::vector<double>> FiniteNumbers(const std::string& key) {
+    auto v = Numbers(key);
+    if (!v) return v;
+    const toml::array& a = *table_->get(key)->as_array();
+    for (size_t i = 0; i < v->size(); ++i)
+      if (!std::isfinite((*v)[i]))
+        throw Error(key, a[i], "entry " + std::to_string(i + 1) + " must be finite (got " + FormatNumber((*v)[i]) + ")");
+    return v;
+  }
+  /// A range: [lo, hi], or one number x for the fixed value [x, x].
+  std::optional<UncertainRange> Range(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    return RangeOf(key, *node);
+  }
+  /// One range ([lo, hi] or a number) or a list of them ([[lo, hi], ...]).
+  std::optional<std::vector<UncertainRange>> RangeList(const std::string& key) {
+    const toml::node* node = Find(key);
+    if (!node) return std::nullopt;
+    const toml::array* a = node->as_array();
+    if (!a || a->empty() || !(*a)[0].is_array()) return std::vector<UncertainRange>{RangeOf(key, *node)};
+    std::vector<UncertainRange> out;
+    for (const auto& e : *a) out.push_back(RangeOf(key, e));
+    return out;
+  }
   /// Throws for the first key of the table that was never asked for.
   void RejectUnknown(const std::vector<std::string>& allowed) const {
     if (!table_) return;
@@ -96,6 +147,24 @@ class TableReader {
   }
 
  private:
+  UncertainRange RangeOf(const std::string& key, const toml::node& node) const {
+    const std::string rule = "must be a range [lo, hi] of finite numbers with lo <= hi (or one number)";
+    auto number = [&](const toml::node& e) {
+      if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, rule);
+      const double x = *e.value<double>();
+      if (!std::isfinite(x)) throw Error(key, e, rule);
+      return x;
+    };
+    if (!node.is_array()) {
+      const double x = number(node);
+      return {x, x};
+    }
+    const toml::array& a = *node.as_array();
+    if (a.size() != 2) throw Error(key, node, rule);
+    UncertainRange r{number(a[0]), number(a[1])};
+    if (!(r.lo <= r.hi)) throw Error(key, node, rule + " (got [" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "])");
+    return r;
+  }
   const toml::node* Find(const std::string& key) {
     used_.insert(key);
     return table_ ? table_->get(key) : nullptr;
@@ -182,6 +251,78 @@ int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& pl
   return model->dof;
 }
 
+// The [trajectory] table; the keys allowed depend on its kind (scenario.h TrajectoryKind).
+void ReadTrajectory(TableReader& r, size_t n, TrajectorySpec& t) {
+  if (auto v = r.String("kind")) t.kind = ParseTrajectoryKind(*v, r.where("kind"));
+  if (t.kind == TrajectoryKind::kWaypoints) {
+    auto times = r.FiniteNumbers("times_s");
+    auto rows = r.Rows("positions_deg", n);
+    Require(times && rows, r.where("kind") + " = 'waypoints' needs times_s and positions_deg (one row of " +
+                               std::to_string(n) + " numbers per time)");
+    Require(times->size() >= 2, r.where("times_s") + " has " + std::to_string(times->size()) +
+                                    " entries; kind 'waypoints' needs at least 2");
+    Require(rows->size() == times->size(), r.where("positions_deg") + " has " + std::to_string(rows->size()) +
+                                               " rows; it must have one per entry of times_s (" +
+                                               std::to_string(times->size()) + ")");
+    for (size_t i = 0; i < times->size(); ++i) {
+      Require((*times)[i] >= 0.0, r.where("times_s") + " entry " + std::to_string(i + 1) + " = " +
+                                      FormatNumber((*times)[i]) + " must be >= 0");
+      Require(i == 0 || (*times)[i] > (*times)[i - 1],
+              r.where("times_s") + " must be strictly increasing (entry " + std::to_string(i + 1) + " = " +
+                  FormatNumber((*times)[i]) + " follows " + FormatNumber((*times)[i - 1]) + ")");
+    }
+    t.waypoint_times_s = *times;
+    t.waypoint_positions_rad.clear();
+    for (const auto& row : *rows) t.waypoint_positions_rad.push_back(Scaled(row, 1.0 / kDegreesPerRadian));
+    t.amplitude_rad = DefaultTrajectoryAmplitudeRad(static_cast<int>(n));  // unused by this kind
+    r.RejectUnknown({"kind", "times_s", "positions_deg"});
+    return;
+  }
+  t.amplitude_rad = DefaultTrajectoryAmplitudeRad(static_cast<int>(n));
+  if (auto a = r.Numbers("amplitude_deg")) t.amplitude_rad = Scaled(*a, 1.0 / kDegreesPerRadian);
+  if (t.kind == TrajectoryKind::kPaper) {
+    t.frequency = r.Number("frequency").value_or(t.frequency);
+    t.ramp = r.Number("ramp").value_or(t.ramp);
+    r.RejectUnknown({"kind", "amplitude_deg", "frequency", "ramp"});
+    return;
+  }
+  // sinusoid: one frequency or one per joint, a phase per joint, no smooth start unless ramp > 0
+  if (auto f = r.NumberOrNumbers("frequency")) {
+    if (r.has("frequency") && f->size() == 1 && !r.IsArray("frequency"))
+      t.frequency = (*f)[0];
+    else
+      t.frequency_per_joint = *f;
+  }
+  if (auto p = r.Numbers("phase_deg")) t.phase_rad = Scaled(*p, 1.0 / kDegreesPerRadian);
+  t.ramp = r.Number("ramp").value_or(0.0);
+  r.RejectUnknown({"kind", "amplitude_deg", "frequency", "phase_deg", "ramp"});
+}
+
+// The [uncertainty] table (model/uncertainty.h); checked against the plant in Scenario::Validate.
+UncertaintySpec ReadUncertainty(TableReader& r, int n) {
+  UncertaintySpec u;
+  u.payload_mass_kg = r.Range("payload_mass_kg");
+  if (auto v = r.RangeList("payload_offset_m")) u.payload_offset_m = *v;
+  u.scale = r.Range("scale");
+  if (auto v = r.RangeList("mass_scale")) u.mass_scale = *v;
+  if (auto v = r.RangeList("inertia_scale")) u.inertia_scale = *v;
+  if (auto v = r.RangeList("friction_scale")) u.friction_scale = *v;
+  if (auto v = r.Integer("samples")) {
+    Require(*v >= 1 && *v <= kMaxUncertaintySamples, r.where("samples") + " = " + std::to_string(*v) + " must be in 1.." +
+                                                           std::to_string(kMaxUncertaintySamples));
+    u.samples = static_cast<int>(*v);
+  }
+  if (auto v = r.String("sampling")) u.sampling = ParseUncertaintySampling(*v, r.where("sampling"));
+  if (auto v = r.Integer("seed")) {
+    Require(*v >= 0, r.where("seed") + " must be >= 0");
+    u.seed = static_cast<std::uint64_t>(*v);
+  }
+  r.RejectUnknown({"payload_mass_kg", "payload_offset_m", "scale", "mass_scale", "inertia_scale", "friction_scale",
+                   "samples", "sampling", "seed"});
+  u.Validate(n, [&](const std::string& key) { return r.where(key); });  // with the key's line
+  return u;
+}
+
 }  // namespace
 
 Scenario ParseScenario(const std::string& text, const std::string& source) {
@@ -194,10 +335,10 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   }
   for (const auto& [key, node] : root) {
     static const std::set<std::string> sections{"scenario", "plant", "trajectory", "delay", "observer",
-                                                "gains", "sensor", "integrator"};
+                                                "gains", "sensor", "integrator", "uncertainty"};
     if (!sections.count(std::string(key.str())))
       throw InputError(source + ":" + std::to_string(node.source().begin.line) + ": unknown section [" +
-                       std::string(key.str()) + "] (allowed: scenario, plant, trajectory, delay, observer, gains, sensor, integrator)");
+                       std::string(key.str()) + "] (allowed: scenario, plant, trajectory, delay, observer, gains, sensor, integrator, uncertainty)");
   }
   Scenario s;
   s.source = source;
@@ -212,12 +353,7 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   const int n = ReadPlant(SubTable(root, "plant", source), source, s.plant);
   {
     TableReader r(SubTable(root, "trajectory", source), source, "trajectory");
-    if (auto v = r.String("kind")) s.trajectory.kind = ParseTrajectoryKind(*v, r.where("kind"));
-    s.trajectory.amplitude_rad = DefaultTrajectoryAmplitudeRad(n);
-    if (auto a = r.Numbers("amplitude_deg")) s.trajectory.amplitude_rad = Scaled(*a, 1.0 / kDegreesPerRadian);
-    s.trajectory.frequency = r.Number("frequency").value_or(s.trajectory.frequency);
-    s.trajectory.ramp = r.Number("ramp").value_or(s.trajectory.ramp);
-    r.RejectUnknown({"kind", "amplitude_deg", "frequency", "ramp"});
+    ReadTrajectory(r, static_cast<size_t>(n), s.trajectory);
   }
   {
     const toml::table* delay = SubTable(root, "delay", source);
@@ -295,6 +431,10 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
     s.integrator.rtol = r.Number("rtol").value_or(s.integrator.rtol);
     s.integrator.atol = r.Number("atol").value_or(s.integrator.atol);
     r.RejectUnknown({"method", "step_s", "rtol", "atol"});
+  }
+  if (const toml::table* table = SubTable(root, "uncertainty", source)) {
+    TableReader r(table, source, "uncertainty");
+    s.uncertainty = ReadUncertainty(r, n);
   }
   s.Validate();
   return s;

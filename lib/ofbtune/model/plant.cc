@@ -130,6 +130,25 @@ std::unique_ptr<Plant> MakePlant(const PlantSpec& spec) {
   return plant;
 }
 
+PlantParameters PerturbedPlantParameters(const PlantSpec& spec, const PlantPerturbation& perturbation,
+                                         const std::string& where) {
+  auto model = PlantModelOf(spec);
+  Require(static_cast<bool>(model->perturb), where + "plant model '" + model->name +
+                                                 "' supports no plant uncertainty (it has no perturb hook)");
+  ValidatePlantParameters(spec, where);
+  PlantSpec perturbed = spec;
+  perturbed.parameters = model->perturb(ResolvedPlantParameters(spec), perturbation, where);
+  ValidatePlantParameters(perturbed, where + "the perturbed plant (" + Describe(perturbation) + "): ");
+  return perturbed.parameters;
+}
+
+std::unique_ptr<Plant> MakePerturbedPlant(const PlantSpec& spec, const PlantPerturbation& perturbation,
+                                          const std::string& where) {
+  PlantSpec perturbed = spec;
+  perturbed.parameters = PerturbedPlantParameters(spec, perturbation, where);
+  return MakePlant(perturbed);
+}
+
 int PlantDof(const PlantSpec& spec) { return PlantModelOf(spec)->dof; }
 
 }  // namespace ofbtune

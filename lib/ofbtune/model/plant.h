@@ -88,6 +88,14 @@ void RequirePlantValues(const PlantParameters& resolved, const std::string& key,
                         const std::string& where);
 /// The plant of a PlantSpec (parameters validated first). Throws InputError.
 std::unique_ptr<Plant> MakePlant(const PlantSpec& spec);
+/// The resolved parameters of the true plant for `perturbation` of the spec's nominal model
+/// (PlantModel::perturb), validated like a scenario's. Throws InputError (prefixed by `where`)
+/// if the model has no perturb hook or cannot represent the perturbation.
+PlantParameters PerturbedPlantParameters(const PlantSpec& spec, const PlantPerturbation& perturbation,
+                                         const std::string& where);
+/// The true plant for `perturbation` (PerturbedPlantParameters). Throws InputError.
+std::unique_ptr<Plant> MakePerturbedPlant(const PlantSpec& spec, const PlantPerturbation& perturbation,
+                                          const std::string& where = "");
 /// Degrees of freedom of the spec's model; throws InputError for an unknown model.
 int PlantDof(const PlantSpec& spec);
 

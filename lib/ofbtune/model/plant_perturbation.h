@@ -2,6 +2,7 @@
 // One draw of plant uncertainty: how the true plant differs from the nominal model that the
 // controller and observer use (tau_u = M_hat(q) u, u_tau = M_hat(q)^-1 tau_u(t - tau_c)).
 #include <array>
+#include <string>
 #include <vector>
 
 namespace ofbtune {
@@ -18,5 +19,18 @@ struct PlantPerturbation {
   /// Factors on each joint's friction (viscous and Coulomb), same convention.
   std::vector<double> friction_scale;
 };
+
+/// For PlantModel::perturb: the factor of link / joint i (0-based) of `scale` under the
+/// convention above. Throws InputError (prefixed by `where`) naming `key` if `scale` has neither
+/// 0, 1 nor `count` entries, or an entry is not finite and > 0.
+double ScaleFactor(const std::vector<double>& scale, size_t i, size_t count, const std::string& key,
+                   const std::string& where);
+/// The single factor every link gets from `scale` (1 if empty); throws InputError naming `key`,
+/// `why` and the entries if they differ.
+double CommonScaleFactor(const std::vector<double>& scale, const std::string& key, const std::string& why,
+                         const std::string& where);
+/// Short text of a perturbation for messages and reports, e.g. "payload 0.5 kg at (0.1, 0, 0) m,
+/// mass x0.9"; "nominal" if it changes nothing.
+std::string Describe(const PlantPerturbation& perturbation);
 
 }  // namespace ofbtune

@@ -21,10 +21,38 @@ void RequireLength(const std::vector<double>& v, size_t n, const std::string& wh
 }
 
 constexpr EnumName<TrajectoryKind> kTrajectoryKinds[] = {{TrajectoryKind::kPaper, "paper"},
-                                                         {TrajectoryKind::kSinusoid, "sinusoid"}};
+                                                         {TrajectoryKind::kSinusoid, "sinusoid"},
+                                                         {TrajectoryKind::kWaypoints, "waypoints"}};
 constexpr EnumName<Activation> kActivations[] = {{Activation::kTanh, "tanh"}, {Activation::kSigmoid, "sigmoid"}};
 constexpr EnumName<IntegratorMethod> kIntegratorMethods[] = {{IntegratorMethod::kRk4, "rk4"},
                                                              {IntegratorMethod::kCvode, "cvode"}};
+
+void ValidateTrajectory(const TrajectorySpec& trajectory, size_t un, const std::string& at) {
+  if (trajectory.kind == TrajectoryKind::kWaypoints) {
+    const auto& times = trajectory.waypoint_times_s;
+    const auto& rows = trajectory.waypoint_positions_rad;
+    Require(times.size() >= 2, at + ": trajectory.times_s has " + std::to_string(times.size()) +
+                                   " entries; kind 'waypoints' needs at least 2");
+    Require(rows.size() == times.size(), at + ": trajectory.positions_deg has " + std::to_string(rows.size()) +
+                                             " rows; it must have one per entry of times_s (" +
+                                             std::to_string(times.size()) + ")");
+    for (size_t i = 0; i < times.size(); ++i) {
+      Require(std::isfinite(times[i]) && times[i] >= 0.0,
+              at + ": trajectory.times_s entry " + std::to_string(i + 1) + " = " + FormatNumber(times[i]) +
+                  " must be a finite number >= 0");
+      Require(i == 0 || times[i] > times[i - 1], at + ": trajectory.times_s must be strictly increasing (entry " +
+                                                     std::to_string(i + 1) + " = " + FormatNumber(times[i]) +
+                                                     " follows " + FormatNumber(times[i - 1]) + ")");
+      RequireLength(rows[i], un, at + ": trajectory.positions_deg row " + std::to_string(i + 1));
+    }
+    return;
+  }
+  RequireLength(trajectory.amplitude_rad, un, at + ": trajectory.amplitude_deg");
+  Require(std::isfinite(trajectory.frequency), at + ": trajectory.frequency must be finite");
+  if (!trajectory.frequency_per_joint.empty()) RequireLength(trajectory.frequency_per_joint, un, at + ": trajectory.frequency");
+  if (!trajectory.phase_rad.empty()) RequireLength(trajectory.phase_rad, un, at + ": trajectory.phase_deg");
+  Require(std::isfinite(trajectory.ramp) && trajectory.ramp >= 0.0, at + ": trajectory.ramp must be a finite number >= 0");
+}
 
 }  // namespace
 
@@ -57,15 +85,21 @@ void Scenario::Validate() const {
   RequireFinitePositive(sample_rate_hz, at + ": scenario.sample_rate_hz");
   RequireFinitePositive(divergence_bound, at + ": scenario.divergence_bound");
   ValidatePlantParameters(plant, at + ": ");
+  if (plant_perturbation) PerturbedPlantParameters(plant, *plant_perturbation, at + ": plant uncertainty: ");
+  if (uncertainty) {
+    uncertainty->Validate(n, [&](const std::string& key) { return at + ": uncertainty." + key; });
+    // every draw must be a plant the model can represent (e.g. no payload on two_link_arm)
+    const std::vector<PlantPerturbation> draws = SamplePlantPerturbations(*uncertainty);
+    for (size_t k = 0; k < draws.size(); ++k)
+      PerturbedPlantParameters(plant, draws[k], at + ": [uncertainty] sample " + std::to_string(k) + ": ");
+  }
   if (!plant.initial_position.empty()) RequireLength(plant.initial_position, un, at + ": plant.initial_position");
   if (!plant.initial_velocity.empty()) RequireLength(plant.initial_velocity, un, at + ": plant.initial_velocity");
   if (!plant.torque_limit.empty()) {
     RequireLength(plant.torque_limit, un, at + ": plant.torque_limit_Nm");
     for (double v : plant.torque_limit) RequireFinitePositive(v, at + ": plant.torque_limit_Nm entry");
   }
-  RequireLength(trajectory.amplitude_rad, un, at + ": trajectory.amplitude_deg");
-  Require(std::isfinite(trajectory.frequency), at + ": trajectory.frequency must be finite");
-  Require(std::isfinite(trajectory.ramp) && trajectory.ramp >= 0.0, at + ": trajectory.ramp must be a finite number >= 0");
+  ValidateTrajectory(trajectory, un, at);
   delay_controller.Validate(duration_s, at + ": [delay.controller]");
   delay_plant.Validate(duration_s, at + ": [delay.plant]");
   Require(observer.hidden_neurons >= 1 && observer.hidden_neurons <= 64,

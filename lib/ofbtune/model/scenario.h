@@ -13,6 +13,8 @@
 
 #include "ofbtune/model/delay_profile.h"
 #include "ofbtune/model/gains.h"
+#include "ofbtune/model/plant_perturbation.h"
+#include "ofbtune/model/uncertainty.h"
 
 namespace ofbtune {
 
@@ -47,11 +49,12 @@ std::vector<double> DefaultTrajectoryAmplitudeRad(int n);
 
 /// The shape of x_d(t).
 enum class TrajectoryKind {
-  kPaper,     ///< "paper": amplitude sin(frequency t)(1 - exp(-ramp t^3)) (paper Sec. VI)
-  kSinusoid,  ///< "sinusoid": amplitude sin(frequency t), no ramp
+  kPaper,      ///< "paper": amplitude sin(frequency t)(1 - exp(-ramp t^3)) (paper Sec. VI)
+  kSinusoid,   ///< "sinusoid": A_j sin(w_j t + phi_j)(1 - exp(-ramp t^3)); ramp 0 = no smooth start
+  kWaypoints,  ///< "waypoints": a C^2 curve through (times_s, positions), held outside them
 };
 const char* ToString(TrajectoryKind kind);
-/// "paper" or "sinusoid"; throws InputError naming `where` and the allowed names.
+/// "paper", "sinusoid" or "waypoints"; throws InputError naming `where` and the allowed names.
 TrajectoryKind ParseTrajectoryKind(const std::string& text, const std::string& where);
 
 /// The activation of the DNN observer's hidden layer (design.md §1).
@@ -74,9 +77,20 @@ IntegratorMethod ParseIntegratorMethod(const std::string& text, const std::strin
 
 struct TrajectorySpec {
   TrajectoryKind kind = TrajectoryKind::kPaper;
+  /// paper, sinusoid: A per joint, rad.
   std::vector<double> amplitude_rad = DefaultTrajectoryAmplitudeRad(2);
-  double frequency = 1.5;  ///< rad/s
-  double ramp = 0.01;      ///< 1/s^3
+  double frequency = 1.5;  ///< paper, sinusoid: w, rad/s (every joint unless frequency_per_joint)
+  /// sinusoid: w per joint, rad/s; empty = `frequency` for every joint.
+  std::vector<double> frequency_per_joint;
+  /// sinusoid: phi per joint, rad; empty = 0.
+  std::vector<double> phase_rad;
+  /// paper, sinusoid: r of the smooth start 1 - exp(-r t^3), 1/s^3; 0 = none. (The file's
+  /// default is 0.01 for "paper" and 0 for "sinusoid".)
+  double ramp = 0.01;
+  /// waypoints: strictly increasing times, s (at least 2).
+  std::vector<double> waypoint_times_s;
+  /// waypoints: one row per time, n positions each, rad.
+  std::vector<std::vector<double>> waypoint_positions_rad;
 };
 
 struct ObserverSpec {
@@ -117,6 +131,13 @@ struct Scenario {
   /// A run whose |q|, |qdot|, |xhat| or |xhatdot| exceeds this (rad, rad/s) is diverged.
   double divergence_bound = 1.0e3;
   PlantSpec plant;
+  /// Plant uncertainty: the true plant that is integrated differs from [plant] by this draw,
+  /// while the controller and observer keep the nominal [plant] model M_hat (design.md §1).
+  /// None: the true plant is the nominal one (one object).
+  std::optional<PlantPerturbation> plant_perturbation;
+  /// The scenario's [uncertainty] table: the ranges that `simulate --uncertainty` and `tune
+  /// --uncertainty` draw true plants from (SamplePlantPerturbations). A plain run ignores it.
+  std::optional<UncertaintySpec> uncertainty;
   TrajectorySpec trajectory;
   DelayProfile delay_controller = DelayProfile::Sinusoid(2e-3, 0.1, 10e-3);  ///< tau_c(t)
   DelayProfile delay_plant = DelayProfile::Sinusoid(2e-3, 0.1, 10e-3);       ///< tau_p(t)

@@ -21,7 +21,30 @@ PlantModel TwoLinkArmModel() {
     RequirePlantValues(r, "disturbance_amplitude", 2, -INFINITY, false, where);
   };
   m.make = [](const PlantParameters& r) { return std::make_unique<TwoLinkArm>(r); };
+  m.perturb = PerturbTwoLinkArm;
   return m;
+}
+
+PlantParameters PerturbTwoLinkArm(const PlantParameters& nominal, const PlantPerturbation& d, const std::string& where) {
+  const std::string no_geometry =
+      " (two_link_arm knows only p1, p2, p3, not its links' lengths, masses and centres: use a URDF plant, "
+      "[plant] model = \"urdf\", for a payload or per-link factors)";
+  Require(d.payload_mass_kg == 0.0, where + "payload_mass_kg = " + FormatNumber(d.payload_mass_kg) +
+                                        ": a payload cannot be placed on this model" + no_geometry);
+  const std::string common_rule =
+      "only one common factor on every link's mass and inertia scales M (p1, p2, p3) exactly" + no_geometry;
+  const double sm = CommonScaleFactor(d.mass_scale, "mass_scale", common_rule, where);
+  const double si = CommonScaleFactor(d.inertia_scale, "inertia_scale", common_rule, where);
+  Require(d.mass_scale.empty() == d.inertia_scale.empty() && sm == si,
+          where + "mass_scale (" + FormatNumber(sm) + ") and inertia_scale (" + FormatNumber(si) + ") differ: " +
+              common_rule + "; [uncertainty] scale = [lo, hi] draws one such factor");
+  PlantParameters r = nominal;
+  // p1, p2, p3 are sums of (mass x length^2) and link inertias: one factor s scales them all by s.
+  for (double& p : r.at("p")) p *= sm;
+  std::vector<double>& friction = r.at("friction");
+  for (size_t j = 0; j < friction.size(); ++j)
+    friction[j] *= ScaleFactor(d.friction_scale, j, friction.size(), "friction_scale", where);
+  return r;
 }
 
 TwoLinkArm::TwoLinkArm(const PlantParameters& r)

@@ -9,6 +9,11 @@ namespace ofbtune {
 /// The registry entry "two_link_arm": parameters p (p1, p2, p3, kg m^2), friction (fd1, fd2,
 /// N m s), disturbance_amplitude (N m), disturbance_frequency (rad/s); defaults: the paper's.
 PlantModel TwoLinkArmModel();
+/// Its perturb hook: friction_scale per joint; mass_scale and inertia_scale only as one common
+/// factor s on every link (p1, p2, p3 scaled by s exactly); a payload or any other combination is
+/// an InputError (the model has no link geometry; a URDF plant has).
+PlantParameters PerturbTwoLinkArm(const PlantParameters& nominal, const PlantPerturbation& perturbation,
+                                  const std::string& where);
 
 class TwoLinkArm final : public Plant {
  public:

@@ -103,6 +103,11 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
     RequireSame(a.trajectory.amplitude_rad, b.trajectory.amplitude_rad, a, b, "trajectory.amplitude_deg");
     RequireSame(a.trajectory.frequency, b.trajectory.frequency, a, b, "trajectory.frequency");
     RequireSame(a.trajectory.ramp, b.trajectory.ramp, a, b, "trajectory.ramp");
+    RequireSame(a.trajectory.frequency_per_joint, b.trajectory.frequency_per_joint, a, b, "trajectory.frequency");
+    RequireSame(a.trajectory.phase_rad, b.trajectory.phase_rad, a, b, "trajectory.phase_deg");
+    RequireSame(a.trajectory.waypoint_times_s, b.trajectory.waypoint_times_s, a, b, "trajectory.times_s");
+    RequireSame(a.trajectory.waypoint_positions_rad, b.trajectory.waypoint_positions_rad, a, b,
+                "trajectory.positions_deg");
     if (allow_plant_variants) continue;
     const PlantParameters pa = ResolvedPlantParameters(a.plant), pb = ResolvedPlantParameters(b.plant);
     for (const auto& [key, value] : pa) {

@@ -10,7 +10,9 @@ namespace ofbtune {
 
 ClosedLoop::ClosedLoop(const Scenario& s)
     : n_(s.dof()), N_(s.observer.hidden_neurons), state_size_(7 * n_ + (N_ + 1) * n_ + 2 * n_ * N_),
-      plant_(MakePlant(s.plant)), trajectory_(s.trajectory), delay_c_(s.delay_controller),
+      nominal_(MakePlant(s.plant)),
+      perturbed_(s.plant_perturbation ? MakePerturbedPlant(s.plant, *s.plant_perturbation) : nullptr),
+      plant_(perturbed_ ? perturbed_.get() : nominal_.get()), trajectory_(s.trajectory), delay_c_(s.delay_controller),
       delay_p_(s.delay_plant), sensor_(s.sensor, n_), alpha_(s.gains.alpha), k_(s.gains.k()),
       gamma_w_(s.gains.gamma_w), gamma_v1_(s.gains.gamma_v1), gamma_v2_(s.gains.gamma_v2),
       W_bar_(s.observer.weight_bound[0]), V1_bar_(s.observer.weight_bound[1]), V2_bar_(s.observer.weight_bound[2]),
@@ -96,9 +98,10 @@ void ClosedLoop::ControlLaw(const double* y, const TimeTerms& tt, double* qm, do
     double e_z = delayed ? U[j] - tt.U_c[j] : 0.0;  // (5)
     v[j] = -ka * (e_hat_dot + alpha * e_hat + e_z);  // (14)
   }
-  // tau_u = M(q) u (design.md §1: the inertia is known), saturated per joint if a limit is set.
+  // tau_u = M_hat(q) u (design.md §1: the inertia is known; M_hat the nominal model), saturated per
+  // joint if a limit is set.
   double M[kMaxDof * kMaxDof];
-  plant_->InertiaMatrix(qm, M);
+  nominal_->InertiaMatrix(qm, M);
   const double* limit = torque_limit_.empty() ? nullptr : torque_limit_.data();
   for (int i = 0; i < n; ++i) {
     double s = 0.0;
@@ -139,15 +142,15 @@ void ClosedLoop::Derivative(const double* y, const TimeTerms& tt, const WeightNo
   ControlLaw(y, tt, qm, u, torque);
   const double alpha = alpha_, k = k_, ka = k_ + alpha_;
 
-  // Plant: M q̈ + Vm q̇ + F q̇ + τd = τu(t − τp)
+  // The true plant: M q̈ + Vm q̇ + F q̇ + G + τd = τu(t − τp)
   double net[kMaxDof];
   for (int j = 0; j < n; ++j) net[j] = (tt.zero_delay_p ? torque[j] : tt.torque_p[j]) - tt.tau_d[j];
   for (int j = 0; j < n; ++j) dy[q_at() + j] = qd[j];
   plant_->Acceleration(q, qd, net, dy + qd_at());
 
-  // u_τ = M(q)⁻¹ τu(t − τc) (design.md §1)
+  // u_τ = M̂(q)⁻¹ τu(t − τc) (design.md §1), with the nominal M̂
   double u_tau[kMaxDof];
-  plant_->SolveInertia(qm, tt.zero_delay_c ? torque : tt.torque_c.data(), u_tau);
+  nominal_->SolveInertia(qm, tt.zero_delay_c ? torque : tt.torque_c.data(), u_tau);
 
   // σ̂ = [1; σ(V̂1ᵀx̂ + V̂2ᵀx̂̇)], σ̂′ = diag(σ′) below a zero first row (design.md §1)
   sigma[0] = 1.0;

@@ -86,7 +86,11 @@ class ClosedLoop {
   /// The same, given norms = WeightNorms of y (finite norms mean finite weights).
   bool WithinBounds(const double* y, const WeightNorms& norms) const;
 
+  /// The true plant (the one integrated).
   const Plant& plant() const { return *plant_; }
+  /// The controller's and observer's model M_hat (design.md §1); the same object as plant()
+  /// unless the scenario has a plant_perturbation.
+  const Plant& nominal_plant() const { return *nominal_; }
   const Trajectory& trajectory() const { return trajectory_; }
   const DelayProfile& delay_c() const { return delay_c_; }
   const DelayProfile& delay_p() const { return delay_p_; }
@@ -96,7 +100,9 @@ class ClosedLoop {
   void ControlLaw(const double* y, const TimeTerms& terms, double* q_measured, double* u, double* torque) const;
 
   int n_, N_, state_size_;
-  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Plant> nominal_;    ///< M_hat: tau_u = M_hat(q) u, u_tau = M_hat(q)^-1 tau_u(t - tau_c)
+  std::unique_ptr<Plant> perturbed_;  ///< the true plant when it differs from the nominal one
+  Plant* plant_;                      ///< the true plant: perturbed_ or nominal_
   Trajectory trajectory_;
   DelayProfile delay_c_, delay_p_;
   SensorNoise sensor_;

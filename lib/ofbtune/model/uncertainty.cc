@@ -1,0 +1,183 @@
+#include "ofbtune/model/uncertainty.h"
+
+#include <array>
+#include <cassert>
+#include <cmath>
+
+#include "ofbtune/enum_names.h"
+#include "ofbtune/error.h"
+#include "ofbtune/simulation/detail/sensor_noise.h"
+
+namespace ofbtune {
+namespace {
+
+constexpr EnumName<UncertaintySampling> kSamplings[] = {{UncertaintySampling::kSobol, "sobol"},
+                                                        {UncertaintySampling::kRandom, "random"},
+                                                        {UncertaintySampling::kCorners, "corners"}};
+
+// Joe & Kuo (2008), new-joe-kuo-6.21201, dimensions 2..20: degree s, coefficients a, m_1..m_s.
+struct SobolPolynomial {
+  int s;
+  std::uint32_t a;
+  std::array<std::uint32_t, 7> m;
+};
+constexpr SobolPolynomial kJoeKuo[kMaxSobolDimensions - 1] = {
+    {1, 0, {1}},          {2, 1, {1, 3}},          {3, 1, {1, 3, 1}},         {3, 2, {1, 1, 1}},
+    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}},   {5, 2, {1, 1, 5, 5, 17}},  {5, 4, {1, 1, 5, 5, 5}},
+    {5, 7, {1, 1, 7, 11, 19}},       {5, 11, {1, 1, 5, 1, 1}},         {5, 13, {1, 1, 1, 3, 11}},
+    {5, 14, {1, 3, 5, 5, 31}},       {6, 1, {1, 3, 3, 9, 7, 49}},      {6, 13, {1, 1, 1, 15, 21, 21}},
+    {6, 16, {1, 3, 1, 13, 27, 49}},  {6, 19, {1, 1, 1, 15, 7, 5}},     {6, 22, {1, 3, 1, 15, 13, 25}},
+    {6, 25, {1, 1, 5, 5, 19, 61}},   {7, 1, {1, 3, 7, 11, 23, 15, 103}}};
+
+constexpr int kBits = 32;
+using Directions = std::array<std::array<std::uint32_t, kBits>, kMaxSobolDimensions>;
+
+Directions MakeDirections() {
+  Directions v{};
+  for (int b = 0; b < kBits; ++b) v[0][b] = std::uint32_t{1} << (kBits - 1 - b);  // dimension 1: van der Corput
+  for (int d = 1; d < kMaxSobolDimensions; ++d) {
+    const SobolPolynomial& p = kJoeKuo[d - 1];
+    for (int b = 0; b < kBits; ++b) {
+      if (b < p.s) {
+        v[d][b] = p.m[b] << (kBits - 1 - b);
+        continue;
+      }
+      // v_b = v_{b-s} xor (v_{b-s} >> s) xor sum_{k=1}^{s-1} a_k v_{b-k} (Bratley & Fox; Joe & Kuo)
+      std::uint32_t x = v[d][b - p.s] ^ (v[d][b - p.s] >> p.s);
+      for (int k = 1; k < p.s; ++k)
+        if ((p.a >> (p.s - 1 - k)) & 1u) x ^= v[d][b - k];
+      v[d][b] = x;
+    }
+  }
+  return v;
+}
+
+void RequireRange(const UncertainRange& r, double lower, bool strict, const std::string& where) {
+  Require(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi,
+          where + " = [" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "] must be finite with lo <= hi");
+  if (std::isfinite(lower))
+    Require(strict ? r.lo > lower : r.lo >= lower, where + " = [" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) +
+                                                       "]: lo must be " + (strict ? "> " : ">= ") + FormatNumber(lower));
+}
+
+void RequireList(const std::vector<UncertainRange>& v, size_t n, const std::string& where) {
+  Require(v.empty() || v.size() == 1 || v.size() == n,
+          where + " has " + std::to_string(v.size()) + " ranges; it must have 1 (every link) or " + std::to_string(n) +
+              " (one per link)");
+  for (const auto& r : v) RequireRange(r, 0.0, true, where);
+}
+
+// Every range in dimension order (the order of SamplePlantPerturbations).
+std::vector<const UncertainRange*> Ranges(const UncertaintySpec& s) {
+  std::vector<const UncertainRange*> out;
+  if (s.payload_mass_kg) out.push_back(&*s.payload_mass_kg);
+  for (const auto& r : s.payload_offset_m) out.push_back(&r);
+  if (s.scale) out.push_back(&*s.scale);
+  for (const auto* list : {&s.mass_scale, &s.inertia_scale, &s.friction_scale})
+    for (const auto& r : *list) out.push_back(&r);
+  return out;
+}
+
+}  // namespace
+
+const char* ToString(UncertaintySampling sampling) { return EnumToString(sampling, kSamplings); }
+UncertaintySampling ParseUncertaintySampling(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kSamplings, where);
+}
+
+int UncertaintySpec::dimensions() const {
+  int d = 0;
+  for (const UncertainRange* r : Ranges(*this)) d += r->degenerate() ? 0 : 1;
+  return d;
+}
+
+int UncertaintySpec::sample_count() const {
+  if (sampling == UncertaintySampling::kCorners) return dimensions() < 31 ? 1 << dimensions() : -1;
+  return samples.value_or(16);
+}
+
+void UncertaintySpec::Validate(int n, const std::function<std::string(const std::string& key)>& at) const {
+  if (payload_mass_kg) RequireRange(*payload_mass_kg, 0.0, false, at("payload_mass_kg"));
+  Require(payload_offset_m.empty() || payload_offset_m.size() == 3,
+          at("payload_offset_m") + " has " + std::to_string(payload_offset_m.size()) +
+              " ranges; it must have 3 ([x_lo, x_hi], [y_lo, y_hi], [z_lo, z_hi] in the tip link's frame, m)");
+  for (const auto& r : payload_offset_m) RequireRange(r, -INFINITY, false, at("payload_offset_m"));
+  Require(payload_offset_m.empty() || payload_mass_kg,
+          at("payload_offset_m") + " needs payload_mass_kg (the offset of which payload?)");
+  if (scale) RequireRange(*scale, 0.0, true, at("scale"));
+  Require(!scale || (mass_scale.empty() && inertia_scale.empty()),
+          at("scale") + " (one factor on every mass and inertia) cannot be given with mass_scale or inertia_scale");
+  RequireList(mass_scale, static_cast<size_t>(n), at("mass_scale"));
+  RequireList(inertia_scale, static_cast<size_t>(n), at("inertia_scale"));
+  RequireList(friction_scale, static_cast<size_t>(n), at("friction_scale"));
+  const int d = dimensions();
+  if (samples)
+    Require(*samples >= 1 && *samples <= kMaxUncertaintySamples,
+            at("samples") + " = " + std::to_string(*samples) + " must be in 1.." + std::to_string(kMaxUncertaintySamples));
+  switch (sampling) {
+    case UncertaintySampling::kCorners:
+      Require(d < 31 && (1 << d) <= kMaxUncertaintySamples,
+              at("sampling") + " = 'corners' with " + std::to_string(d) + " uncertain ranges is 2^" + std::to_string(d) +
+                  " runs, more than " + std::to_string(kMaxUncertaintySamples) + ": use 'sobol' or 'random' with samples");
+      Require(!samples || *samples == (1 << d), at("samples") + " = " + std::to_string(*samples) +
+                                                    ": 'corners' takes every corner, 2^" + std::to_string(d) + " = " +
+                                                    std::to_string(1 << d) + " (leave samples out)");
+      break;
+    case UncertaintySampling::kSobol:
+      Require(d <= kMaxSobolDimensions, at("sampling") + " = 'sobol' supports up to " + std::to_string(kMaxSobolDimensions) +
+                                            " uncertain ranges (got " + std::to_string(d) + "): use 'random'");
+      break;
+    case UncertaintySampling::kRandom: break;
+  }
+}
+
+void SobolPoint(std::uint32_t index, int dims, double* out) {
+  assert(dims >= 1 && dims <= kMaxSobolDimensions);
+  static const Directions v = MakeDirections();
+  const std::uint32_t gray = index ^ (index >> 1);  // x_index = xor of v_b over the bits of the Gray code
+  for (int d = 0; d < dims; ++d) {
+    std::uint32_t x = 0;
+    for (int b = 0; b < kBits; ++b)
+      if ((gray >> b) & 1u) x ^= v[d][b];
+    out[d] = std::ldexp(static_cast<double>(x), -kBits);
+  }
+}
+
+std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& spec) {
+  const std::vector<const UncertainRange*> ranges = Ranges(spec);
+  const int d = spec.dimensions(), count = spec.sample_count();
+  std::vector<double> unit(static_cast<size_t>(std::max(d, 1)));
+  std::vector<PlantPerturbation> draws;
+  for (int k = 0; k < count; ++k) {
+    // A point of the unit cube [0, 1]^d for draw k ...
+    switch (spec.sampling) {
+      case UncertaintySampling::kSobol: SobolPoint(static_cast<std::uint32_t>(k), std::max(d, 1), unit.data()); break;
+      case UncertaintySampling::kRandom:
+        for (int i = 0; i < d; ++i) unit[i] = HashedUnit(spec.seed, static_cast<std::uint64_t>(k) * d + i, 7);
+        break;
+      case UncertaintySampling::kCorners:
+        for (int i = 0; i < d; ++i) unit[i] = (k >> i) & 1 ? 1.0 : 0.0;
+        break;
+    }
+    // ... mapped onto the ranges in dimension order (a degenerate range takes no dimension).
+    std::vector<double> value;
+    int next = 0;
+    for (const UncertainRange* r : ranges)
+      value.push_back(r->degenerate() ? r->lo : r->lo + unit[next++] * (r->hi - r->lo));
+    PlantPerturbation p;
+    size_t at = 0;
+    if (spec.payload_mass_kg) p.payload_mass_kg = value[at++];
+    for (size_t i = 0; i < spec.payload_offset_m.size(); ++i) p.payload_offset_m[i] = value[at++];
+    if (spec.scale) {
+      p.mass_scale = p.inertia_scale = {value[at++]};
+    }
+    for (auto [list, out] : {std::pair{&spec.mass_scale, &p.mass_scale}, std::pair{&spec.inertia_scale, &p.inertia_scale},
+                             std::pair{&spec.friction_scale, &p.friction_scale}})
+      for (size_t i = 0; i < list->size(); ++i) out->push_back(value[at++]);
+    assert(at == value.size());
+    draws.push_back(std::move(p));
+  }
+  return draws;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,67 @@
+#pragma once
+// Plant uncertainty as ranges (a scenario's [uncertainty] table) and the draws taken from them:
+// each draw is a PlantPerturbation, the true plant of one run, while the controller and observer
+// keep the nominal [plant] (design.md §1).
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/model/plant_perturbation.h"
+
+namespace ofbtune {
+
+/// A closed range [lo, hi]; lo == hi is a fixed value (it takes no dimension of the sampling).
+struct UncertainRange {
+  double lo = 0.0, hi = 0.0;
+  bool degenerate() const { return lo == hi; }
+};
+
+/// How the draws cover the box of ranges.
+enum class UncertaintySampling {
+  kSobol,    ///< "sobol": the first N points of the Sobol sequence (Joe-Kuo direction numbers)
+  kRandom,   ///< "random": N uniform draws by a seeded pure hash (same on any thread count)
+  kCorners,  ///< "corners": every corner of the box, 2^d for d non-degenerate ranges
+};
+const char* ToString(UncertaintySampling sampling);
+/// "sobol", "random" or "corners"; throws InputError naming `where` and the allowed names.
+UncertaintySampling ParseUncertaintySampling(const std::string& text, const std::string& where);
+
+struct UncertaintySpec {
+  std::optional<UncertainRange> payload_mass_kg;  ///< a point mass at the tip link, kg (lo >= 0)
+  /// Its position in the tip link's frame, m: none or 3 ranges (x, y, z).
+  std::vector<UncertainRange> payload_offset_m;
+  /// One factor on every link's mass and inertia (the only mass change the two_link_arm takes).
+  std::optional<UncertainRange> scale;
+  /// Factors (> 0): none, one range for every link / joint, or one range per link / joint.
+  std::vector<UncertainRange> mass_scale, inertia_scale, friction_scale;
+  /// sobol, random: the number of draws (default 16); corners: 2^d, and a given value must equal it.
+  std::optional<int> samples;
+  UncertaintySampling sampling = UncertaintySampling::kSobol;
+  std::uint64_t seed = 1;  ///< random only
+
+  /// The number of non-degenerate ranges (dimensions of the sampling).
+  int dimensions() const;
+  /// The number of draws SamplePlantPerturbations gives.
+  int sample_count() const;
+  /// Checks every field for an n-joint plant: ranges finite with lo <= hi, scales > 0, masses
+  /// >= 0, list lengths 1 or n (3 for the offset), `scale` not with mass_scale / inertia_scale,
+  /// samples in 1..kMaxUncertaintySamples, corners 2^d <= kMaxUncertaintySamples, sobol d <=
+  /// kMaxSobolDimensions. Throws InputError whose message starts with where(key), e.g.
+  /// "file.toml:12: uncertainty.mass_scale".
+  void Validate(int n, const std::function<std::string(const std::string& key)>& where) const;
+};
+
+constexpr int kMaxUncertaintySamples = 1024;
+constexpr int kMaxSobolDimensions = 20;
+
+/// The draws of a validated spec, in order: draw k is sample k (reproducible by its index).
+std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& spec);
+
+/// Point `index` (0-based; point 0 is the origin) of the Sobol sequence in `dims` (1 ..
+/// kMaxSobolDimensions) dimensions, Gray-code order, Joe-Kuo (2008) direction numbers
+/// (new-joe-kuo-6.21201), 32 bits: the values scipy.stats.qmc.Sobol(scramble=False) gives.
+void SobolPoint(std::uint32_t index, int dims, double* out);
+
+}  // namespace ofbtune
