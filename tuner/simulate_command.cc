@@ -1,5 +1,6 @@
 // `ofbtune simulate SCENARIO.toml... [--gains G.json] [--integrator rk4|cvode] [--step-s S]
-//  [--json] [--csv FILE] [--plot FILE.png] [--threads N]`
+//  [--json] [--csv FILE] [--plot FILE.png] [--threads N] [--uncertainty | --sample K]
+//  [--samples N] [--sampling KIND] [--uncertainty-seed S]`
 #include "simulate_command.h"
 
 #include <CLI/CLI.hpp>
@@ -19,6 +20,7 @@
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/simulation/simulator.h"
 #include "ofbtune/simulation/summary_json.h"
+#include "ofbtune/simulation/uncertainty_spread.h"
 
 namespace ofbtune {
 namespace {
@@ -63,6 +65,42 @@ std::string Table(const std::vector<SimulationSummary>& results) {
     s << line;
     if (r.diverged) s << "    " << r.message << "\n";
   }
+  return s.str();
+}
+
+// The spread of the figures over the plant samples: one row per figure and joint.
+std::string SpreadTable(const Scenario& scenario, const UncertaintySpread& spread) {
+  std::ostringstream s;
+  const UncertaintySpec& u = *scenario.uncertainty;
+  s << "\nplant uncertainty of " << scenario.name << ": " << spread.samples << " samples (" << ToString(u.sampling);
+  if (u.sampling == UncertaintySampling::kRandom) s << ", seed " << u.seed;
+  s << ") of " << Describe(u) << "\n";
+  s << "the controller and observer keep the nominal [plant]; each sample is a true plant (--sample K re-runs one)\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-20s %5s %11s %11s %11s %13s\n", "figure", "joint", "nominal", "mean", "worst",
+                "worst sample");
+  s << line;
+  const char* labels[] = {"rms track (deg)", "rms est (deg/s)", "rms torque (N m)", "peak torque (N m)"};
+  for (size_t f = 0; f < spread.figures.size(); ++f) {
+    const FigureSpread& fig = spread.figures[f];
+    for (size_t j = 0; j < fig.worst.size(); ++j) {
+      const bool none = fig.worst_sample[j] < 0;
+      char nominal[32], mean[32], worst[32], index[32];
+      if (fig.nominal.empty())
+        std::snprintf(nominal, sizeof nominal, "-");  // the nominal run diverged: no figures
+      else
+        std::snprintf(nominal, sizeof nominal, "%.4f", fig.nominal[j]);
+      std::snprintf(mean, sizeof mean, "%.4f", none ? 0.0 : fig.mean[j]);
+      std::snprintf(worst, sizeof worst, "%.4f", none ? 0.0 : fig.worst[j]);
+      std::snprintf(index, sizeof index, "%d", fig.worst_sample[j]);
+      std::snprintf(line, sizeof line, "%-20s %5zu %11s %11s %11s %13s\n", j == 0 ? labels[f] : "", j + 1, nominal,
+                    none ? "-" : mean, none ? "-" : worst, none ? "-" : index);
+      s << line;
+    }
+  }
+  s << "failed samples (diverged or integrator failure): " << spread.failed << " of " << spread.samples;
+  if (spread.worst_failed >= 0) s << " (first: #" << spread.worst_failed << ")";
+  s << "\n";
   return s.str();
 }
 
@@ -116,6 +154,21 @@ void Plot(const SimulationSummary& r, const std::string& png) {
   std::remove(data.c_str());
 }
 
+// --samples / --sampling / --uncertainty-seed over the scenario's [uncertainty] table.
+void ApplyUncertaintyFlags(const std::optional<int>& samples, const std::optional<std::string>& sampling,
+                           const std::optional<std::int64_t>& seed, Scenario* s) {
+  Require(s->uncertainty.has_value(), s->source + ": --uncertainty / --sample need an [uncertainty] table (README "
+                                                  "\"Plant uncertainty\")");
+  if (sampling) s->uncertainty->sampling = ParseUncertaintySampling(*sampling, "--sampling");
+  if (samples) s->uncertainty->samples = *samples;
+  if (s->uncertainty->sampling == UncertaintySampling::kCorners && !samples) s->uncertainty->samples.reset();
+  if (seed) s->uncertainty->seed = static_cast<std::uint64_t>(*seed);
+  if (s->uncertainty->sampling == UncertaintySampling::kCorners && samples)
+    Require(*samples == s->uncertainty->sample_count(), "--samples " + std::to_string(*samples) +
+                                                            ": 'corners' runs every corner, " +
+                                                            std::to_string(s->uncertainty->sample_count()));
+}
+
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
@@ -125,8 +178,11 @@ int RunSimulate(int argc, char** argv) {
   std::vector<std::string> files;
   std::string gains_path, integrator, csv_path, plot_path;
   double step_s = 0.0;
-  bool json = false, allow_long_runs = false;
+  bool json = false, allow_long_runs = false, uncertainty = false;
   int threads = 1;
+  std::optional<int> sample_index, samples;
+  std::optional<std::string> sampling;
+  std::optional<std::int64_t> uncertainty_seed;
   app.add_option("scenarios", files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
   app.add_option("--gains", gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
   app.add_option("--integrator", integrator, "rk4 (fixed step, default) or cvode (adaptive reference)");
@@ -140,6 +196,16 @@ int RunSimulate(int argc, char** argv) {
   app.add_flag("--allow-long-runs", allow_long_runs,
                "Run beyond the limits of 1e8 integration steps / samples per run and 1e7 recorded rows (README "
                "\"Limits\"); progress on stderr, Ctrl-C stops");
+  app.add_flag("--uncertainty", uncertainty,
+               "Also run every plant sample of the scenario's [uncertainty] table (the controller keeps the nominal "
+               "plant) and print the spread: nominal, mean and worst per figure and which sample was worst");
+  app.add_option("--sample", sample_index, "Run plant sample K (0-based) of [uncertainty] alone, as --uncertainty draws it")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--samples", samples, "With --uncertainty / --sample: the number of draws (overrides uncertainty.samples)")
+      ->check(CLI::Range(1, kMaxUncertaintySamples));
+  app.add_option("--sampling", sampling, "With --uncertainty / --sample: sobol, random or corners (overrides uncertainty.sampling)");
+  app.add_option("--uncertainty-seed", uncertainty_seed, "With --uncertainty / --sample: the seed of 'random' (overrides uncertainty.seed)")
+      ->check(CLI::NonNegativeNumber);
   app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed, 2 bad input (nothing "
              "written), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (nothing written).");
   try {
@@ -153,6 +219,14 @@ int RunSimulate(int argc, char** argv) {
             "--step-s " + FormatNumber(step_s) + ": must be a finite number of seconds > 0");
     Require(csv_path.empty() || files.size() == 1, "--csv needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
     Require(plot_path.empty() || files.size() == 1, "--plot needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
+    const bool sampled = uncertainty || sample_index;
+    Require(!(uncertainty && sample_index), "--uncertainty runs every sample and --sample K one of them: give one of the two");
+    Require(!sampled || files.size() == 1, std::string(uncertainty ? "--uncertainty" : "--sample") +
+                                               " needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
+    Require(sampled || (!samples && !sampling && !uncertainty_seed),
+            "--samples, --sampling and --uncertainty-seed need --uncertainty or --sample");
+    Require(!uncertainty || (csv_path.empty() && plot_path.empty()),
+            "--csv and --plot record one run: with plant uncertainty, give --sample K (or leave --uncertainty out)");
     OutputSet outputs;  // all written after the runs, or none
     outputs.Add(csv_path, "--csv");
     outputs.Add(plot_path, "--plot");
@@ -168,8 +242,19 @@ int RunSimulate(int argc, char** argv) {
       if (gains) s.gains = *gains;
       if (method) s.integrator.method = *method;
       if (step_s > 0.0) s.integrator.step_s = step_s;
+      if (sampled) ApplyUncertaintyFlags(samples, sampling, uncertainty_seed, &s);
       s.Validate();
       scenarios.push_back(std::move(s));
+    }
+    const Scenario nominal = scenarios.front();
+    if (uncertainty) {
+      for (Scenario& s : PlantSampleScenarios(nominal)) scenarios.push_back(std::move(s));
+    } else if (sample_index) {
+      std::vector<Scenario> draws = PlantSampleScenarios(nominal);
+      Require(*sample_index < static_cast<int>(draws.size()),
+              "--sample " + std::to_string(*sample_index) + ": the scenario's [uncertainty] has samples 0.." +
+                  std::to_string(draws.size() - 1));
+      scenarios = {draws[*sample_index]};
     }
     SimulationOptions options;
     options.record_series = !csv_path.empty() || !plot_path.empty();
@@ -190,12 +275,40 @@ int RunSimulate(int argc, char** argv) {
       if (!plot_path.empty()) outputs.StageWith(plot_path, [&](const std::string& temp) { Plot(results[0], temp); });
       outputs.Commit();
     }
-    if (json) {
+    if (uncertainty) {
+      const std::vector<SimulationSummary> draws(results.begin() + 1, results.end());
+      const UncertaintySpread spread = ComputeUncertaintySpread(results[0], draws);
+      if (json) {
+        nlohmann::json runs = nlohmann::json::array();
+        for (size_t k = 0; k < draws.size(); ++k) {
+          nlohmann::json run = SimulationSummaryJson(draws[k]);
+          run["sample"] = k;
+          run["perturbation"] = PlantPerturbationJson(*scenarios[k + 1].plant_perturbation);
+          runs.push_back(run);
+        }
+        nlohmann::json u = UncertaintySpreadJson(spread);
+        u["sampling"] = ToString(nominal.uncertainty->sampling);
+        u["seed"] = nominal.uncertainty->seed;
+        u["ranges"] = Describe(*nominal.uncertainty);
+        u["runs"] = runs;
+        std::cout << nlohmann::json{{"nominal", SimulationSummaryJson(results[0])}, {"uncertainty", u}}.dump(2) << "\n";
+      } else {
+        std::cout << Table({results[0]}) << SpreadTable(nominal, spread);
+      }
+    } else if (json) {
       nlohmann::json out = nlohmann::json::array();
-      for (const auto& r : results) out.push_back(SimulationSummaryJson(r));
+      for (size_t i = 0; i < results.size(); ++i) {
+        nlohmann::json r = SimulationSummaryJson(results[i]);
+        if (sample_index) {
+          r["sample"] = *sample_index;
+          r["perturbation"] = PlantPerturbationJson(*scenarios[i].plant_perturbation);
+        }
+        out.push_back(r);
+      }
       std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
     } else {
       std::cout << Table(results);
+      if (sample_index) std::cout << "true plant of sample " << *sample_index << ": " << Describe(*scenarios[0].plant_perturbation) << "\n";
     }
     if (interrupted) {
       std::cerr << "ofbtune simulate: interrupted; no output file written\n";

@@ -137,4 +137,20 @@ void Scenario::Validate() const {
   RequireFinitePositive(integrator.atol, at + ": integrator.atol");
 }
 
+std::vector<Scenario> PlantSampleScenarios(const Scenario& scenario) {
+  Require(scenario.uncertainty.has_value(),
+          (scenario.source.empty() ? scenario.name : scenario.source) +
+              ": plant uncertainty needs an [uncertainty] table (ranges of payload_mass_kg, payload_offset_m, scale, "
+              "mass_scale, inertia_scale, friction_scale)");
+  const std::vector<PlantPerturbation> draws = SamplePlantPerturbations(*scenario.uncertainty);
+  std::vector<Scenario> out;
+  for (size_t k = 0; k < draws.size(); ++k) {
+    Scenario s = scenario;
+    s.plant_perturbation = draws[k];
+    s.name = scenario.name + "#" + std::to_string(k);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 }  // namespace ofbtune

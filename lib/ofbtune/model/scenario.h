@@ -153,4 +153,9 @@ struct Scenario {
   void Validate() const;
 };
 
+/// One scenario per draw of the scenario's [uncertainty] (SamplePlantPerturbations), in draw
+/// order: the same scenario with plant_perturbation set and the name "<name>#<k>". Throws
+/// InputError if the scenario has no [uncertainty] table.
+std::vector<Scenario> PlantSampleScenarios(const Scenario& scenario);
+
 }  // namespace ofbtune

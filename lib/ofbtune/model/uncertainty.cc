@@ -131,6 +131,24 @@ void UncertaintySpec::Validate(int n, const std::function<std::string(const std:
   }
 }
 
+std::string Describe(const UncertaintySpec& s) {
+  std::string out;
+  auto range = [](const UncertainRange& r) { return "[" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "]"; };
+  auto add = [&](const std::string& key, const std::vector<UncertainRange>& v) {
+    if (v.empty()) return;
+    std::string part = key;
+    for (const auto& r : v) part += " " + range(r);
+    out += (out.empty() ? "" : ", ") + part;
+  };
+  if (s.payload_mass_kg) add("payload_mass_kg", {*s.payload_mass_kg});
+  add("payload_offset_m", s.payload_offset_m);
+  if (s.scale) add("scale", {*s.scale});
+  add("mass_scale", s.mass_scale);
+  add("inertia_scale", s.inertia_scale);
+  add("friction_scale", s.friction_scale);
+  return out.empty() ? "no ranges (the nominal plant)" : out;
+}
+
 void SobolPoint(std::uint32_t index, int dims, double* out) {
   assert(dims >= 1 && dims <= kMaxSobolDimensions);
   static const Directions v = MakeDirections();

@@ -53,6 +53,9 @@ struct UncertaintySpec {
   void Validate(int n, const std::function<std::string(const std::string& key)>& where) const;
 };
 
+/// "payload_mass_kg [0, 1], friction_scale [0.8, 1.2] x2" for reports: every range given.
+std::string Describe(const UncertaintySpec& spec);
+
 constexpr int kMaxUncertaintySamples = 1024;
 constexpr int kMaxSobolDimensions = 20;
 
