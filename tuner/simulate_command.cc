@@ -154,21 +154,6 @@ void Plot(const SimulationSummary& r, const std::string& png) {
   std::remove(data.c_str());
 }
 
-// --samples / --sampling / --uncertainty-seed over the scenario's [uncertainty] table.
-void ApplyUncertaintyFlags(const std::optional<int>& samples, const std::optional<std::string>& sampling,
-                           const std::optional<std::int64_t>& seed, Scenario* s) {
-  Require(s->uncertainty.has_value(), s->source + ": --uncertainty / --sample need an [uncertainty] table (README "
-                                                  "\"Plant uncertainty\")");
-  if (sampling) s->uncertainty->sampling = ParseUncertaintySampling(*sampling, "--sampling");
-  if (samples) s->uncertainty->samples = *samples;
-  if (s->uncertainty->sampling == UncertaintySampling::kCorners && !samples) s->uncertainty->samples.reset();
-  if (seed) s->uncertainty->seed = static_cast<std::uint64_t>(*seed);
-  if (s->uncertainty->sampling == UncertaintySampling::kCorners && samples)
-    Require(*samples == s->uncertainty->sample_count(), "--samples " + std::to_string(*samples) +
-                                                            ": 'corners' runs every corner, " +
-                                                            std::to_string(s->uncertainty->sample_count()));
-}
-
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
@@ -242,7 +227,13 @@ int RunSimulate(int argc, char** argv) {
       if (gains) s.gains = *gains;
       if (method) s.integrator.method = *method;
       if (step_s > 0.0) s.integrator.step_s = step_s;
-      if (sampled) ApplyUncertaintyFlags(samples, sampling, uncertainty_seed, &s);
+      if (sampled) {
+        std::optional<UncertaintySampling> kind;
+        if (sampling) kind = ParseUncertaintySampling(*sampling, "--sampling");
+        std::optional<std::uint64_t> seed;
+        if (uncertainty_seed) seed = static_cast<std::uint64_t>(*uncertainty_seed);
+        OverrideUncertainty(samples, kind, seed, uncertainty ? "--uncertainty" : "--sample", &s);
+      }
       s.Validate();
       scenarios.push_back(std::move(s));
     }

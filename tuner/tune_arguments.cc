@@ -59,6 +59,9 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
       aggregation = "worst", delay_set = "box";
   double mismatch = -1.0, duration = 0.0, search_duration = 0.0, max_torque = 0.0, phi1_ms = -1.0, phi2 = -1.0;
   long long seed = 1;
+  std::optional<int> samples;
+  std::optional<std::string> sampling;
+  std::optional<long long> uncertainty_seed;
 
   app.add_option("scenarios", files, "Scenario TOML files: the base scenarios (plant, trajectory, observer, gains)")
       ->check(CLI::ExistingFile);
@@ -85,7 +88,15 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   app.add_option("--k3-fraction", o.k3_fraction, "k3 = F k (default 0.01)");
   app.add_option("--weight-estimation", o.weight_estimation, "Weight of RMS estimation deg/s in the cost (default 1)");
   app.add_option("--weight-torque", o.weight_torque, "Weight of RMS torque N m in the cost (default 0)");
-  app.add_option("--aggregation", aggregation, "worst (default) or mean over the scenario set");
+  app.add_option("--aggregation", aggregation,
+                 "worst (default), mean, or cvar (the mean of the worst ceil((1 - level) n) costs) over the set");
+  app.add_option("--cvar-level", o.cvar_level, "Level of --aggregation cvar, in [0, 1) (default 0.9: the worst 10 %)");
+  app.add_flag("--uncertainty", o.plant_uncertainty,
+               "Put the plant samples of each scenario's [uncertainty] table into the robust set: (delay variants) x "
+               "(plant samples); the controller keeps the nominal plant");
+  app.add_option("--samples", samples, "With --uncertainty: the number of plant draws (overrides uncertainty.samples)");
+  app.add_option("--sampling", sampling, "With --uncertainty: sobol, random or corners (overrides uncertainty.sampling)");
+  app.add_option("--uncertainty-seed", uncertainty_seed, "With --uncertainty: the seed of 'random' (overrides uncertainty.seed)");
   app.add_option("--max-torque", max_torque, "Peak torque limit per joint, N m (default: the scenario's torque_limit)");
   app.add_flag("--certify", o.certify, "Only accept gains that Theorem 1 certifies; confirm with Ipopt");
   app.add_option("--min-margin", o.min_margin, "Required margin of (21) in --certify mode (default 1e-3)");
@@ -142,6 +153,15 @@ std::optional<int> ParseTuneArguments(int argc, char** argv, TuneArguments* args
   if (app.count("--phi1-ms")) o.phi1_s = phi1_ms / 1000.0;
   if (app.count("--phi2")) o.phi2 = phi2;
   o.aggregation = ParseAggregation(aggregation, "--aggregation");
+  Require(!app.count("--cvar-level") || o.aggregation == Aggregation::kCvar, "--cvar-level needs --aggregation cvar");
+  Require(o.plant_uncertainty || (!samples && !sampling && !uncertainty_seed),
+          "--samples, --sampling and --uncertainty-seed need --uncertainty");
+  o.uncertainty_samples = samples;
+  if (sampling) o.uncertainty_sampling = ParseUncertaintySampling(*sampling, "--sampling");
+  if (uncertainty_seed) {
+    Require(*uncertainty_seed >= 0, "--uncertainty-seed " + std::to_string(*uncertainty_seed) + ": must be >= 0");
+    o.uncertainty_seed = static_cast<std::uint64_t>(*uncertainty_seed);
+  }
   o.delay_set = ParseDelaySetKind(delay_set, "--delay-set");
   o.Validate();
   return std::nullopt;

@@ -137,6 +137,17 @@ void Scenario::Validate() const {
   RequireFinitePositive(integrator.atol, at + ": integrator.atol");
 }
 
+void OverrideUncertainty(const std::optional<int>& samples, const std::optional<UncertaintySampling>& sampling,
+                         const std::optional<std::uint64_t>& seed, const std::string& where, Scenario* s) {
+  Require(s->uncertainty.has_value(), (s->source.empty() ? s->name : s->source) + ": " + where +
+                                          " needs an [uncertainty] table in the scenario");
+  if (sampling) s->uncertainty->sampling = *sampling;
+  if (samples) s->uncertainty->samples = *samples;
+  if (s->uncertainty->sampling == UncertaintySampling::kCorners && !samples) s->uncertainty->samples.reset();
+  if (seed) s->uncertainty->seed = *seed;
+  s->uncertainty->Validate(s->dof(), [&](const std::string& key) { return where + ": uncertainty." + key; });
+}
+
 std::vector<Scenario> PlantSampleScenarios(const Scenario& scenario) {
   Require(scenario.uncertainty.has_value(),
           (scenario.source.empty() ? scenario.name : scenario.source) +

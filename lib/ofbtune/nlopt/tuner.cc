@@ -191,6 +191,13 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
   summary.aggregation = o.aggregation;
   summary.delay_set = problem.delay_set();
   summary.mismatch_variants = CountMismatchVariants(problem.scenarios());
+  summary.plant_samples = CountPlantSamples(problem.scenarios());
+  summary.cvar_level = o.cvar_level;
+  summary.joints = problem.scenarios().front().dof();
+  for (const Scenario& s : problem.scenarios())
+    if (s.plant_perturbation && s.uncertainty && summary.uncertainty.empty())
+      summary.uncertainty = std::to_string(s.uncertainty->sample_count()) + " plant samples (" +
+                            ToString(s.uncertainty->sampling) + ") of " + Describe(*s.uncertainty);
   summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   summary.start_gains = problem.base_gains();
   const SearchAlgorithms algorithms = o.Algorithms();

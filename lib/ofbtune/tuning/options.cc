@@ -36,7 +36,8 @@ void CheckPositive(double v, const std::string& field) {
 
 // "max" is an alias of "worst" (ToString gives the first name of a value).
 constexpr EnumName<Aggregation> kAggregations[] = {
-    {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kWorst, "max"}};
+    {Aggregation::kWorst, "worst"}, {Aggregation::kMean, "mean"}, {Aggregation::kCvar, "cvar"},
+    {Aggregation::kWorst, "max"}};
 
 }  // namespace
 
@@ -91,6 +92,12 @@ SearchAlgorithms TuningOptions::Algorithms() const {
 
 void TuningOptions::Validate() const {
   CheckBounds(alpha, "alpha bounds");
+  Require(std::isfinite(cvar_level) && cvar_level >= 0.0 && cvar_level < 1.0,
+          "tuning option 'cvar_level' = " + FormatNumber(cvar_level) + ": must be in [0, 1) (e.g. 0.9: the worst 10 %)");
+  if (uncertainty_samples)
+    Require(*uncertainty_samples >= 1 && *uncertainty_samples <= kMaxUncertaintySamples,
+            "tuning option 'uncertainty_samples' = " + std::to_string(*uncertainty_samples) + ": must be in 1.." +
+                std::to_string(kMaxUncertaintySamples));
   CheckBounds(k, "k bounds");
   if (tune_adaptation) {
     CheckBounds(gamma_w, "gamma_w bounds");

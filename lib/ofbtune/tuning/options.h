@@ -9,6 +9,7 @@
 
 #include "ofbtune/certificate/certificate.h"
 #include "ofbtune/model/delay_profile.h"
+#include "ofbtune/model/uncertainty.h"
 
 namespace ofbtune {
 
@@ -22,9 +23,10 @@ struct ParameterBounds {
 enum class Aggregation {
   kWorst,  ///< max over scenarios (robust design: the worst mismatch variant counts)
   kMean,   ///< arithmetic mean over scenarios
+  kCvar,   ///< CVaR at cvar_level: the mean of the worst ceil((1 - level) n) of the n costs
 };
 const char* ToString(Aggregation aggregation);
-/// "worst" (or "max") or "mean"; throws InputError naming `where` and the allowed names.
+/// "worst" (or "max"), "mean" or "cvar"; throws InputError naming `where` and the allowed names.
 Aggregation ParseAggregation(const std::string& text, const std::string& where);
 
 /// One search algorithm the adapter knows (names are NLopt's, without the "NLOPT_" prefix).
@@ -79,6 +81,15 @@ struct TuningOptions {
   // ---------------------------------------------------------------------------------------
   std::vector<double> magnitude_variants;  ///< e.g. {-0.3, 0.3}; each > -1. Default none.
   std::vector<double> offset_variants;     ///< e.g. {0.3}; each > -1. Default none.
+  /// Plant uncertainty: every scenario above (base and delay variants) is replaced by its plant
+  /// samples (PlantSampleScenarios: the draws of the base scenario's [uncertainty] table, the
+  /// controller keeping the nominal plant), so the set is (delay variants x plant samples).
+  /// Default false.
+  bool plant_uncertainty = false;
+  /// Overrides of every [uncertainty] table's samples / sampling / seed. Default: the table's.
+  std::optional<int> uncertainty_samples;
+  std::optional<UncertaintySampling> uncertainty_sampling;
+  std::optional<std::uint64_t> uncertainty_seed;
   /// Replaces every scenario's duration_s (search and final re-simulation). Default: keep.
   std::optional<double> duration_s;
   /// Duration used during the search only (the final gains are re-simulated at full length).
@@ -113,6 +124,9 @@ struct TuningOptions {
   double weight_estimation = 1.0;  ///< >= 0. Default 1 (deg and deg/s weighed alike).
   double weight_torque = 0.0;      ///< >= 0. Default 0 (the paper has no torque cost).
   Aggregation aggregation = Aggregation::kWorst;  ///< Default worst (robust over the set).
+  /// The level of Aggregation::kCvar, in [0, 1): the worst ceil((1 - level) n) costs of the n
+  /// scenarios are averaged (at least one; level 0 = the mean). Default 0.9.
+  double cvar_level = 0.9;
   double divergence_penalty = 1.0e4;  ///< > 0. Default 1e4 (>> any stable cost).
   /// Peak-torque constraint |tau_u| <= limit per joint: this value (N m, > 0) if set, else the
   /// scenario's own plant.torque_limit if it has one, else none. A violation v = max_j peak_j /

@@ -1,6 +1,8 @@
 #include "ofbtune/tuning/problem.h"
 
 #include <algorithm>
+#include <cassert>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -143,7 +145,33 @@ std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const 
     for (double m : options.magnitude_variants) add(m, 0.0, "magnitude " + PercentLabel(m));
     for (double o : options.offset_variants) add(0.0, o, "offset " + PercentLabel(o));
   }
-  return set;
+  if (!options.plant_uncertainty) return set;
+  // (delay variants) x (plant samples): each scenario above once per draw of its [uncertainty]
+  std::vector<Scenario> sampled;
+  for (Scenario s : set) {
+    if (options.uncertainty_samples || options.uncertainty_sampling || options.uncertainty_seed)
+      OverrideUncertainty(options.uncertainty_samples, options.uncertainty_sampling, options.uncertainty_seed,
+                          "tune --uncertainty", &s);
+    for (Scenario& v : PlantSampleScenarios(s)) sampled.push_back(std::move(v));
+  }
+  return sampled;
+}
+
+int CountPlantSamples(const std::vector<Scenario>& set) {
+  int n = 0;
+  for (const auto& s : set) n += s.plant_perturbation ? 1 : 0;
+  return n;
+}
+
+double CvarOf(std::vector<double> costs, double level) {
+  assert(!costs.empty());
+  // The worst ceil((1 - level) n) costs (at least one; the 1e-9 keeps (1 - 0.9) * 10 at 1).
+  const double tail = (1.0 - level) * static_cast<double>(costs.size());
+  const size_t count = std::clamp<size_t>(static_cast<size_t>(std::ceil(tail - 1e-9)), 1, costs.size());
+  std::sort(costs.begin(), costs.end(), std::greater<double>());
+  double sum = 0.0;
+  for (size_t i = 0; i < count; ++i) sum += costs[i];
+  return sum / static_cast<double>(count);
 }
 
 DelaySet CertificateDelaySetFor(const std::vector<Scenario>& base, const TuningOptions& options) {
@@ -508,7 +536,11 @@ CandidateEvaluation TuningProblem::Aggregate(CandidateEvaluation e, const std::v
     worst = std::max(worst, c);
   }
   // Aggregation over the set, in set order (independent of the thread count).
-  e.cost = options_.aggregation == Aggregation::kWorst ? worst : sum / static_cast<double>(set.size());
+  switch (options_.aggregation) {
+    case Aggregation::kWorst: e.cost = worst; break;
+    case Aggregation::kMean: e.cost = sum / static_cast<double>(set.size()); break;
+    case Aggregation::kCvar: e.cost = CvarOf(e.scenario_costs, options_.cvar_level); break;
+  }
   return e;
 }
 

@@ -42,7 +42,9 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
 
 /// The scenario set: every base scenario (durations overridden by `duration_s` if given), then
 /// for each base scenario one plant-delay variant per magnitude fraction, then per offset
-/// fraction (paper Table II: tau_p = tau_c.Scaled(m, 0) or tau_c.Scaled(0, o)).
+/// fraction (paper Table II: tau_p = tau_c.Scaled(m, 0) or tau_c.Scaled(0, o)). With
+/// options.plant_uncertainty each of these is replaced by its plant samples, in order
+/// (PlantSampleScenarios; the samples / sampling / seed overrides of the options applied).
 std::vector<Scenario> BuildScenarioSet(const std::vector<Scenario>& base, const TuningOptions& options,
                                        std::optional<double> duration_s);
 
@@ -65,6 +67,14 @@ BestSplit TunerBestSplit(double alpha, double k, const DelaySet& set, const Tuni
 /// The number of scenarios of `set` whose plant delay differs from the controller's (Table II
 /// mismatch variants): Theorem 1 assumes tau_p = tau_c, so a certificate covers none of them.
 int CountMismatchVariants(const std::vector<Scenario>& set);
+
+/// The number of scenarios of `set` with a sampled true plant (plant uncertainty): Theorem 1 is
+/// for the known M, so a certificate covers none of them.
+int CountPlantSamples(const std::vector<Scenario>& set);
+
+/// CVaR of `costs` at `level` in [0, 1): the mean of the worst ceil((1 - level) n) of the n costs
+/// (at least one; a tail of (1 - level) n within 1e-9 of an integer counts as that integer).
+double CvarOf(std::vector<double> costs, double level);
 
 /// The pre-scan of the certified region over the (alpha, k) bounds (log-spaced grid, best split
 /// at every point). Cheap: no simulation.

@@ -89,6 +89,16 @@ std::string MismatchNote(int variants) {
          std::to_string(variants) + " plant-delay mismatch variant(s) of the set";
 }
 
+std::string PlantUncertaintyNote(int samples) {
+  return "the certificate does not cover plant uncertainty (Theorem 1 is for the known M): " + std::to_string(samples) +
+         " scenario(s) of the set have a sampled true plant, the controller the nominal one";
+}
+
+// "worst", "mean" or "cvar 0.9".
+std::string AggregationText(Aggregation a, double level) {
+  return a == Aggregation::kCvar ? std::string("cvar ") + FormatNumber(level) : std::string(ToString(a));
+}
+
 }  // namespace
 
 const char* ToString(TuningTermination t) {
@@ -127,7 +137,7 @@ std::string TuningSummary::BriefReport() const {
   s << "ofbtune tune: " << ToString(termination) << ", " << evaluations << "/" << budget << " evaluations, "
     << Fixed(wall_time_s, 1) << " s";
   if (found)
-    s << ", cost " << Fixed(cost_before) << " -> " << Fixed(cost_after) << " (" << ToString(aggregation) << ")";
+    s << ", cost " << Fixed(cost_before) << " -> " << Fixed(cost_after) << " (" << AggregationText(aggregation, cvar_level) << ")";
   if (certificate.available) s << ", certificate: " << certificate.verdict << " (margin " << FormatNumber(certificate.margin) << ")";
   return s.str();
 }
@@ -137,8 +147,11 @@ std::string TuningSummary::FullReport() const {
   s << "ofbtune tune: " << ToString(termination) << (message.empty() ? "" : ": " + message) << "\n";
   s << "search: " << global_algorithm << (local_algorithm.empty() ? "" : " then " + local_algorithm) << ", "
     << evaluations << "/" << budget << " evaluations, " << Fixed(wall_time_s, 1) << " s, seed " << seed << ", "
-    << threads << " thread(s), aggregation " << ToString(aggregation) << (certify ? ", certified mode" : "")
-    << "\n";
+    << threads << " thread(s), aggregation " << AggregationText(aggregation, cvar_level)
+    << (certify ? ", certified mode" : "") << "\n";
+  if (!uncertainty.empty())
+    s << "plant uncertainty: " << uncertainty << " per delay variant (" << plant_samples
+      << " runs); the controller keeps the nominal plant\n";
   if (scan)
     s << "certified region (pre-scan, " << scan->points << " (alpha, k) points): " << scan->certifiable
       << " certifiable; best margin " << FormatNumber(scan->best_margin) << " at alpha " << FormatNumber(scan->best_alpha)
@@ -161,7 +174,7 @@ std::string TuningSummary::FullReport() const {
       << Pad(RunCell(c.after, c.after.rms_estimation_deg_per_s), 15) << "| " << Fixed(c.cost_before) << " -> "
       << Fixed(c.cost_after) << "\n";
   }
-  s << "cost (" << ToString(aggregation) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
+  s << "cost (" << AggregationText(aggregation, cvar_level) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
     << ", after " << Fixed(cost_after) << (any_diverged_after ? "  (SOME RUNS DIVERGED)" : "") << "\n";
   if (long_run_factor > 0.0)
     s << "long-run check (" << FormatNumber(long_run_factor) << " x duration, every scenario): "
@@ -188,6 +201,9 @@ std::string TuningSummary::FullReport() const {
     s << "certified over the first " << FormatNumber(delay_set.window_s)
       << " s only: not the controller delay's whole range (--run-window-only)\n";
   if (certificate_unavailable.empty() && mismatch_variants > 0) s << MismatchNote(mismatch_variants) << "\n";
+  if (certificate_unavailable.empty() && plant_samples > 0) s << PlantUncertaintyNote(plant_samples) << "\n";
+  if (certificate_unavailable.empty())
+    s << "condition (21) does not depend on the number of joints (n = " << joints << " here)\n";
   return s.str();
 }
 
@@ -232,6 +248,8 @@ nlohmann::json TuningSummary::GainsFileJson() const {
     cert["covers"] = mismatch_variants > 0 ? "nominal delay only" : "nominal delay";
     cert["mismatch_variants_not_covered"] = mismatch_variants;
     if (mismatch_variants > 0) cert["note"] = MismatchNote(mismatch_variants);
+    cert["plant_samples_not_covered"] = plant_samples;
+    if (plant_samples > 0) cert["plant_uncertainty_note"] = PlantUncertaintyNote(plant_samples);
   }
   j["metadata"] = {{"tool", "ofbtune tune"},
                    {"version", kVersion},
@@ -239,6 +257,11 @@ nlohmann::json TuningSummary::GainsFileJson() const {
                    {"interrupted", interrupted},
                    {"scenarios", scenarios_json},
                    {"aggregation", ToString(aggregation)},
+                   {"cvar_level", aggregation == Aggregation::kCvar ? nlohmann::json(cvar_level) : nlohmann::json(nullptr)},
+                   {"plant_uncertainty", uncertainty.empty() ? nlohmann::json(nullptr)
+                                                             : nlohmann::json{{"description", uncertainty},
+                                                                              {"runs", plant_samples}}},
+                   {"joints", joints},
                    {"cost", cost_after},
                    {"cost_before", cost_before},
                    {"long_run_check", long_run_factor > 0.0 ? nlohmann::json{{"duration_factor", long_run_factor},

@@ -85,6 +85,12 @@ struct TuningSummary {
   /// variants). Theorem 1 assumes tau_p = tau_c: the certificate covers the nominal delay only,
   /// and the report and the metadata say so when this is > 0.
   int mismatch_variants = 0;
+  /// Scenarios of the set with a sampled true plant (plant uncertainty; Theorem 1 is for the
+  /// known M: the certificate covers none of them), and the uncertainty they were drawn from.
+  int plant_samples = 0;
+  std::string uncertainty;  ///< e.g. "8 plant samples (sobol) of friction_scale [0.5, 1.5]"; empty: none
+  double cvar_level = 0.9;  ///< of Aggregation::kCvar
+  int joints = 0;           ///< n of the plant (condition (21) does not depend on it)
 
   /// The gains may be exported: found, and (certified mode) confirmed by Ipopt.
   bool exportable() const;
