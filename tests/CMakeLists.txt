@@ -29,6 +29,11 @@ ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
 ofbtune_add_test(cli ofbtune::core ofbtune::ipopt ofbtune_cli)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs
+# The commands of both programs with the n-joint test plants (chain_plant.h) registered.
+add_executable(ofbtune-test-chain cli/chain_program.cc)
+target_link_libraries(ofbtune-test-chain PRIVATE ofbtune_tuner_commands ofbverify_commands)
+ofbtune_set_warnings(ofbtune-test-chain)
+add_dependencies(cli_tests ofbtune-test-chain)
 
 # The Python module's pytest suite (tests/python, with the example of examples/python), run with
 # the interpreter the module was built for. Needs python3-pytest, -numpy and -matplotlib.

@@ -50,17 +50,21 @@ const char* StatusCell(SimulationStatus status) {
 
 std::string Table(const std::vector<SimulationSummary>& results) {
   std::ostringstream s;
-  char line[768];
-  int w = 8;
-  for (const auto& r : results) w = std::max<int>(w, static_cast<int>(r.scenario.size()));
-  std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8s %9s\n", w, "scenario", "status",
-                "rms track (deg)", "rms est (deg/s)", "rms torque (N m)", "peak torque (N m)", "steps", "time (ms)");
+  char line[1024];
+  int w = 8, g = 19;  // g: one group of per-joint cells (9 characters each), at least its title
+  for (const auto& r : results) {
+    w = std::max<int>(w, static_cast<int>(r.scenario.size()));
+    g = std::max<int>(g, 9 * static_cast<int>(r.rms_tracking_deg.size()));
+  }
+  std::snprintf(line, sizeof line, "%-*s %-10s %-*s %-*s %-*s %-*s %8s %9s\n", w, "scenario", "status", g,
+                "rms track (deg)", g, "rms est (deg/s)", g, "rms torque (N m)", g, "peak torque (N m)", "steps",
+                "time (ms)");
   s << line;
   for (const auto& r : results) {
-    std::snprintf(line, sizeof line, "%-*s %-10s %-19s %-19s %-19s %-19s %8ld %9.2f\n", w, r.scenario.c_str(),
-                  StatusCell(r.status),
-                  Cells(r.rms_tracking_deg, 9, 4, r.diverged).c_str(), Cells(r.rms_estimation_deg_per_s, 9, 4, r.diverged).c_str(),
-                  Cells(r.rms_torque_Nm, 9, 3, r.diverged).c_str(), Cells(r.peak_torque_Nm, 9, 3, r.diverged).c_str(), r.steps,
+    std::snprintf(line, sizeof line, "%-*s %-10s %-*s %-*s %-*s %-*s %8ld %9.2f\n", w, r.scenario.c_str(),
+                  StatusCell(r.status), g,
+                  Cells(r.rms_tracking_deg, 9, 4, r.diverged).c_str(), g, Cells(r.rms_estimation_deg_per_s, 9, 4, r.diverged).c_str(), g,
+                  Cells(r.rms_torque_Nm, 9, 3, r.diverged).c_str(), g, Cells(r.peak_torque_Nm, 9, 3, r.diverged).c_str(), r.steps,
                   r.wall_time_s * 1e3);
     s << line;
     if (r.diverged) s << "    " << r.message << "\n";
@@ -130,7 +134,12 @@ void Plot(const SimulationSummary& r, const std::string& png) {
   // Columns (1-based): 1 t, q 2.., x_d 2+n.., xhat 2+2n, xhatdot 2+3n, qdot 2+4n, u 2+5n, tau_u 2+6n, tau_c, tau_p.
   auto col = [&](int block, size_t j) { return std::to_string(2 + block * n + j); };
   std::ostringstream g;
-  g << "set datafile separator ','\nset multiplot layout 4,1 title '" << r.scenario << "'\nset grid\nset key right top\n";
+  g << "set datafile separator ','\nset multiplot layout 4,1 title '" << r.scenario << "'\nset grid\n";
+  // One colour per joint, 7 distinct ones (Okabe-Ito, yellow replaced by black); beyond two
+  // joints the key goes outside the plots so that it never hides a curve.
+  static const char* const kJointColours[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+  for (int i = 0; i < 7; ++i) g << "set linetype " << i + 1 << " linecolor rgb '" << kJointColours[i] << "' linewidth 1.5\n";
+  g << (n > 2 ? "set key outside right top\n" : "set key right top\n");
   g << "set ylabel 'q - x_d (deg)'\nplot ";
   for (size_t j = 0; j < n; ++j)
     g << (j ? ", " : "") << "'" << data << "' every ::1 using 1:(($" << col(0, j) << "-$" << col(1, j)
