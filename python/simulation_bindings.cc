@@ -14,6 +14,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune/simulation/simulator.h"
 #include "ofbtune/simulation/summary_json.h"
+#include "ofbtune/simulation/uncertainty_spread.h"
 
 namespace ofbtune::python {
 namespace {
@@ -159,6 +160,53 @@ std::vector<SimulationResult> SimulateMany(const py::sequence& scenarios, const 
   return results;
 }
 
+/// simulate_uncertainty: the nominal run and every plant sample of the scenario's [uncertainty]
+/// (the figures per sample as NumPy arrays, NaN where a sample failed), as `ofbtune simulate
+/// --uncertainty --json` has them.
+py::dict SimulateUncertainty(const py::object& scenario, const py::object& gains, std::optional<int> samples,
+                             const std::optional<std::string>& sampling, std::optional<std::uint64_t> seed, int threads,
+                             const std::optional<std::string>& integrator, std::optional<double> step_s) {
+  Require(threads >= 0, "threads = " + std::to_string(threads) + " is not allowed: it must be >= 0 (0 = all cores)");
+  Scenario s = PrepareScenario(scenario, OptionalGains(gains), integrator, step_s, "scenario");
+  std::optional<UncertaintySampling> kind;
+  if (sampling) kind = ParseUncertaintySampling(*sampling, "sampling");
+  OverrideUncertainty(samples, kind, seed, "simulate_uncertainty", &s);
+  std::vector<Scenario> set{s};
+  for (Scenario& v : PlantSampleScenarios(s)) set.push_back(std::move(v));
+  std::vector<SimulationSummary> runs;
+  {
+    py::gil_scoped_release release;
+    runs = SimulateBatch(set, threads, SimulationOptions{});
+  }
+  const std::vector<SimulationSummary> draws(runs.begin() + 1, runs.end());
+  const size_t m = draws.size(), n = static_cast<size_t>(s.dof());
+  py::dict out;
+  out["nominal"] = SimulationResult(RunOutput{runs[0], std::nullopt});
+  out["spread"] = py::module_::import("json").attr("loads")(UncertaintySpreadJson(ComputeUncertaintySpread(runs[0], draws)).dump());
+  py::list perturbations;
+  std::vector<bool> diverged(m);
+  for (size_t k = 0; k < m; ++k) {
+    perturbations.append(py::module_::import("json").attr("loads")(PlantPerturbationJson(*set[k + 1].plant_perturbation).dump()));
+    diverged[k] = draws[k].diverged;
+  }
+  out["perturbations"] = perturbations;
+  py::array_t<bool> failed(static_cast<py::ssize_t>(m));
+  for (size_t k = 0; k < m; ++k) failed.mutable_at(k) = diverged[k];
+  out["diverged"] = failed;
+  using Field = std::vector<double> SimulationSummary::*;
+  const std::pair<const char*, Field> fields[] = {{"rms_tracking_deg", &SimulationSummary::rms_tracking_deg},
+                                                  {"rms_estimation_deg_per_s", &SimulationSummary::rms_estimation_deg_per_s},
+                                                  {"rms_torque_Nm", &SimulationSummary::rms_torque_Nm},
+                                                  {"peak_torque_Nm", &SimulationSummary::peak_torque_Nm}};
+  for (const auto& [name, field] : fields) {
+    std::vector<double> values(m * n, std::nan(""));  // a failed sample has no figures
+    for (size_t k = 0; k < m; ++k)
+      if (!draws[k].diverged) std::copy((draws[k].*field).begin(), (draws[k].*field).end(), values.begin() + k * n);
+    out[name] = Adopt(std::move(values), {static_cast<py::ssize_t>(m), static_cast<py::ssize_t>(n)});
+  }
+  return out;
+}
+
 }  // namespace
 
 void RegisterSimulation(py::module_& m) {
@@ -190,6 +238,15 @@ void RegisterSimulation(py::module_& m) {
         py::arg("series") = true,
         "Simulates several scenarios on `threads` threads (0 = all cores); results in input order, independent "
         "of the thread count. Same arguments as simulate.");
+  m.def("simulate_uncertainty", &SimulateUncertainty, py::arg("scenario"), py::arg("gains") = py::none(), py::kw_only(),
+        py::arg("samples") = py::none(), py::arg("sampling") = py::none(), py::arg("seed") = py::none(),
+        py::arg("threads") = 0, py::arg("integrator") = py::none(), py::arg("step_s") = py::none(),
+        "Runs the nominal scenario and every plant sample of its [uncertainty] table (the controller keeps the "
+        "nominal plant), as `ofbtune simulate --uncertainty`. samples / sampling ('sobol', 'random', 'corners') / "
+        "seed override the table. Returns a dict: 'nominal' (a SimulationResult), 'rms_tracking_deg', "
+        "'rms_estimation_deg_per_s', 'rms_torque_Nm', 'peak_torque_Nm' (arrays of shape (samples, joints), NaN for "
+        "a failed sample), 'diverged' (samples,), 'perturbations' (one dict per sample) and 'spread' (nominal, "
+        "mean, worst and worst sample per figure).");
 }
 
 }  // namespace ofbtune::python

@@ -51,6 +51,13 @@ const std::map<std::string, Setter>& OptionSetters() {
       {"weight_estimation", [](TuningOptions& o, const py::handle& v) { o.weight_estimation = v.cast<double>(); }},
       {"weight_torque", [](TuningOptions& o, const py::handle& v) { o.weight_torque = v.cast<double>(); }},
       {"aggregation", [](TuningOptions& o, const py::handle& v) { o.aggregation = ParseAggregation(v.cast<std::string>(), "tune(aggregation)"); }},
+      {"cvar_level", [](TuningOptions& o, const py::handle& v) { o.cvar_level = v.cast<double>(); }},
+      {"plant_uncertainty", [](TuningOptions& o, const py::handle& v) { o.plant_uncertainty = v.cast<bool>(); }},
+      {"uncertainty_samples", [](TuningOptions& o, const py::handle& v) { o.uncertainty_samples = v.cast<int>(); }},
+      {"uncertainty_sampling", [](TuningOptions& o, const py::handle& v) {
+         o.uncertainty_sampling = ParseUncertaintySampling(v.cast<std::string>(), "tune(uncertainty_sampling)");
+       }},
+      {"uncertainty_seed", [](TuningOptions& o, const py::handle& v) { o.uncertainty_seed = v.cast<std::uint64_t>(); }},
       {"max_torque_Nm", [](TuningOptions& o, const py::handle& v) { o.max_torque_Nm = v.cast<double>(); }},
       {"min_margin", [](TuningOptions& o, const py::handle& v) { o.min_margin = v.cast<double>(); }},
       {"delay_set", [](TuningOptions& o, const py::handle& v) { o.delay_set = ParseDelaySetKind(v.cast<std::string>(), "tune(delay_set)"); }},
