@@ -7,6 +7,7 @@
 #include "ofbtune/simulation/simulator.h"
 #include "../test_util.h"
 #include "../time_scale.h"
+#include "../chain_plant.h"
 
 using namespace ofbtune;
 using namespace ofbtune::testing;
@@ -355,4 +356,25 @@ TEST_CASE("plant uncertainty: the true plant is integrated, the controller keeps
   // In the rescaled run the controller knows M: its torque is 1.5 x the torque the perturbed run
   // applies at the same u, so the first samples (same state, nearly) show the ratio.
   CHECK(rescaled.series[0].torque[0] / perturbed.series[0].torque[0] == Approx(1.5).epsilon(1e-3));
+}
+
+TEST_CASE("a 3-joint coupled plant tracks a waypoint trajectory through the same loop", "[simulator][njoint]") {
+  testing::RegisterChainPlants();
+  Scenario s;
+  s.plant.model = "test_chain3";
+  s.duration_s = 4.0;
+  s.trajectory.kind = TrajectoryKind::kWaypoints;
+  s.trajectory.waypoint_times_s = {0.0, 1.0, 2.5, 3.5};
+  s.trajectory.waypoint_positions_rad = {{0.0, 0.0, 0.0}, {0.3, -0.2, 0.1}, {-0.1, 0.2, 0.4}, {0.0, 0.0, 0.0}};
+  s.trajectory.amplitude_rad = std::vector<double>(3, 0.0);
+  s.delay_controller = s.delay_plant = DelayProfile::Constant(5e-3);
+  s.Validate();
+  SimulationOptions record;
+  record.record_series = true;
+  const SimulationSummary r = Simulate(s, record);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  REQUIRE(r.rms_tracking_deg.size() == 3);
+  for (double v : r.rms_tracking_deg) CHECK(v < 1.0);  // degrees, for moves of up to 23 deg
+  CHECK(r.series.back().x_d == std::vector<double>{0.0, 0.0, 0.0});
+  CHECK(r.series.back().q.size() == 3);
 }

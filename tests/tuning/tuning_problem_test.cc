@@ -213,3 +213,13 @@ TEST_CASE("problem: the divergence probe gives the cost of the full runs", "[tun
   CHECK(steps_probe < steps_full);
   RequireInputError([] { TuningOptions x; x.divergence_probe_fraction = 0.7; x.Validate(); }, {"divergence_probe_fraction"});
 }
+
+TEST_CASE("CVaR is the mean of the worst ceil((1 - level) n) costs", "[tuning][cvar]") {
+  const std::vector<double> costs{3.0, 1.0, 4.0, 1.5, 9.0, 2.0, 6.0, 5.0, 3.5, 5.5};
+  CHECK(CvarOf(costs, 0.9) == 9.0);                       // the worst 1 of 10
+  CHECK(CvarOf(costs, 0.8) == Approx((9.0 + 6.0) / 2));   // the worst 2
+  CHECK(CvarOf(costs, 0.7) == Approx((9.0 + 6.0 + 5.5) / 3));  // (1 - 0.7) 10 = 3.0000000000000004 counts as 3
+  CHECK(CvarOf(costs, 0.75) == Approx((9.0 + 6.0 + 5.5) / 3));  // 2.5 rounds up
+  CHECK(CvarOf(costs, 0.0) == Approx(40.5 / 10));          // level 0 = the mean
+  CHECK(CvarOf({2.0}, 0.99) == 2.0);
+}
