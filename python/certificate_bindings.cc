@@ -38,6 +38,8 @@ py::object Certificate(const py::object& gains_argument, std::optional<double> d
                        bool run_window_only, bool omega_fixed) {
   const Gains gains = GainsArgument(gains_argument, "certify(gains)");
   const DelaySet set = CertifyDelaySet(delay_max_s, delay_rate_max, scenario, profile, run_window_only);
+  std::optional<Scenario> plant;
+  if (!scenario.is_none()) plant = ScenarioArgument(scenario, "certify(scenario)");
   CertificateOptions options;
   options.omega_start = gains.omega;  // as `ofbverify check`: the gains' omega, psi are the start
   options.psi_start = gains.psi;
@@ -50,6 +52,7 @@ py::object Certificate(const py::object& gains_argument, std::optional<double> d
   j["gains_file"] = py::isinstance<py::str>(gains_argument) || py::hasattr(gains_argument, "__fspath__")
                         ? nlohmann::json(PathArgument(gains_argument, "certify(gains)"))
                         : nlohmann::json(nullptr);
+  AddCertificateScope(plant ? &*plant : nullptr, &j);
   return ToPython(j);
 }
 

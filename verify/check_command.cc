@@ -56,26 +56,16 @@ int RunCheck(const CheckArgs& a) {
   options.psi_start = gains.psi;
   if (a.omega_fixed) options.omega_fixed = gains.omega;
   const ofbtune::CertificateSummary c = ofbtune::Certify(gains, set, options, bounds);
-  // Condition (21) has no n in it: the verdict is the same for any number of joints.
   std::optional<ofbtune::Scenario> scenario;
   if (!a.scenario_file.empty()) scenario = ofbtune::LoadScenarioFile(a.scenario_file);
-  const bool uncertain = scenario && scenario->uncertainty;
-  const std::string uncertainty_note =
-      "the certificate does not cover the scenario's [uncertainty] plant samples (Theorem 1 is for the known M)";
-
+  const ofbtune::Scenario* plant = scenario ? &*scenario : nullptr;
   if (a.json) {
     nlohmann::json j = ofbtune::CertificateJson(c, set);
     j["gains_file"] = a.gains_file;
-    j["joints"] = scenario ? nlohmann::json(scenario->dof()) : nlohmann::json(nullptr);
-    j["depends_on_joints"] = false;
-    if (uncertain) j["plant_uncertainty_note"] = uncertainty_note;
+    ofbtune::AddCertificateScope(plant, &j);
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << c.FullReport();
-    std::cout << "condition (21) does not depend on the number of joints"
-              << (scenario ? " (n = " + std::to_string(scenario->dof()) + " in " + a.scenario_file + ")" : std::string())
-              << "\n";
-    if (uncertain) std::cout << uncertainty_note << "\n";
+    std::cout << c.FullReport() << ofbtune::CertificateScopeText(plant, a.scenario_file);
   }
   if (c.status == ofbtune::CertificateSummary::Status::kSolverFailed) return kExitError;
   return c.certified() ? kExitCertified : kExitNotCertified;

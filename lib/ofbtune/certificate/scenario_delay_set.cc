@@ -18,4 +18,24 @@ DelaySet ScenarioDelaySet(const Scenario& s, bool curve, bool run_window_only, c
   }
 }
 
+namespace {
+const char* const kUncertaintyNote =
+    "the certificate does not cover the scenario's [uncertainty] plant samples (Theorem 1 is for the known M)";
+}  // namespace
+
+std::string CertificateScopeText(const Scenario* scenario, const std::string& source) {
+  // Condition (21) has no n in it: the verdict is the same for any number of joints.
+  std::string out = "condition (21) does not depend on the number of joints";
+  if (scenario) out += " (n = " + std::to_string(scenario->dof()) + " in " + source + ")";
+  out += "\n";
+  if (scenario && scenario->uncertainty) out += std::string(kUncertaintyNote) + "\n";
+  return out;
+}
+
+void AddCertificateScope(const Scenario* scenario, nlohmann::json* j) {
+  (*j)["joints"] = scenario ? nlohmann::json(scenario->dof()) : nlohmann::json(nullptr);
+  (*j)["depends_on_joints"] = false;
+  if (scenario && scenario->uncertainty) (*j)["plant_uncertainty_note"] = kUncertaintyNote;
+}
+
 }  // namespace ofbtune

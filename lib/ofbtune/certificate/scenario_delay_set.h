@@ -4,6 +4,8 @@
 // profile's whole range (design.md §3), or over the run's window when asked for explicitly.
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "ofbtune/certificate/certificate.h"
 #include "ofbtune/model/scenario.h"
 
@@ -13,5 +15,13 @@ namespace ofbtune {
 /// whole range or (run_window_only) [0, duration_s]. Throws InputError naming `where` (the file)
 /// if the scenario has no [delay.controller] section or the delay breaks Assumption 3.
 DelaySet ScenarioDelaySet(const Scenario& scenario, bool curve, bool run_window_only, const std::string& where);
+
+/// What a certificate says about the plant of `scenario` (null: none given), as `ofbverify check`
+/// and certify() report it: condition (21) does not depend on the number of joints; a scenario's
+/// [uncertainty] plant samples are not covered (Theorem 1 is for the known M). Lines of text
+/// (`source` names the file), and the JSON fields "joints" (null without a scenario),
+/// "depends_on_joints" (false) and, with an [uncertainty] table, "plant_uncertainty_note".
+std::string CertificateScopeText(const Scenario* scenario, const std::string& source);
+void AddCertificateScope(const Scenario* scenario, nlohmann::json* certificate_json);
 
 }  // namespace ofbtune
