@@ -165,13 +165,21 @@ std::string TuningSummary::FullReport() const {
     << "\n";
   size_t name_width = 8;
   for (const auto& c : scenarios) name_width = std::max(name_width, c.name.size());
-  s << Pad("scenario", name_width) << " | " << Pad("RMS tracking deg: before", 27) << " after          | "
-    << Pad("RMS estimation deg/s: before", 29) << " after          | cost before -> after\n";
+  // Column widths: the titles' (as for two joints), or wider for more joints' cells.
+  size_t track_before = 27, est_before = 29, after = 15;
   for (const auto& c : scenarios) {
-    s << Pad(c.name, name_width) << " | " << Pad(RunCell(c.before, c.before.rms_tracking_deg), 27) << " "
-      << Pad(RunCell(c.after, c.after.rms_tracking_deg), 15) << "| "
-      << Pad(RunCell(c.before, c.before.rms_estimation_deg_per_s), 29) << " "
-      << Pad(RunCell(c.after, c.after.rms_estimation_deg_per_s), 15) << "| " << Fixed(c.cost_before) << " -> "
+    track_before = std::max(track_before, RunCell(c.before, c.before.rms_tracking_deg).size() + 1);
+    est_before = std::max(est_before, RunCell(c.before, c.before.rms_estimation_deg_per_s).size() + 1);
+    after = std::max({after, RunCell(c.after, c.after.rms_tracking_deg).size() + 1,
+                      RunCell(c.after, c.after.rms_estimation_deg_per_s).size() + 1});
+  }
+  s << Pad("scenario", name_width) << " | " << Pad("RMS tracking deg: before", track_before) << " " << Pad("after", after)
+    << "| " << Pad("RMS estimation deg/s: before", est_before) << " " << Pad("after", after) << "| cost before -> after\n";
+  for (const auto& c : scenarios) {
+    s << Pad(c.name, name_width) << " | " << Pad(RunCell(c.before, c.before.rms_tracking_deg), track_before) << " "
+      << Pad(RunCell(c.after, c.after.rms_tracking_deg), after) << "| "
+      << Pad(RunCell(c.before, c.before.rms_estimation_deg_per_s), est_before) << " "
+      << Pad(RunCell(c.after, c.after.rms_estimation_deg_per_s), after) << "| " << Fixed(c.cost_before) << " -> "
       << Fixed(c.cost_after) << "\n";
   }
   s << "cost (" << AggregationText(aggregation, cvar_level) << " over " << scenarios.size() << " scenarios): before " << Fixed(cost_before)
