@@ -3,6 +3,7 @@
 // uncertainty through simulate --uncertainty / --sample and tune --uncertainty.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <cctype>
 #include <sstream>
 
 #include "../cli_util.h"
@@ -66,16 +67,21 @@ TEST_CASE("a 7-joint plant runs through tune and check --scenario, which says (2
   CommandResult t = RunCommand(Chain() + " tune " + scenario + " -q --evaluations 3 --threads 2 -o " + gains);
   REQUIRE(t.status == 0);
   CHECK_THAT(t.out, Catch::Contains("condition (21) does not depend on the number of joints (n = 7 here)"));
-  // the before / after table: 7 + 7 numbers in the tracking column, separated from the next one
+  // the before / after table: the "after" cells start under their title, after all 7 "before" ones
+  const size_t header_at = t.out.find("scenario | RMS tracking deg: before");
   const size_t row = t.out.find("\nchain7 ");
+  REQUIRE(header_at != std::string::npos);
   REQUIRE(row != std::string::npos);
+  const std::string header = t.out.substr(header_at, t.out.find('\n', header_at) - header_at);
   const std::string line = t.out.substr(row + 1, t.out.find('\n', row + 1) - row - 1);
-  const size_t bar1 = line.find(" | "), bar2 = line.find("| ", bar1 + 3);
-  REQUIRE(bar2 != std::string::npos);
-  std::istringstream tracking(line.substr(bar1 + 3, bar2 - bar1 - 3));
+  const size_t after = header.find(" after") + 1;
+  REQUIRE(after < line.size());
+  CHECK(line[after - 1] == ' ');
+  CHECK(std::isdigit(static_cast<unsigned char>(line[after])));
+  std::istringstream before(line.substr(header.find("| ") + 2, after - header.find("| ") - 2));
   int numbers = 0;
-  for (double v; tracking >> v;) ++numbers;
-  CHECK(numbers == 14);
+  for (double v; before >> v;) ++numbers;
+  CHECK(numbers == 7);
   auto metadata = nlohmann::json::parse(Slurp(gains))["metadata"];
   CHECK(metadata["joints"] == 7);
   CHECK(metadata["scenarios"][0]["rms_tracking_deg"].size() == 7);
