@@ -196,7 +196,7 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--sample", sample_index, "Run plant sample K (0-based) of [uncertainty] alone, as --uncertainty draws it")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--samples", samples, "With --uncertainty / --sample: the number of draws (overrides uncertainty.samples)")
-      ->check(CLI::Range(1, kMaxUncertaintySamples));
+      ->check(CLI::Range(1, Limits::kMaxPlantSamples));
   app.add_option("--sampling", sampling, "With --uncertainty / --sample: sobol, random or corners (overrides uncertainty.sampling)");
   app.add_option("--uncertainty-seed", uncertainty_seed, "With --uncertainty / --sample: the seed of 'random' (overrides uncertainty.seed)")
       ->check(CLI::NonNegativeNumber);

@@ -23,6 +23,9 @@ struct Limits {
   static constexpr double kMaxGridPoints = 1e6;
   /// Size of any input file (scenario TOML, gains JSON, bounds JSON, option files): 16 MiB.
   static constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;
+  /// Plant samples of one [uncertainty] table (samples, or the 2^d corners): each is a run of
+  /// every simulation (and of every tuning candidate), so this bounds a run set at 1024 x.
+  static constexpr int kMaxPlantSamples = 1024;
   /// A count beyond any run's reach (counts must fit the integers that hold them); not lifted.
   static constexpr double kAbsurdCount = 1e15;
 

@@ -308,8 +308,8 @@ UncertaintySpec ReadUncertainty(TableReader& r, int n) {
   if (auto v = r.RangeList("inertia_scale")) u.inertia_scale = *v;
   if (auto v = r.RangeList("friction_scale")) u.friction_scale = *v;
   if (auto v = r.Integer("samples")) {
-    Require(*v >= 1 && *v <= kMaxUncertaintySamples, r.where("samples") + " = " + std::to_string(*v) + " must be in 1.." +
-                                                           std::to_string(kMaxUncertaintySamples));
+    Require(*v >= 1 && *v <= Limits::kMaxPlantSamples, r.where("samples") + " = " + std::to_string(*v) + " must be in 1.." +
+                                                           std::to_string(Limits::kMaxPlantSamples));
     u.samples = static_cast<int>(*v);
   }
   if (auto v = r.String("sampling")) u.sampling = ParseUncertaintySampling(*v, r.where("sampling"));

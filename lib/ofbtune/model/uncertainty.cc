@@ -112,13 +112,13 @@ void UncertaintySpec::Validate(int n, const std::function<std::string(const std:
   RequireList(friction_scale, static_cast<size_t>(n), at("friction_scale"));
   const int d = dimensions();
   if (samples)
-    Require(*samples >= 1 && *samples <= kMaxUncertaintySamples,
-            at("samples") + " = " + std::to_string(*samples) + " must be in 1.." + std::to_string(kMaxUncertaintySamples));
+    Require(*samples >= 1 && *samples <= Limits::kMaxPlantSamples,
+            at("samples") + " = " + std::to_string(*samples) + " must be in 1.." + std::to_string(Limits::kMaxPlantSamples));
   switch (sampling) {
     case UncertaintySampling::kCorners:
-      Require(d < 31 && (1 << d) <= kMaxUncertaintySamples,
+      Require(d < 31 && (1 << d) <= Limits::kMaxPlantSamples,
               at("sampling") + " = 'corners' with " + std::to_string(d) + " uncertain ranges is 2^" + std::to_string(d) +
-                  " runs, more than " + std::to_string(kMaxUncertaintySamples) + ": use 'sobol' or 'random' with samples");
+                  " runs, more than " + std::to_string(Limits::kMaxPlantSamples) + ": use 'sobol' or 'random' with samples");
       Require(!samples || *samples == (1 << d), at("samples") + " = " + std::to_string(*samples) +
                                                     ": 'corners' takes every corner, 2^" + std::to_string(d) + " = " +
                                                     std::to_string(1 << d) + " (leave samples out)");

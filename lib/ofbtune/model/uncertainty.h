@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/limits.h"
 #include "ofbtune/model/plant_perturbation.h"
 
 namespace ofbtune {
@@ -47,7 +48,7 @@ struct UncertaintySpec {
   int sample_count() const;
   /// Checks every field for an n-joint plant: ranges finite with lo <= hi, scales > 0, masses
   /// >= 0, list lengths 1 or n (3 for the offset), `scale` not with mass_scale / inertia_scale,
-  /// samples in 1..kMaxUncertaintySamples, corners 2^d <= kMaxUncertaintySamples, sobol d <=
+  /// samples in 1..Limits::kMaxPlantSamples, corners 2^d <= Limits::kMaxPlantSamples, sobol d <=
   /// kMaxSobolDimensions. Throws InputError whose message starts with where(key), e.g.
   /// "file.toml:12: uncertainty.mass_scale".
   void Validate(int n, const std::function<std::string(const std::string& key)>& where) const;
@@ -56,7 +57,6 @@ struct UncertaintySpec {
 /// "payload_mass_kg [0, 1], friction_scale [0.8, 1.2] x2" for reports: every range given.
 std::string Describe(const UncertaintySpec& spec);
 
-constexpr int kMaxUncertaintySamples = 1024;
 constexpr int kMaxSobolDimensions = 20;
 
 /// The draws of a validated spec, in order: draw k is sample k (reproducible by its index).

@@ -95,9 +95,9 @@ void TuningOptions::Validate() const {
   Require(std::isfinite(cvar_level) && cvar_level >= 0.0 && cvar_level < 1.0,
           "tuning option 'cvar_level' = " + FormatNumber(cvar_level) + ": must be in [0, 1) (e.g. 0.9: the worst 10 %)");
   if (uncertainty_samples)
-    Require(*uncertainty_samples >= 1 && *uncertainty_samples <= kMaxUncertaintySamples,
+    Require(*uncertainty_samples >= 1 && *uncertainty_samples <= Limits::kMaxPlantSamples,
             "tuning option 'uncertainty_samples' = " + std::to_string(*uncertainty_samples) + ": must be in 1.." +
-                std::to_string(kMaxUncertaintySamples));
+                std::to_string(Limits::kMaxPlantSamples));
   CheckBounds(k, "k bounds");
   if (tune_adaptation) {
     CheckBounds(gamma_w, "gamma_w bounds");
