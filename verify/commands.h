@@ -2,6 +2,7 @@
 // The three subcommands of ofbverify. Each returns the process exit status:
 // 0 certified, 1 not certified, 2 bad input or solver failure (kExit*); 70 internal error and 130
 // interrupted come from ofbtune_cli/exit_status.h.
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -47,6 +48,31 @@ struct RegionArgs {
   bool json = false;
 };
 int RunRegion(const RegionArgs& args);
+
+constexpr int kExitNotFalsified = 0;
+constexpr int kExitFalsified = 1;
+
+struct FalsifyArgs {
+  std::string gains_file;
+  std::string scenario_file;                 ///< --scenario (required)
+  std::string requirement = "divergence";    ///< --requirement
+  std::optional<double> threshold;           ///< --threshold (deg or N m)
+  std::optional<double> settling_s;          ///< --settling-s (peak-tracking)
+  std::optional<double> delay_min_ms, delay_max_ms, delay_rate_max;  ///< the band (else the profile range)
+  double magnitude = 0.0, offset = 0.0, mismatch_ms = 0.0;         ///< the mismatch envelope
+  std::optional<double> mismatch_rate_max;   ///< else phi2
+  int control_points = 6;
+  std::string interpolation = "linear";
+  int evaluations = 300;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  int restarts = 4;
+  bool maximize = false;
+  std::string write_scenario, plot_file;
+  bool json = false, quiet = false;
+};
+/// Exit 0 not falsified, 1 falsified, 2 bad input, 130 interrupted (the worst found is reported).
+int RunFalsify(const FalsifyArgs& args);
 
 /// A double for JSON: +-inf and nan become null (JSON has no infinity).
 nlohmann::json JsonNumber(double value);

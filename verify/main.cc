@@ -1,5 +1,7 @@
-// ofbverify: certify Theorem 1's sufficient condition (21) over a delay set (issue 3).
-// Exit status: 0 certified, 1 not certified, 2 bad input or solver failure, 70 internal error.
+// ofbverify: certify Theorem 1's sufficient condition (21) over a delay set (issue 3), and
+// falsify gains by simulation over a delay spec (issue 10).
+// Exit status: 0 certified / not falsified, 1 not certified / falsified, 2 bad input or solver
+// failure, 70 internal error, 130 interrupted.
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -12,8 +14,9 @@ int main(int argc, char** argv) {
   using namespace ofbverify;
   CLI::App app{
       "ofbverify: certify Theorem 1's sufficient condition (21) of the delayed output-feedback controller over a "
-      "delay set (Ipopt certifier).\nExit status: 0 certified, 1 not certified, 2 bad input or solver failure, 70 internal "
-      "error (a bug: please report it), 130 interrupted (region: Ctrl-C / SIGTERM, nothing written)."};
+      "delay set (Ipopt certifier), or falsify them by simulation (falsify).\nExit status: 0 certified (falsify: not "
+      "falsified), 1 not certified (falsify: falsified), 2 bad input or solver failure, 70 internal error (a bug: please "
+      "report it), 130 interrupted (region: Ctrl-C / SIGTERM, nothing written; falsify: the worst found is reported)."};
   app.require_subcommand(1);
 
   CheckArgs check;
@@ -59,6 +62,39 @@ int main(int argc, char** argv) {
   r->add_option("--plot", region.plot_file, "Draw margin contours in (alpha, k) to this PNG (needs gnuplot)");
   r->add_flag("--json", region.json, "Print one JSON object");
 
+  FalsifyArgs falsify;
+  CLI::App* f = app.add_subcommand(
+      "falsify", "Search the admissible delay signals for one that breaks a requirement (exit 0 not falsified, 1 "
+                 "falsified)");
+  f->add_option("GAINS.json", falsify.gains_file, "Gains file (as from `ofbtune tune`)")->required();
+  f->add_option("--scenario", falsify.scenario_file, "Scenario file: plant, trajectory, run; its controller delay's "
+                                                     "whole range is the default admissible band")
+      ->required();
+  f->add_option("--requirement", falsify.requirement, "divergence | rms-tracking | peak-tracking | peak-torque")
+      ->capture_default_str();
+  f->add_option("--threshold", falsify.threshold, "Violated when the figure exceeds this (deg; N m for peak-torque)");
+  f->add_option("--settling-s", falsify.settling_s, "peak-tracking: count t >= this only (default 0)");
+  f->add_option("--delay-min-ms", falsify.delay_min_ms, "phi0: tau_c >= this (default: the profile's minimum)");
+  f->add_option("--delay-max-ms", falsify.delay_max_ms, "phi1: tau_c <= this (default: the profile's maximum)");
+  f->add_option("--delay-rate-max", falsify.delay_rate_max, "phi2: |d tau_c/dt| <= this (default: the profile's)");
+  f->add_option("--magnitude", falsify.magnitude, "Mismatch envelope: + F x the band's half-width (Table II magnitude)");
+  f->add_option("--offset", falsify.offset, "Mismatch envelope: + F x the band's centre (Table II offset)");
+  f->add_option("--mismatch-ms", falsify.mismatch_ms, "Mismatch envelope: + this many ms; |tau_p - tau_c| <= the sum");
+  f->add_option("--mismatch-rate-max", falsify.mismatch_rate_max, "|d (tau_p - tau_c)/dt| <= this (default phi2)");
+  f->add_option("--control-points", falsify.control_points, "K control points per signal")->capture_default_str();
+  f->add_option("--interpolation", falsify.interpolation, "linear | constant (constant: no rate bound, jumps ramp at 0.5)")
+      ->capture_default_str();
+  f->add_option("--evaluations", falsify.evaluations, "Budget of each search, in simulations")->capture_default_str();
+  f->add_option("--seed", falsify.seed, "Seed of both searches")->capture_default_str();
+  f->add_option("--threads", falsify.threads, "Simulations in parallel (0 = all cores; results do not depend on it)")
+      ->capture_default_str();
+  f->add_option("--restarts", falsify.restarts, "NLopt search: independent restarts")->capture_default_str();
+  f->add_flag("--maximize", falsify.maximize, "Spend the whole budget on the worst case (default: stop at the first violation)");
+  f->add_option("--write-scenario", falsify.write_scenario, "Write the worst case as a scenario file (atomically)");
+  f->add_option("--plot", falsify.plot_file, "Draw nominal vs worst delays and tracking errors to this PNG (gnuplot)");
+  f->add_flag("--json", falsify.json, "Print one JSON object");
+  f->add_flag("-q,--quiet", falsify.quiet, "No progress on stderr");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -73,6 +109,7 @@ int main(int argc, char** argv) {
     if (c->parsed()) return RunCheck(check);
     if (m->parsed()) return RunMargin(margin);
     if (r->parsed()) return RunRegion(region);
+    if (f->parsed()) return RunFalsify(falsify);
     return kExitError;
   });
 }

@@ -40,6 +40,8 @@ struct SimulationSummary {
   std::vector<double> rms_estimation_deg_per_s;  ///< qdot - xhatdot
   std::vector<double> rms_torque_Nm;             ///< tau_u
   std::vector<double> peak_torque_Nm;            ///< max |tau_u|
+  /// max |q - x_d| per joint, deg, over the samples at t >= SimulationOptions::peak_tracking_from_s.
+  std::vector<double> peak_tracking_deg;
   /// Largest Frobenius norms of W, V1, V2 seen at the accepted steps (the projection keeps them
   /// within observer.weight_bound).
   std::vector<double> max_weight_norms{0.0, 0.0, 0.0};
@@ -60,6 +62,8 @@ struct SimulationOptions {
   /// Lift Limits::kMaxIntegrationSteps, kMaxSamples and kMaxSeriesRows (limits.h). Default
   /// false: a run beyond them is refused before it starts (CheckRunSize).
   bool allow_long_runs = false;
+  /// SimulationSummary::peak_tracking_deg counts the samples at t >= this (a settling time). Default 0.
+  double peak_tracking_from_s = 0.0;
   /// Polled every 1024 steps; once true, the run stops with status kInterrupted. Default none.
   const std::atomic<bool>* cancel = nullptr;
   /// Called about once a second of wall time during a run, with the simulated time reached and

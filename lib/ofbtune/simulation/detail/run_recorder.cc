@@ -7,7 +7,8 @@ namespace ofbtune {
 
 RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, const SimulationOptions& options)
     : loop_(loop), rate_(s.sample_rate_hz), count_(static_cast<long>(std::floor(s.duration_s * s.sample_rate_hz + 1e-9))),
-      record_(options.record_series || options.record_state), record_state_(options.record_state), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_) {
+      record_(options.record_series || options.record_state), record_state_(options.record_state), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_), peak_tracking_(n_),
+      peak_tracking_from_s_(options.peak_tracking_from_s) {
   if (record_) series_.reserve(std::min(count_, 1000000L));  // a longer series grows as it goes
 }
 
@@ -20,6 +21,7 @@ void RunRecorder::Record(const double* y, const InputHistory& history) {
   const double* q = y + loop_.q_at();
   const double* qd = y + loop_.qd_at();
   const double* xhatdot = y + loop_.xhatdot_at();
+  const bool settled = t >= peak_tracking_from_s_;
   for (int j = 0; j < n_; ++j) {
     double e = (q[j] - tt.x_d[j]) * kDegreesPerRadian;          // design.md §2 tracking, deg
     double est = (qd[j] - xhatdot[j]) * kDegreesPerRadian;      // design.md §2 estimation, deg/s
@@ -27,6 +29,7 @@ void RunRecorder::Record(const double* y, const InputHistory& history) {
     sum_est2_[j] += est * est;
     sum_torque2_[j] += out.torque[j] * out.torque[j];
     peak_torque_[j] = std::max(peak_torque_[j], std::abs(out.torque[j]));
+    if (settled) peak_tracking_[j] = std::max(peak_tracking_[j], std::abs(e));
   }
   ++taken_;
   if (record_) {
@@ -71,6 +74,7 @@ void RunRecorder::Finish(SimulationSummary* s) {
   s->rms_estimation_deg_per_s.assign(n_, 0.0);
   s->rms_torque_Nm.assign(n_, 0.0);
   s->peak_torque_Nm = peak_torque_;
+  s->peak_tracking_deg = peak_tracking_;
   for (int j = 0; j < n_; ++j) {
     s->rms_tracking_deg[j] = std::sqrt(sum_e2_[j] * inv);
     s->rms_estimation_deg_per_s[j] = std::sqrt(sum_est2_[j] * inv);

@@ -32,7 +32,8 @@ class RunRecorder {
   bool record_, record_state_;
   std::vector<double> max_weight_norms_{0.0, 0.0, 0.0};
   int n_;
-  std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_;
+  std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_, peak_tracking_;
+  double peak_tracking_from_s_ = 0.0;
   long taken_ = 0;
   std::vector<TimeSeriesRow> series_;
   TimeTerms tt_;     // work space of Record() (not re-initialised per sample)

@@ -1,0 +1,176 @@
+#include "ofbtune/falsification/problem.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "ofbtune/certificate/scenario_delay_set.h"
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+constexpr int kMaxEvaluations = 10000000;
+constexpr int kMaxRestarts = 1000;
+
+void CheckFraction(double f, const char* flag) {
+  Require(std::isfinite(f) && f >= 0.0 && f < 1.0,
+          std::string(flag) + " = " + FormatNumber(f) + " is not allowed: a mismatch fraction must be in [0, 1)");
+}
+
+void CheckOptionalBound(const std::optional<double>& v, const char* flag, double scale, const char* unit) {
+  if (v)
+    Require(std::isfinite(*v) && *v >= 0.0,
+            std::string(flag) + " = " + FormatNumber(*v * scale) + unit + " is not allowed: it must be finite and >= 0");
+}
+
+}  // namespace
+
+void FalsificationOptions::Validate() const {
+  CheckOptionalBound(delay_min_s, "--delay-min-ms", 1e3, " ms");
+  CheckOptionalBound(delay_max_s, "--delay-max-ms", 1e3, " ms");
+  CheckOptionalBound(delay_rate_max, "--delay-rate-max", 1.0, "");
+  CheckOptionalBound(mismatch_rate, "--mismatch-rate-max", 1.0, "");
+  CheckFraction(magnitude_fraction, "--magnitude");
+  CheckFraction(offset_fraction, "--offset");
+  Require(std::isfinite(mismatch_s) && mismatch_s >= 0.0,
+          "--mismatch-ms = " + FormatNumber(mismatch_s * 1e3) + " is not allowed: it must be finite and >= 0");
+  Require(evaluations >= 1 && evaluations <= kMaxEvaluations, "--evaluations = " + std::to_string(evaluations) +
+                                                                  " is not allowed: it must be in 1.." +
+                                                                  std::to_string(kMaxEvaluations));
+  Require(threads >= 0, "--threads = " + std::to_string(threads) + " is not allowed: it must be >= 0 (0 = all cores)");
+  Require(restarts >= 1 && restarts <= kMaxRestarts,
+          "--restarts = " + std::to_string(restarts) + " is not allowed: it must be in 1.." + std::to_string(kMaxRestarts));
+  Require(std::isfinite(global_fraction) && global_fraction >= 0.0 && global_fraction <= 1.0,
+          "--global-fraction = " + FormatNumber(global_fraction) + " is not allowed: it must be in [0, 1]");
+}
+
+FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOptions& options)
+    : options_(options), base_(std::move(base)) {
+  options_.Validate();
+  base_.Validate();
+  options_.requirement.Validate(base_.duration_s);
+  const std::string where = base_.source.empty() ? base_.name : base_.source;
+  const bool all_given = options_.delay_min_s && options_.delay_max_s && options_.delay_rate_max;
+  spec_source_ = all_given ? "flags" : "profile range";
+  if (!all_given) {
+    // The certificate's delay set of the scenario (design.md §3): the profile's whole range.
+    const DelaySet box = ScenarioDelaySet(base_, false, false, where);
+    spec_.max_s = box.phi1_s;
+    spec_.max_rate = box.phi2;
+    spec_.min_s = base_.delay_controller.RangeMinValue();
+  }
+  if (options_.delay_min_s) spec_.min_s = *options_.delay_min_s;
+  if (options_.delay_max_s) spec_.max_s = *options_.delay_max_s;
+  if (options_.delay_rate_max) spec_.max_rate = *options_.delay_rate_max;
+  // The mismatch envelope around tau_c (paper Table II: the offset scales c, the magnitude A).
+  const double centre = 0.5 * (spec_.min_s + spec_.max_s), half_width = 0.5 * (spec_.max_s - spec_.min_s);
+  spec_.mismatch_s = options_.offset_fraction * centre + options_.magnitude_fraction * half_width + options_.mismatch_s;
+  spec_.mismatch_rate = options_.mismatch_rate.value_or(spec_.max_rate);
+  spec_.control_points = options_.control_points;
+  spec_.interpolation = options_.interpolation;
+  spec_.duration_s = base_.duration_s;
+  spec_.jump_rate = options_.jump_rate;
+  spec_.Validate();
+}
+
+Scenario FalsificationProblem::ScenarioAt(const DelaySignals& signals) const {
+  Scenario s = base_;
+  s.delay_controller = signals.controller;
+  s.delay_plant = signals.plant;
+  s.has_delay_section = true;
+  return s;
+}
+
+SimulationOptions FalsificationProblem::RunOptions(const std::atomic<bool>* cancel) const {
+  SimulationOptions o;
+  o.cancel = cancel;
+  o.peak_tracking_from_s = options_.requirement.settling_s;
+  return o;
+}
+
+std::vector<FalsificationCase> FalsificationProblem::EvaluateBatch(const std::vector<std::vector<double>>& thetas,
+                                                                   int threads, const std::atomic<bool>* cancel) const {
+  std::vector<FalsificationCase> cases(thetas.size());
+  std::vector<Scenario> runs;
+  runs.reserve(thetas.size());
+  for (size_t i = 0; i < thetas.size(); ++i) {
+    cases[i].theta = thetas[i];
+    cases[i].signals = MakeDelaySignals(spec_, thetas[i]);
+    runs.push_back(ScenarioAt(cases[i].signals));
+  }
+  std::vector<SimulationSummary> results = SimulateBatch(runs, threads, RunOptions(cancel));
+  for (size_t i = 0; i < thetas.size(); ++i) {
+    cases[i].robustness = Evaluate(options_.requirement, results[i], runs[i]);
+    cases[i].run = std::move(results[i]);
+  }
+  return cases;
+}
+
+FalsificationCase FalsificationProblem::EvaluateOne(const std::vector<double>& theta,
+                                                    const std::atomic<bool>* cancel) const {
+  return std::move(EvaluateBatch({theta}, 1, cancel).front());
+}
+
+FalsificationCase FalsificationProblem::Nominal() const {
+  FalsificationCase c;
+  c.signals.controller = base_.delay_controller;
+  c.signals.plant = base_.delay_plant;
+  c.run = Simulate(base_, RunOptions(nullptr));
+  c.robustness = Evaluate(options_.requirement, c.run, base_);
+  return c;
+}
+
+bool Worse(const Robustness& candidate, const Robustness& incumbent) {
+  if (!candidate.valid) return false;
+  if (!incumbent.valid) return true;
+  return candidate.robustness > incumbent.robustness;
+}
+
+SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {
+  const auto start = std::chrono::steady_clock::now();
+  const FalsificationOptions& o = problem.options();
+  SearchReport report;
+  report.method = "uniform random";
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  // Draws in a fixed order; a batch only decides how many run at once, so the first violation
+  // in draw order, and so the report, is the same on any thread count.
+  const int batch = 4 * threads;
+  auto last_progress = start;
+  auto done = [&] { return report.simulations >= o.evaluations || (report.falsified && !o.maximize); };
+  while (!done()) {
+    if (callbacks.cancel && callbacks.cancel->load()) break;
+    const int n = std::min(batch, o.evaluations - report.simulations);
+    std::vector<std::vector<double>> thetas(n, std::vector<double>(problem.dimension()));
+    for (auto& theta : thetas)
+      for (double& x : theta) x = uniform(rng);
+    std::vector<FalsificationCase> cases = problem.EvaluateBatch(thetas, threads, callbacks.cancel);
+    for (auto& c : cases) {
+      if (c.run.status == SimulationStatus::kInterrupted) break;  // void: not counted
+      ++report.simulations;
+      if (!c.robustness.valid) ++report.invalid_runs;
+      if (!report.have_worst || Worse(c.robustness, report.worst.robustness)) {
+        report.worst = std::move(c);
+        report.have_worst = true;
+      }
+      if (report.worst.robustness.violated) report.falsified = true;
+      if (report.falsified && !o.maximize) break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (callbacks.progress && now - last_progress >= std::chrono::seconds(1)) {
+      last_progress = now;
+      callbacks.progress(report.method, report.simulations, o.evaluations, report.worst.robustness.robustness);
+    }
+  }
+  report.interrupted = callbacks.cancel && callbacks.cancel->load();
+  report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (callbacks.progress)
+    callbacks.progress(report.method, report.simulations, o.evaluations, report.worst.robustness.robustness);
+  return report;
+}
+
+}  // namespace ofbtune

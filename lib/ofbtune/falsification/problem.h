@@ -1,0 +1,129 @@
+#pragma once
+// The falsification problem of `ofbverify falsify` (issue 10), independent of any optimiser:
+// the admissible delay signals (signal.h) of one scenario with fixed gains, the requirement and
+// its robustness (requirement.h), the evaluation of search points (one simulation each, batched
+// through SimulateBatch), and the uniform random-search baseline. The NLopt search is in
+// nlopt/falsifier.h.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/falsification/requirement.h"
+#include "ofbtune/falsification/signal.h"
+#include "ofbtune/model/scenario.h"
+#include "ofbtune/simulation/simulator.h"
+
+namespace ofbtune {
+
+struct FalsificationOptions {
+  /// What counts as broken. Default: divergence.
+  Requirement requirement;
+  // The admissible set. The controller delay's band and rate bound default to the scenario
+  // profile's whole range, exactly as its certificate takes it (ScenarioDelaySet: phi1 = max tau,
+  // phi2 = max |tau_dot| for t >= 0; phi0 = min tau over the same range).
+  std::optional<double> delay_min_s;     ///< phi0 (default: the profile's minimum)
+  std::optional<double> delay_max_s;     ///< phi1 (default: the profile's maximum)
+  std::optional<double> delay_rate_max;  ///< phi2 (default: the profile's max |rate|)
+  /// The mismatch envelope W = offset_fraction c + magnitude_fraction A + mismatch_s, with the
+  /// band's centre c = (phi0 + phi1)/2 and half-width A = (phi1 - phi0)/2 (a sinusoid's offset and
+  /// amplitude: paper Table II scales those). |tau_p - tau_c| <= W. Defaults 0: tau_p = tau_c.
+  double magnitude_fraction = 0.0;
+  double offset_fraction = 0.0;
+  double mismatch_s = 0.0;
+  /// |d (tau_p - tau_c)/dt| <= this; default phi2 (the plant's delay varies as fast as the
+  /// controller's may).
+  std::optional<double> mismatch_rate;
+  int control_points = 6;  ///< K per signal (SignalSpec)
+  Interpolation interpolation = Interpolation::kLinear;
+  double jump_rate = 0.5;  ///< constant mode: the slope of a jump (SignalSpec::jump_rate)
+  /// The budget of each search: simulations (one evaluation = one simulation). Default 300.
+  int evaluations = 300;
+  std::uint64_t seed = 1;  ///< every random choice of both searches. Default 1.
+  int threads = 0;         ///< simulations in parallel; 0 = all cores. Results do not depend on it.
+  /// false (default): stop at the first violation; true: spend the budget on the worst case.
+  bool maximize = false;
+  /// NLopt search: independent restarts, each a global stage (GN_ISRES) on global_fraction of
+  /// its share of the budget, then a local polish (LN_BOBYQA) from its best point. Default 4, 0.5.
+  int restarts = 4;
+  double global_fraction = 0.5;
+
+  /// Throws InputError naming the flag, its value and the rule (the requirement is checked by
+  /// FalsificationProblem, which knows the duration).
+  void Validate() const;
+};
+
+/// One evaluated point.
+struct FalsificationCase {
+  std::vector<double> theta;  ///< in [0, 1]^dimension
+  DelaySignals signals;
+  SimulationSummary run;
+  Robustness robustness;
+};
+
+/// The result of one search (ARCH-COMP reports falsified, simulations used and time).
+struct SearchReport {
+  std::string method;       ///< e.g. "uniform random"
+  bool falsified = false;
+  int simulations = 0;      ///< counted up to and including the first violation (or the budget)
+  int invalid_runs = 0;     ///< integrator failures among them (never a violation, never the worst)
+  double wall_time_s = 0.0;
+  bool interrupted = false; ///< Ctrl-C: the worst found so far
+  bool have_worst = false;
+  /// The first violation (stop mode) or the largest robustness found (ties: the earliest).
+  FalsificationCase worst;
+};
+
+struct SearchCallbacks {
+  /// About once a second or less, and at the end: the method, simulations counted, the budget,
+  /// the best robustness so far. May be called from any thread (never two at once).
+  std::function<void(const std::string& method, int done, int budget, double best)> progress;
+  /// Polled between simulations and passed to them; once set, the search ends (interrupted).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+class FalsificationProblem {
+ public:
+  /// `base`: the scenario with the gains to falsify in place. Validates options, the
+  /// requirement and the signal spec. Throws InputError.
+  FalsificationProblem(Scenario base, const FalsificationOptions& options);
+
+  const FalsificationOptions& options() const { return options_; }
+  const Scenario& base() const { return base_; }
+  const SignalSpec& spec() const { return spec_; }
+  int dimension() const { return spec_.dimension(); }
+  /// Where the band and rate bounds came from ("profile range" or "flags").
+  const std::string& spec_source() const { return spec_source_; }
+
+  /// The base scenario driven by these signals. (Plant uncertainty draws, a scenario's
+  /// [uncertainty], would be further coordinates of theta applied here.)
+  Scenario ScenarioAt(const DelaySignals& signals) const;
+  /// The simulation options of every run (the requirement's settling time, `cancel`).
+  SimulationOptions RunOptions(const std::atomic<bool>* cancel) const;
+  /// Simulates the points (SimulateBatch on `threads`), results in order.
+  std::vector<FalsificationCase> EvaluateBatch(const std::vector<std::vector<double>>& thetas, int threads,
+                                               const std::atomic<bool>* cancel = nullptr) const;
+  /// One point, on the calling thread.
+  FalsificationCase EvaluateOne(const std::vector<double>& theta, const std::atomic<bool>* cancel = nullptr) const;
+  /// The base scenario as given (its own delays), with the robustness of that run.
+  FalsificationCase Nominal() const;
+
+ private:
+  FalsificationOptions options_;
+  Scenario base_;
+  SignalSpec spec_;
+  std::string spec_source_;
+};
+
+/// True if `candidate` is worse (more violating) than `incumbent`: a larger robustness; invalid
+/// runs never are. Used by both searches, so that they rank alike.
+bool Worse(const Robustness& candidate, const Robustness& incumbent);
+
+/// The baseline: theta uniform in [0, 1]^dimension from options.seed, the same budget, batches of
+/// simulations through SimulateBatch; stops at the first violation in draw order unless maximize
+/// (so the report does not depend on the thread count).
+SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks = {});
+
+}  // namespace ofbtune

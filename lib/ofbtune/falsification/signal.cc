@@ -1,0 +1,145 @@
+#include "ofbtune/falsification/signal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "ofbtune/enum_names.h"
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+constexpr EnumName<Interpolation> kInterpolationNames[] = {{Interpolation::kLinear, "linear"},
+                                                          {Interpolation::kConstant, "constant"}};
+constexpr int kMaxControlPoints = 1000;
+
+// The values at the knots of one signal in [lo, hi] with |slope| <= rate (linear mode), from
+// theta in [0, 1]^K. Proof that every theta is admissible: v_0 = lo + theta_0 (hi - lo) is in
+// [lo, hi]. Given v_{i-1} in [lo, hi], the interval [a, b] = [max(lo, v_{i-1} - rate h),
+// min(hi, v_{i-1} + rate h)] contains v_{i-1}, so it is not empty, and every point of it is in
+// [lo, hi] and within rate h of v_{i-1}; v_i = a + theta_i (b - a) is one. By induction every v_i
+// is in the band and every step is rate-feasible; the linear interpolant between two knots stays
+// between their values (in the band) with slope |v_i - v_{i-1}| / h <= rate, and the table holds
+// its last value after t_{K-1} (slope 0). Constant mode: v_i = lo + theta_i (hi - lo).
+std::vector<double> KnotValues(double lo, double hi, double rate, const double* theta, const std::vector<double>& t,
+                               Interpolation interpolation) {
+  std::vector<double> v(t.size());
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double th = std::clamp(theta[i], 0.0, 1.0);
+    double a = lo, b = hi;
+    if (i > 0 && interpolation == Interpolation::kLinear) {
+      const double step = rate * (t[i] - t[i - 1]);
+      a = std::max(lo, v[i - 1] - step);
+      b = std::min(hi, v[i - 1] + step);
+    }
+    v[i] = std::clamp(a + th * (b - a), a, b);  // the clamp only absorbs rounding
+  }
+  return v;
+}
+
+}  // namespace
+
+const char* ToString(Interpolation interpolation) { return EnumToString(interpolation, kInterpolationNames); }
+
+Interpolation ParseInterpolation(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kInterpolationNames, where);
+}
+
+void SignalSpec::Validate() const {
+  auto number = [](double v) { return FormatNumber(v); };
+  Require(std::isfinite(min_s) && min_s >= 0.0,
+          "the delay's lower bound phi0 = " + number(min_s * 1e3) + " ms is not allowed: it must be >= 0");
+  Require(std::isfinite(max_s) && max_s >= min_s, "the delay's upper bound phi1 = " + number(max_s * 1e3) +
+                                                      " ms is not allowed: it must be >= phi0 = " + number(min_s * 1e3) + " ms");
+  Require(std::isfinite(max_rate) && max_rate >= 0.0,
+          "the delay's rate bound phi2 = " + number(max_rate) + " is not allowed: it must be >= 0");
+  Require(std::isfinite(mismatch_s) && mismatch_s >= 0.0,
+          "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms is not allowed: it must be >= 0");
+  Require(std::isfinite(mismatch_rate) && mismatch_rate >= 0.0,
+          "the mismatch rate bound = " + number(mismatch_rate) + " is not allowed: it must be >= 0");
+  Require(max_rate + mismatch_rate < 1.0, "phi2 + the mismatch rate bound = " + number(max_rate + mismatch_rate) +
+                                              " is not allowed: the plant delay's rate must stay < 1 (else the input "
+                                              "arrives before it is sent, design.md §4)");
+  Require(control_points >= 2 && control_points <= kMaxControlPoints,
+          "--control-points = " + std::to_string(control_points) + " is not allowed: it must be in 2.." +
+              std::to_string(kMaxControlPoints));
+  Require(std::isfinite(duration_s) && duration_s > 0.0, "the run's duration_s = " + number(duration_s) + " must be > 0");
+  Require(std::isfinite(jump_rate) && jump_rate > 0.0 && jump_rate < 1.0,
+          "the jump rate = " + number(jump_rate) + " is not allowed: it must be in (0, 1)");
+  if (interpolation == Interpolation::kConstant) {
+    const double h = duration_s / (control_points - 1);
+    const double widest_jump = (max_s - min_s) + (mismatch_s - mismatch_min_s());
+    Require(widest_jump / jump_rate < h,
+            "--interpolation constant with " + std::to_string(control_points) + " control points over " +
+                number(duration_s) + " s: a jump of up to " + number(widest_jump * 1e3) + " ms ramps over " +
+                number(widest_jump / jump_rate) + " s, longer than the knot spacing " + number(h) +
+                " s; use fewer control points");
+  }
+}
+
+std::vector<double> SignalSpec::KnotTimes() const {
+  std::vector<double> t(control_points);
+  for (int i = 0; i < control_points; ++i) t[i] = duration_s * i / (control_points - 1);
+  return t;
+}
+
+double SignalSpec::mismatch_min_s() const { return -std::min(mismatch_s, min_s); }
+
+std::string SignalSpec::Describe() const {
+  std::ostringstream s;
+  s << "tau_c in [" << FormatNumber(min_s * 1e3) << ", " << FormatNumber(max_s * 1e3) << "] ms";
+  if (interpolation == Interpolation::kLinear) s << ", |rate| <= " << FormatNumber(max_rate);
+  if (mismatch_s > 0.0) {
+    s << "; tau_p - tau_c in [" << FormatNumber(mismatch_min_s() * 1e3) << ", " << FormatNumber(mismatch_s * 1e3)
+      << "] ms";
+    if (interpolation == Interpolation::kLinear) s << ", |rate| <= " << FormatNumber(mismatch_rate);
+  } else {
+    s << "; tau_p = tau_c";
+  }
+  s << "; " << control_points << " " << ToString(interpolation) << " control points";
+  if (interpolation == Interpolation::kConstant) s << " (jumps ramp at " << FormatNumber(jump_rate) << ", no rate bound)";
+  return s.str();
+}
+
+DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>& theta) {
+  const int K = spec.control_points;
+  std::vector<double> th(theta);
+  th.resize(spec.dimension(), 0.5);
+  DelaySignals out;
+  out.knot_times_s = spec.KnotTimes();
+  out.controller_s = KnotValues(spec.min_s, spec.max_s, spec.max_rate, th.data(), out.knot_times_s, spec.interpolation);
+  out.plant_s = out.controller_s;
+  if (spec.mismatch_s > 0.0) {
+    // tau_p = tau_c + d: in the band [phi0 + d_min, phi1 + W] with d_min >= -phi0 (tau_p >= 0), and
+    // |slope| <= phi2 + mismatch rate in linear mode.
+    const std::vector<double> d = KnotValues(spec.mismatch_min_s(), spec.mismatch_s, spec.mismatch_rate, th.data() + K,
+                                             out.knot_times_s, spec.interpolation);
+    for (int i = 0; i < K; ++i) out.plant_s[i] += d[i];
+  }
+  if (spec.interpolation == Interpolation::kLinear) {
+    out.controller = DelayProfile::Table(out.knot_times_s, out.controller_s);
+    out.plant = DelayProfile::Table(out.knot_times_s, out.plant_s);
+    return out;
+  }
+  // Constant mode: hold v_{i-1} up to t_i, then ramp to v_i at jump_rate; one ramp width for both
+  // signals (the wider jump sets it) so that neither slope exceeds jump_rate < 1. Validate() keeps
+  // every ramp inside its knot interval.
+  std::vector<double> t{out.knot_times_s[0]}, c{out.controller_s[0]}, p{out.plant_s[0]};
+  for (int i = 1; i < K; ++i) {
+    const double dc = out.controller_s[i] - out.controller_s[i - 1], dp = out.plant_s[i] - out.plant_s[i - 1];
+    const double width = std::max(std::abs(dc), std::abs(dp)) / spec.jump_rate;
+    if (width <= 0.0) continue;
+    t.push_back(out.knot_times_s[i]);
+    c.push_back(out.controller_s[i - 1]);
+    p.push_back(out.plant_s[i - 1]);
+    t.push_back(out.knot_times_s[i] + width);
+    c.push_back(out.controller_s[i]);
+    p.push_back(out.plant_s[i]);
+  }
+  out.controller = DelayProfile::Table(t, c);
+  out.plant = DelayProfile::Table(t, p);
+  return out;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,66 @@
+#pragma once
+// The admissible delay signals of a falsification (issue 10), parameterised so that every point
+// of the search box [0, 1]^dimension is admissible: no penalty, no rejection.
+//  - tau_c(t): phi0 <= tau_c <= phi1 and |d tau_c/dt| <= phi2 (Assumption 3's box, with a floor);
+//  - tau_p(t) = tau_c(t) + d(t): the plant's delay within a mismatch envelope |d| <= W around the
+//    controller's, with |d d/dt| <= the mismatch rate bound, and tau_p >= 0.
+// Both are tables (model/delay_profile.h) through K control points at t_i = i T / (K - 1).
+#include <string>
+#include <vector>
+
+#include "ofbtune/model/delay_profile.h"
+
+namespace ofbtune {
+
+/// How the control points are joined.
+enum class Interpolation {
+  /// "linear": piecewise linear; every bound and both rate bounds hold at every time.
+  kLinear,
+  /// "constant": piecewise constant. A true jump has an infinite rate (and tau_dot >= 1 means the
+  /// input arrives before it is sent), so each jump is a ramp at SignalSpec::jump_rate; the rate
+  /// bounds phi2 and the mismatch rate are NOT applied in this mode (the values range over the
+  /// whole band at every control point); the band bounds hold at every time.
+  kConstant,
+};
+const char* ToString(Interpolation interpolation);
+/// "linear" or "constant"; throws InputError naming `where` and the allowed names.
+Interpolation ParseInterpolation(const std::string& text, const std::string& where);
+
+struct SignalSpec {
+  double min_s = 0.0;       ///< phi0: tau_c >= phi0, s
+  double max_s = 0.0;       ///< phi1: tau_c <= phi1, s
+  double max_rate = 0.0;    ///< phi2: |d tau_c/dt| <= phi2 (linear mode)
+  double mismatch_s = 0.0;  ///< W: |tau_p - tau_c| <= W (and tau_p >= 0); 0 = tau_p = tau_c
+  double mismatch_rate = 0.0;  ///< |d (tau_p - tau_c)/dt| <= this (linear mode)
+  int control_points = 6;      ///< K >= 2
+  Interpolation interpolation = Interpolation::kLinear;
+  double duration_s = 20.0;    ///< T: the knots span [0, T]; the tables hold their last value after
+  double jump_rate = 0.5;      ///< constant mode: the slope of a jump's ramp, in (0, 1)
+
+  /// Throws InputError naming the field, its value and the rule: 0 <= phi0 <= phi1, phi2 >= 0,
+  /// phi2 + mismatch rate < 1 (the input never arrives before it is sent), K in 2..1000, W >= 0,
+  /// and in constant mode every ramp shorter than the knot spacing.
+  void Validate() const;
+  /// K, or 2K with a mismatch envelope (W > 0).
+  int dimension() const { return mismatch_s > 0.0 ? 2 * control_points : control_points; }
+  /// t_i = i T / (K - 1), i = 0..K-1.
+  std::vector<double> KnotTimes() const;
+  /// The lower bound of d: -min(W, phi0), so that tau_p = tau_c + d >= 0.
+  double mismatch_min_s() const;
+  /// e.g. "tau_c in [8, 12] ms, |rate| <= 0.0002; |tau_p - tau_c| <= 3 ms, |rate| <= 0.0002; 6 linear points".
+  std::string Describe() const;
+};
+
+struct DelaySignals {
+  DelayProfile controller = DelayProfile::Constant(0.0);  ///< tau_c(t)
+  DelayProfile plant = DelayProfile::Constant(0.0);       ///< tau_p(t)
+  std::vector<double> knot_times_s;   ///< t_i
+  std::vector<double> controller_s;   ///< tau_c(t_i)
+  std::vector<double> plant_s;        ///< tau_p(t_i)
+};
+
+/// The signals of a point theta of [0, 1]^spec.dimension() (entries outside are clamped).
+/// theta[0..K) drive tau_c, theta[K..2K) the mismatch d.
+DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>& theta);
+
+}  // namespace ofbtune

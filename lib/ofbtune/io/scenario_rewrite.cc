@@ -1,0 +1,60 @@
+#include "ofbtune/io/scenario_rewrite.h"
+
+#include <iomanip>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+// One [delay.NAME] table in the keys of the scenario schema (README "Scenario files").
+void WriteDelay(std::ostream& s, const char* name, const DelayProfile& p) {
+  s << "\n[delay." << name << "]\nkind = \"" << DelayProfile::ToString(p.kind()) << "\"\n";
+  switch (p.kind()) {
+    case DelayProfile::Kind::kConstant: s << "offset_ms = " << p.offset_s() * 1e3 << "\n"; break;
+    case DelayProfile::Kind::kSinusoid:
+      s << "amplitude_ms = " << p.amplitude_s() * 1e3 << "\nfrequency = " << p.frequency_rad_s()
+        << "\noffset_ms = " << p.offset_s() * 1e3 << "\n";
+      break;
+    case DelayProfile::Kind::kTable: {
+      auto list = [&](const std::vector<double>& v, double scale) {
+        s << "[";
+        for (size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i] * scale;
+        s << "]\n";
+      };
+      s << "times_s = ";
+      list(p.table_times_s(), 1.0);
+      s << "delay_ms = ";
+      list(p.table_delays_s(), 1e3);
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
+                                const DelayProfile& plant, const Gains& gains, const std::string& comment) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source + ": not a TOML file: " + std::string(e.description()));
+  }
+  root.erase("delay");
+  root.erase("gains");
+  std::ostringstream s;
+  s << std::setprecision(17);
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) s << "# " << line << "\n";
+  s << root << "\n";
+  WriteDelay(s, "controller", controller);
+  WriteDelay(s, "plant", plant);
+  s << "\n" << GainsToToml(gains);
+  return s.str();
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,19 @@
+#pragma once
+// A scenario file rewritten with other delays and gains: the file a falsification writes for its
+// worst case (`ofbverify falsify --write-scenario`), which `ofbtune simulate` re-runs as it is.
+#include <string>
+
+#include "ofbtune/model/delay_profile.h"
+#include "ofbtune/model/gains.h"
+
+namespace ofbtune {
+
+/// The scenario file `toml_text` (named `source` in messages) with its [delay] section replaced
+/// by [delay.controller] = `controller`, [delay.plant] = `plant` and its [gains] by `gains`; every
+/// other section and key is kept (re-printed). Numbers are written with 17 significant digits.
+/// `comment` (may be empty) becomes the first lines, each prefixed "# ". Throws InputError if the
+/// text is not TOML.
+std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
+                                const DelayProfile& plant, const Gains& gains, const std::string& comment);
+
+}  // namespace ofbtune

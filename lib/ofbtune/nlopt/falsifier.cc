@@ -1,0 +1,193 @@
+#include "ofbtune/nlopt/falsifier.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <nlopt.hpp>
+#include <thread>
+
+namespace ofbtune {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct RestartResult {
+  int simulations = 0;
+  int invalid_runs = 0;
+  bool falsified = false;
+  bool have_worst = false;
+  FalsificationCase worst;
+};
+
+/// Shared between the restarts running at once.
+struct Shared {
+  const FalsificationProblem* problem = nullptr;
+  const SearchCallbacks* callbacks = nullptr;
+  std::atomic<int> first_violation{0};  ///< the lowest restart index that falsified (stop mode)
+  std::atomic<int> simulations{0};      ///< for progress only
+  std::mutex progress_mutex;
+  Clock::time_point last_progress;
+  double best = -std::numeric_limits<double>::infinity();
+
+  bool Cancelled() const { return callbacks->cancel && callbacks->cancel->load(); }
+  void Progress(double robustness) {
+    const int done = ++simulations;
+    if (!callbacks->progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    best = std::max(best, robustness);
+    const auto now = Clock::now();
+    if (now - last_progress < std::chrono::seconds(1)) return;
+    last_progress = now;
+    callbacks->progress("nlopt", done, problem->options().evaluations, best);
+  }
+};
+
+/// The state of one restart's objective.
+struct Restart {
+  Shared* shared = nullptr;
+  int index = 0;
+  int budget = 0;
+  RestartResult result;
+  nlopt::opt* opt = nullptr;
+
+  /// False once this restart must end: budget spent, interrupted, falsified (stop mode), or a
+  /// restart before it falsified (its result no longer counts).
+  bool MayContinue() const {
+    const bool stop_mode = !shared->problem->options().maximize;
+    return result.simulations < budget && !shared->Cancelled() && !(stop_mode && result.falsified) &&
+           !(stop_mode && shared->first_violation.load() < index);
+  }
+
+  double Objective(const std::vector<double>& theta) {
+    if (!MayContinue()) {
+      opt->force_stop();
+      return 0.0;
+    }
+    FalsificationCase c = shared->problem->EvaluateOne(theta, shared->callbacks->cancel);
+    if (c.run.status == SimulationStatus::kInterrupted) {
+      opt->force_stop();
+      return 0.0;
+    }
+    ++result.simulations;
+    if (!c.robustness.valid) ++result.invalid_runs;
+    const double value = c.robustness.valid ? -c.robustness.robustness : 0.0;  // NLopt minimises
+    shared->Progress(c.robustness.valid ? c.robustness.robustness : -std::numeric_limits<double>::infinity());
+    if (!result.have_worst || Worse(c.robustness, result.worst.robustness)) {
+      result.worst = std::move(c);
+      result.have_worst = true;
+    }
+    if (result.worst.robustness.violated && !result.falsified) {
+      result.falsified = true;
+      if (!shared->problem->options().maximize) {
+        int expected = shared->first_violation.load();
+        while (index < expected && !shared->first_violation.compare_exchange_weak(expected, index)) {
+        }
+      }
+    }
+    if (!MayContinue()) opt->force_stop();
+    return value;
+  }
+
+  static double Thunk(const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) {
+    return static_cast<Restart*>(data)->Objective(x);
+  }
+
+  /// One stage on `stage_budget` more simulations from x; x becomes the stage's best point.
+  void Stage(nlopt::algorithm algorithm, int stage_budget, std::vector<double>* x) {
+    if (stage_budget <= 0 || !MayContinue()) return;
+    const int n = shared->problem->dimension();
+    nlopt::opt o(algorithm, n);
+    opt = &o;
+    o.set_lower_bounds(std::vector<double>(n, 0.0));
+    o.set_upper_bounds(std::vector<double>(n, 1.0));
+    o.set_min_objective(&Restart::Thunk, this);
+    o.set_maxeval(stage_budget);
+    if (algorithm == nlopt::GN_ISRES) o.set_population(std::max(n + 1, std::min(20 * (n + 1), stage_budget / 4)));
+    else o.set_initial_step(0.25);
+    double f = 0.0;
+    try {
+      o.optimize(*x, f);
+    } catch (const nlopt::forced_stop&) {
+    } catch (const nlopt::roundoff_limited&) {
+    } catch (const std::invalid_argument&) {  // e.g. BOBYQA with too few points for the dimension
+    }
+    opt = nullptr;
+    if (result.have_worst) *x = result.worst.theta;
+  }
+
+  void Run(std::uint64_t seed, double global_fraction) {
+    nlopt::srand(seed);  // NLopt's generator is thread-local: this seeds this restart only
+    const int n = shared->problem->dimension();
+    std::vector<double> x(n);
+    std::mt19937_64 rng(seed);  // the global stage's start point
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    for (double& v : x) v = uniform(rng);
+    const int global = static_cast<int>(std::lround(global_fraction * budget));
+    Stage(nlopt::GN_ISRES, global, &x);
+    Stage(nlopt::LN_BOBYQA, budget - result.simulations, &x);
+  }
+};
+
+}  // namespace
+
+SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {
+  const auto start = Clock::now();
+  const FalsificationOptions& o = problem.options();
+  const int R = std::min(o.restarts, o.evaluations);
+  Shared shared;
+  shared.problem = &problem;
+  shared.callbacks = &callbacks;
+  shared.first_violation = R;
+  shared.last_progress = start;
+  std::vector<Restart> restarts(R);
+  for (int r = 0; r < R; ++r) {
+    restarts[r].shared = &shared;
+    restarts[r].index = r;
+    restarts[r].budget = o.evaluations / R + (r < o.evaluations % R ? 1 : 0);
+  }
+  const int threads = std::min<int>(R, o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int r; (r = next.fetch_add(1)) < R;)
+      if (!(!o.maximize && shared.first_violation.load() < r)) restarts[r].Run(o.seed + r, o.global_fraction);
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < threads; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+
+  SearchReport report;
+  report.method = "NLopt GN_ISRES + LN_BOBYQA, " + std::to_string(R) + " restart" + (R == 1 ? "" : "s");
+  const int first = shared.first_violation.load();
+  const int last = o.maximize ? R - 1 : std::min(R - 1, first);
+  for (int r = 0; r <= last; ++r) {
+    report.simulations += restarts[r].result.simulations;
+    report.invalid_runs += restarts[r].result.invalid_runs;
+  }
+  if (!o.maximize && first < R) {
+    // Stop mode: the restart that violated first (in index order) is the answer, even if an
+    // earlier restart reached a larger robustness short of a violation.
+    report.worst = std::move(restarts[first].result.worst);
+    report.have_worst = true;
+  } else {
+    for (int r = 0; r <= last; ++r) {
+      RestartResult& rr = restarts[r].result;
+      if (rr.have_worst && (!report.have_worst || Worse(rr.worst.robustness, report.worst.robustness))) {
+        report.worst = std::move(rr.worst);
+        report.have_worst = true;
+      }
+    }
+  }
+  report.falsified = report.have_worst && report.worst.robustness.violated;
+  report.interrupted = shared.Cancelled();
+  report.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (callbacks.progress)
+    callbacks.progress("nlopt", report.simulations, o.evaluations,
+                       report.have_worst ? report.worst.robustness.robustness : 0.0);
+  return report;
+}
+
+}  // namespace ofbtune
