@@ -1,6 +1,6 @@
 include(Catch)
 # One Catch2 executable per test directory; tests/ mirrors lib/ofbtune/ by domain (model, io,
-# simulation, certificate, tuning, ipopt, nlopt) plus cli/ for the end-to-end runs of the
+# simulation, certificate, tuning, falsification, ipopt, nlopt) plus cli/ for the end-to-end runs of the
 # programs. Every *_test.cc in a directory belongs to its executable.
 add_library(ofbtune_catch_main OBJECT catch_main.cc)
 target_link_libraries(ofbtune_catch_main PRIVATE Catch2::Catch2)
@@ -27,6 +27,7 @@ ofbtune_add_test(tuning ofbtune::core)
 ofbtune_add_test(ipopt ofbtune::core ofbtune::ipopt)
 ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
+ofbtune_add_test(falsification ofbtune::core ofbtune::nlopt)  # the problem and its NLopt search
 ofbtune_add_test(cli ofbtune::core ofbtune::ipopt ofbtune_cli)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs
 

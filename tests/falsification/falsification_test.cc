@@ -1,0 +1,211 @@
+// The falsification problem (lib/ofbtune/falsification) and its NLopt search (nlopt/falsifier.h):
+// admissible signals at every time, requirements that cannot / must be violated, the baseline's
+// budget, and the same report on any thread count.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "ofbtune/error.h"
+#include "ofbtune/falsification/problem.h"
+#include "ofbtune/nlopt/falsifier.h"
+#include "../test_util.h"
+
+namespace {
+
+using namespace ofbtune;
+
+// Table I row 2 shortened to 2 s: fast, and its delay band is the sinusoid's whole range.
+Scenario ShortRow2(double duration_s = 2.0) {
+  Scenario s = testing::PaperScenario();
+  s.duration_s = duration_s;
+  return s;
+}
+
+FalsificationOptions Small(int evaluations) {
+  FalsificationOptions o;
+  o.evaluations = evaluations;
+  o.threads = 1;
+  o.restarts = 2;
+  return o;
+}
+
+// Checks every bound of the spec at the knots, at the ramps' ends and on a fine grid.
+void CheckAdmissible(const SignalSpec& spec, const DelaySignals& s) {
+  const double tol = 1e-15;
+  const bool linear = spec.interpolation == Interpolation::kLinear;
+  std::vector<double> times;
+  for (int i = 0; i <= 4000; ++i) times.push_back(spec.duration_s * 1.05 * i / 4000);
+  for (double t : s.controller.table_times_s()) times.push_back(t);
+  for (double t : times) {
+    const double c = s.controller.Value(t), p = s.plant.Value(t);
+    REQUIRE(c >= spec.min_s - tol);
+    REQUIRE(c <= spec.max_s + tol);
+    REQUIRE(p - c >= spec.mismatch_min_s() - tol);
+    REQUIRE(p - c <= spec.mismatch_s + tol);
+    REQUIRE(p >= -tol);
+    const double rc = s.controller.Rate(t), rp = s.plant.Rate(t);
+    if (linear) {
+      REQUIRE(std::abs(rc) <= spec.max_rate * (1 + 1e-9) + 1e-15);
+      REQUIRE(std::abs(rp - rc) <= spec.mismatch_rate * (1 + 1e-9) + 1e-15);
+    } else {
+      REQUIRE(std::abs(rc) <= spec.jump_rate * (1 + 1e-9));
+      REQUIRE(std::abs(rp) <= spec.jump_rate * (1 + 1e-9));
+    }
+  }
+  s.controller.Validate(spec.duration_s, "controller");
+  s.plant.Validate(spec.duration_s, "plant");
+}
+
+}  // namespace
+
+TEST_CASE("falsification signals: every point of the box is admissible at every time") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (Interpolation mode : {Interpolation::kLinear, Interpolation::kConstant}) {
+    for (int trial = 0; trial < 60; ++trial) {
+      SignalSpec spec;
+      spec.min_s = 1e-3 * 10 * u(rng);
+      spec.max_s = spec.min_s + 1e-3 * 10 * u(rng);
+      spec.max_rate = trial % 3 == 0 ? 0.0 : 0.3 * u(rng);
+      spec.mismatch_s = trial % 4 == 0 ? 0.0 : 1e-3 * 20 * u(rng);  // may exceed phi0: tau_p >= 0 clips d
+      spec.mismatch_rate = 0.3 * u(rng);
+      spec.control_points = 2 + trial % 9;
+      spec.duration_s = 5.0;
+      spec.interpolation = mode;
+      spec.Validate();
+      std::vector<double> theta(spec.dimension());
+      for (double& x : theta) x = trial % 5 == 0 ? (u(rng) < 0.5 ? 0.0 : 1.0) : u(rng);  // corners too
+      INFO("mode " << ToString(mode) << ", trial " << trial);
+      CheckAdmissible(spec, MakeDelaySignals(spec, theta));
+    }
+  }
+}
+
+TEST_CASE("falsification signals: the rate-feasible steps reach the band's edges") {
+  // theta = 1 everywhere climbs at the full rate phi2 until phi1 and then holds it.
+  SignalSpec spec;
+  spec.min_s = 8e-3;
+  spec.max_s = 12e-3;
+  spec.max_rate = 1e-3;  // 1 ms per s: 4 s from 8 to 12 ms
+  spec.control_points = 11;
+  spec.duration_s = 10.0;
+  const DelaySignals s = MakeDelaySignals(spec, std::vector<double>(11, 1.0));
+  REQUIRE(s.controller_s.front() == Approx(12e-3));
+  const DelaySignals low_then_up = MakeDelaySignals(spec, {0.0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1});
+  REQUIRE(low_then_up.controller_s[0] == Approx(8e-3));
+  REQUIRE(low_then_up.controller_s[1] == Approx(9e-3));
+  REQUIRE(low_then_up.controller_s[4] == Approx(12e-3));
+  REQUIRE(low_then_up.controller_s[10] == Approx(12e-3));
+}
+
+TEST_CASE("falsification options: each bad value is an InputError naming the flag") {
+  const Scenario base = ShortRow2();
+  auto refused = [&](auto edit, const std::string& flag) {
+    FalsificationOptions o = Small(10);
+    edit(o);
+    INFO(flag);
+    REQUIRE_THROWS_WITH(FalsificationProblem(base, o), Catch::Contains(flag));
+  };
+  refused([](auto& o) { o.evaluations = 0; }, "--evaluations");
+  refused([](auto& o) { o.restarts = 0; }, "--restarts");
+  refused([](auto& o) { o.threads = -1; }, "--threads");
+  refused([](auto& o) { o.magnitude_fraction = 1.0; }, "--magnitude");
+  refused([](auto& o) { o.offset_fraction = -0.1; }, "--offset");
+  refused([](auto& o) { o.mismatch_s = std::nan(""); }, "--mismatch-ms");
+  refused([](auto& o) { o.delay_max_s = -1e-3; }, "--delay-max-ms");
+  refused([](auto& o) { o.delay_rate_max = 0.9, o.mismatch_rate = 0.2; }, "rate");
+  refused([](auto& o) { o.control_points = 1; }, "--control-points");
+  refused([](auto& o) { o.delay_min_s = 20e-3; }, "phi1");
+  refused(
+      [](auto& o) {
+        o.requirement.kind = RequirementKind::kRmsTracking;
+        o.requirement.threshold = -1;
+      },
+      "--threshold");
+  refused(
+      [](auto& o) {
+        o.requirement.kind = RequirementKind::kPeakTracking;
+        o.requirement.threshold = 1;
+        o.requirement.settling_s = 2.0;
+      },
+      "--settling-s");
+  refused(
+      [](auto& o) {
+        o.interpolation = Interpolation::kConstant;
+        o.control_points = 900;
+      },
+      "fewer control points");
+  REQUIRE_THROWS_WITH(ParseRequirementKind("rms", "--requirement"), Catch::Contains("rms-tracking"));
+  REQUIRE_THROWS_WITH(ParseInterpolation("cubic", "--interpolation"), Catch::Contains("linear, constant"));
+}
+
+TEST_CASE("falsification: a requirement that cannot be violated is never falsified; both searches spend the budget") {
+  FalsificationOptions o = Small(12);
+  o.requirement.kind = RequirementKind::kPeakTorque;
+  o.requirement.threshold = 1e12;
+  o.offset_fraction = 0.1;
+  const FalsificationProblem problem(ShortRow2(), o);
+  const SearchReport nlopt = Falsify(problem);
+  const SearchReport random = RandomSearch(problem);
+  for (const SearchReport* r : {&nlopt, &random}) {
+    INFO(r->method);
+    REQUIRE_FALSE(r->falsified);
+    REQUIRE(r->simulations == 12);
+    REQUIRE(r->have_worst);
+    REQUIRE(r->worst.robustness.robustness < 0.0);
+    REQUIRE(r->worst.robustness.robustness == Approx(r->worst.robustness.value - 1e12));
+  }
+}
+
+TEST_CASE("falsification: an impossible requirement (RMS tracking > 0 deg) is falsified by the first simulation") {
+  FalsificationOptions o = Small(50);
+  o.requirement.kind = RequirementKind::kRmsTracking;
+  o.requirement.threshold = 0.0;
+  const FalsificationProblem problem(ShortRow2(), o);
+  for (const SearchReport& r : {Falsify(problem), RandomSearch(problem)}) {
+    INFO(r.method);
+    REQUIRE(r.falsified);
+    REQUIRE(r.simulations == 1);
+    REQUIRE(r.worst.robustness.violated);
+  }
+}
+
+TEST_CASE("falsification: divergence robustness is graded (negative and finite for a completed run)") {
+  const FalsificationProblem problem(ShortRow2(), Small(1));
+  const FalsificationCase nominal = problem.Nominal();
+  REQUIRE(nominal.run.status == SimulationStatus::kCompleted);
+  REQUIRE_FALSE(nominal.robustness.violated);
+  REQUIRE(nominal.robustness.robustness < 0.0);
+  REQUIRE(nominal.robustness.robustness > -10.0);
+}
+
+TEST_CASE("falsification: the same seed gives the same report on 1 and 2 threads (stop and maximize)") {
+  Scenario base = ShortRow2(3.0);
+  base.gains.alpha = 60;  // fast gains: a plant/controller mismatch of a few ms breaks them
+  base.gains.k1 = 300;
+  for (bool maximize : {false, true}) {
+    FalsificationOptions o = Small(24);
+    o.restarts = 3;
+    o.maximize = maximize;
+    o.requirement.kind = RequirementKind::kPeakTracking;
+    o.requirement.threshold = 0.5;
+    o.requirement.settling_s = 1.0;
+    o.mismatch_s = 6e-3;
+    o.seed = 3;
+    FalsificationOptions o2 = o;
+    o2.threads = 2;
+    const FalsificationProblem p1(base, o), p2(base, o2);
+    for (int search = 0; search < 2; ++search) {
+      const SearchReport a = search == 0 ? Falsify(p1) : RandomSearch(p1);
+      const SearchReport b = search == 0 ? Falsify(p2) : RandomSearch(p2);
+      INFO(a.method << (maximize ? ", maximize" : ", stop at the first violation"));
+      REQUIRE(a.falsified == b.falsified);
+      REQUIRE(a.simulations == b.simulations);
+      REQUIRE(a.worst.theta == b.worst.theta);
+      REQUIRE(a.worst.robustness.robustness == b.worst.robustness.robustness);
+      if (maximize) REQUIRE(a.simulations == 24);
+      if (!maximize) REQUIRE((a.falsified && a.simulations < 24));  // the stop rule was exercised
+    }
+  }
+}
