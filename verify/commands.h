@@ -64,7 +64,7 @@ struct FalsifyArgs {
   int control_points = 6;
   std::string interpolation = "linear";
   int evaluations = 300;
-  std::uint64_t seed = 1;
+  long long seed = 1;  ///< >= 0
   int threads = 0;
   int restarts = 4;
   bool maximize = false;

@@ -52,7 +52,8 @@ ofbtune::FalsificationOptions OptionsFrom(const FalsifyArgs& a) {
   o.control_points = a.control_points;
   o.interpolation = ofbtune::ParseInterpolation(a.interpolation, "--interpolation");
   o.evaluations = a.evaluations;
-  o.seed = a.seed;
+  Require(a.seed >= 0, "--seed = " + std::to_string(a.seed) + " is not allowed: it must be >= 0");
+  o.seed = static_cast<std::uint64_t>(a.seed);
   o.threads = a.threads;
   o.restarts = a.restarts;
   o.maximize = a.maximize;

@@ -1,0 +1,150 @@
+// ofbverify falsify end to end: verdicts and exit status, the worst case written as a scenario
+// file that `ofbtune simulate` re-runs to the same figures, JSON fields, and every bad flag.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "../cli_util.h"
+#include "../test_util.h"
+
+namespace {
+
+using ofbtune::testing::CommandResult;
+using ofbtune::testing::Exists;
+using ofbtune::testing::ScratchPath;
+using ofbtune::testing::Slurp;
+using ofbtune::testing::WriteScratch;
+
+CommandResult Run(const std::string& program, const std::string& args) {
+  const std::string binary = ofbtune::testing::BinaryPath(program);
+  INFO("the CLI tests run " << binary << ": build it first");
+  REQUIRE(::access(binary.c_str(), X_OK) == 0);
+  return ofbtune::testing::RunCommand(binary + " " + args);
+}
+
+// Fast gains (alpha 60, k 350): a plant delay a few ms off the controller's breaks them.
+std::string FastGains() {
+  return WriteScratch("fast.json", R"({"alpha": 60, "k1": 300, "k2": 40, "k3": 10, "omega": 0.1,
+                                        "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
+}
+
+// Table I row 2, 3 s long.
+std::string ShortRow2() {
+  return WriteScratch("row2-short.toml", ofbtune::testing::Replace(ofbtune::testing::ScenarioText(),
+                                                                   "duration_s = 20.0", "duration_s = 3.0"));
+}
+
+const std::string kSmall = " --evaluations 16 --restarts 2 --threads 2 -q";
+
+}  // namespace
+
+TEST_CASE("ofbverify falsify: falsified exits 1, the worst case re-simulates to the same figures") {
+  const std::string worst = ScratchPath("worst.toml");
+  const CommandResult r = Run("ofbverify", "falsify " + FastGains() + " --scenario " + ShortRow2() +
+                                               " --mismatch-ms 6 --json --write-scenario " + worst + kSmall);
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 1);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["verdict"] == "falsified");
+  REQUIRE(j["searches"].size() == 2);
+  REQUIRE(j["searches"][1]["method"] == "uniform random");
+  for (const auto& s : j["searches"]) REQUIRE(s["simulations"].get<int>() <= 16);
+  REQUIRE(j["admissible_set"]["mismatch_max_ms"].get<double>() == Approx(6.0));
+  REQUIRE(j["worst"]["violated"] == true);
+  REQUIRE(Exists(worst));
+  const CommandResult again = Run("ofbtune", "simulate " + worst + " --json");
+  INFO(again.out << again.err);
+  const auto sim = nlohmann::json::parse(again.out);
+  const auto& figures = j["worst"]["figures"];
+  REQUIRE(sim["status"] == figures["status"]);
+  if (figures["diverged"].get<bool>()) {
+    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
+  } else {
+    for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
+      for (size_t i = 0; i < 2; ++i)
+        REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
+  }
+}
+
+TEST_CASE("ofbverify falsify: not falsified exits 0; the re-simulated worst case has the reported figures") {
+  const std::string worst = ScratchPath("safe-worst.toml");
+  const CommandResult r =
+      Run("ofbverify", "falsify " + FastGains() + " --scenario " + ShortRow2() +
+                           " --requirement peak-torque --threshold 1e12 --json --write-scenario " + worst + kSmall);
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["verdict"] == "not falsified");
+  for (const auto& s : j["searches"]) REQUIRE(s["simulations"] == 16);  // the same budget for both
+  const auto sim = nlohmann::json::parse(Run("ofbtune", "simulate " + worst + " --json").out);
+  for (const char* key : {"rms_tracking_deg", "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"})
+    for (size_t i = 0; i < 2; ++i)
+      REQUIRE(sim[key][i].get<double>() == Approx(j["worst"]["figures"][key][i].get<double>()).margin(1e-9));
+  // The table: verdict, both searches and the figures.
+  const CommandResult table = Run("ofbverify", "falsify " + FastGains() + " --scenario " + ShortRow2() +
+                                                   " --requirement peak-torque --threshold 1e12" + kSmall);
+  REQUIRE(table.status == 0);
+  for (const char* word : {"not falsified within 16 + 16 simulations", "uniform random", "NLopt", "nominal", "worst"})
+    CHECK_THAT(table.out, Catch::Contains(word));
+}
+
+TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing written") {
+  const std::string gains = FastGains(), scenario = ShortRow2(), out = ScratchPath("never.toml");
+  const std::string base = "falsify " + gains + " --scenario " + scenario + " -q --write-scenario " + out + " ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--evaluations 0", "--evaluations"},
+      {"--evaluations x", "--evaluations"},
+      {"--seed -1", "--seed"},
+      {"--threads -2", "--threads"},
+      {"--restarts 0", "--restarts"},
+      {"--control-points 1", "--control-points"},
+      {"--interpolation cubic", "--interpolation"},
+      {"--requirement rms", "--requirement"},
+      {"--requirement rms-tracking", "--threshold"},
+      {"--threshold 1", "--threshold"},
+      {"--requirement rms-tracking --threshold -1", "--threshold"},
+      {"--requirement rms-tracking --threshold 1 --settling-s 1", "--settling-s"},
+      {"--requirement peak-tracking --threshold 1 --settling-s 5", "--settling-s"},
+      {"--magnitude 1.5", "--magnitude"},
+      {"--offset -0.2", "--offset"},
+      {"--mismatch-ms -1", "--mismatch-ms"},
+      {"--mismatch-rate-max -1", "--mismatch-rate-max"},
+      {"--delay-min-ms -1", "--delay-min-ms"},
+      {"--delay-max-ms 5", "phi1"},
+      {"--delay-rate-max 0.9 --mismatch-rate-max 0.2", "rate"},
+      {"--interpolation constant --control-points 900", "fewer control points"},
+      {"--plot /nonexistent-dir/x.png", "/nonexistent-dir"},
+  };
+  for (const auto& [flags, word] : cases) {
+    const CommandResult r = Run("ofbverify", base + flags);
+    INFO(flags << "\n" << r.err);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(word));
+    CHECK_FALSE(Exists(out));
+  }
+  const CommandResult unwritable =
+      Run("ofbverify", "falsify " + gains + " --scenario " + scenario + " --write-scenario /nonexistent-dir/x.toml");
+  CHECK(unwritable.status == 2);
+  CHECK_THAT(unwritable.err, Catch::Contains("/nonexistent-dir"));
+  CHECK(Run("ofbverify", "falsify " + gains).status == 2);  // --scenario is required
+  CHECK(Run("ofbverify", "falsify /nonexistent.json --scenario " + scenario).status == 2);
+  CHECK(Run("ofbverify", "falsify " + gains + " --scenario /nonexistent.toml").status == 2);
+  const std::string no_delay = WriteScratch("no-delay.toml", "[scenario]\nname = \"x\"\nduration_s = 1.0\n");
+  const CommandResult r = Run("ofbverify", "falsify " + gains + " --scenario " + no_delay);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Contains("delay"));
+}
+
+TEST_CASE("ofbverify falsify --help lists every flag") {
+  const CommandResult help = Run("ofbverify", "falsify --help");
+  CHECK(help.status == 0);
+  for (const char* flag : {"--scenario", "--requirement", "--threshold", "--settling-s", "--delay-min-ms",
+                           "--delay-max-ms", "--delay-rate-max", "--magnitude", "--offset", "--mismatch-ms",
+                           "--mismatch-rate-max", "--control-points", "--interpolation", "--evaluations", "--seed",
+                           "--threads", "--restarts", "--maximize", "--write-scenario", "--plot", "--json", "--quiet"})
+    CHECK_THAT(help.out, Catch::Contains(flag));
+}
