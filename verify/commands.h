@@ -34,6 +34,7 @@ struct MarginArgs {
   std::optional<double> delay_rate_max;  ///< --delay-rate-max (else --scenario)
   std::string scenario_file;             ///< --scenario: phi2 from its controller delay
   bool run_window_only = false;          ///< --run-window-only
+  bool simulate = false;                 ///< --simulate: empirical margins too (needs --scenario)
   bool json = false;
 };
 int RunMargin(const MarginArgs& args);

@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
   m->add_flag("--run-window-only", margin.run_window_only,
               "With --scenario: phi2 over the run's [0, duration_s] only")
       ->needs(mscenario);
+  m->add_flag("--simulate", margin.simulate,
+              "Also the empirical margins with the scenario's plant: the largest constant delay and plant-delay "
+              "offset / magnitude mismatch that survive a run of 2 x duration_s (bisection by simulation)")
+      ->needs(mscenario);
   m->add_flag("--json", margin.json, "Print one JSON object");
 
   RegionArgs region;

@@ -4,6 +4,8 @@
 
 #include "commands.h"
 #include "ofbtune/certificate/delay_margin.h"
+#include "ofbtune/falsification/empirical_margin.h"
+#include "ofbtune/io/scenario_file.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/gains.h"
 #include "ofbtune/ipopt/certifier.h"
@@ -28,6 +30,49 @@ nlohmann::json ConfirmationJson(const Confirmation& c) {
           {"status", ofbtune::StatusName(c.summary.status)},
           {"margin", JsonNumber(c.summary.margin)},
           {"solver_status", c.summary.solver_status}};
+}
+
+nlohmann::json EmpiricalJson(const ofbtune::EmpiricalMargin& m) {
+  return {{"name", m.name},
+          {"unit", m.unit},
+          {"stable_at_zero", m.stable_at_zero},
+          {"stable_up_to", m.stable},
+          {"diverges_at", m.unstable ? nlohmann::json(*m.unstable) : nlohmann::json()},
+          {"diverged_at_s", m.diverged_at_s ? nlohmann::json(*m.diverged_at_s) : nlohmann::json()},
+          {"limit", m.limit.empty() ? nlohmann::json() : nlohmann::json(m.limit)},
+          {"simulations", m.simulations}};
+}
+
+std::string Value(const ofbtune::EmpiricalMargin& m, double x) {
+  const bool ms = m.unit == "ms";
+  const bool negative = m.name.back() == '-';
+  return ms ? FormatNumber(std::round(x * 1e3) / 1e3) + " ms"
+            : (negative ? "-" : "+") + FormatNumber(std::round(x * 1e3) / 10) + " %";
+}
+
+void PrintEmpirical(const std::vector<ofbtune::EmpiricalMargin>& margins, const ofbtune::DelayMarginResult& r,
+                    double factor, double duration_s) {
+  std::cout << "  simulated          stable = a run of " << FormatNumber(factor) << " x " << FormatNumber(duration_s)
+            << " s completes without diverging (the tuner's long-run rule); bisection\n";
+  for (const auto& m : margins) {
+    std::cout << "    " << m.name << std::string(m.name.size() < 20 ? 20 - m.name.size() : 0, ' ');
+    if (!m.stable_at_zero) {
+      std::cout << "diverges already without it (t = " << FormatNumber(m.diverged_at_s.value_or(0)) << " s)\n";
+      continue;
+    }
+    std::cout << "stable up to " << Value(m, m.stable);
+    if (m.unstable)
+      std::cout << ", diverges at " << Value(m, *m.unstable) << " (t = " << FormatNumber(m.diverged_at_s.value_or(0))
+                << " s)";
+    else
+      std::cout << " (" << m.limit << ")";
+    std::cout << "   [" << m.simulations << " runs]\n";
+  }
+  const bool none = r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay;
+  std::cout << "  => " << (none ? "certified at no delay" : "certified up to " + FormatNumber(r.phi1_star_s * 1e3) + " ms")
+            << ", stable in simulation up to "
+            << Value(margins.front(), margins.front().stable) << " (constant delay; the certificate says nothing "
+            << "about plant/controller mismatch)\n";
 }
 
 }  // namespace
@@ -75,6 +120,18 @@ int RunMargin(const MarginArgs& a) {
   if (failure.empty() && above && above->summary.certified())
     failure = "the Ipopt certifier certifies just above the bracket (" + FormatNumber(above->phi1_s * 1e3) + " ms)";
 
+  // Empirical margins: the scenario's plant, gains from the file (a run per bisection step).
+  std::vector<ofbtune::EmpiricalMargin> empirical;
+  ofbtune::EmpiricalMarginOptions empirical_options;
+  double duration_s = 0.0;
+  if (a.simulate) {
+    Require(!a.scenario_file.empty(), "--simulate needs --scenario (the plant, trajectory and run to simulate)");
+    ofbtune::Scenario s = ofbtune::LoadScenarioFile(a.scenario_file);
+    s.gains = gains;
+    duration_s = s.duration_s;
+    empirical = ofbtune::ComputeEmpiricalMargins(s, empirical_options);
+  }
+
   const char* status = ofbtune::StatusName(r.status);
   if (a.json) {
     nlohmann::json j = {{"status", failure.empty() ? status : "solver_failed"},
@@ -92,6 +149,14 @@ int RunMargin(const MarginArgs& a) {
                         {"gains_file", a.gains_file}};
     j["confirm_below"] = below ? ConfirmationJson(*below) : nlohmann::json();
     j["confirm_above"] = above ? ConfirmationJson(*above) : nlohmann::json();
+    if (a.simulate) {
+      nlohmann::json sim = {{"rule", "stable = a run of duration_factor x duration_s completes without diverging"},
+                            {"duration_factor", empirical_options.duration_factor},
+                            {"duration_s", duration_s},
+                            {"margins", nlohmann::json::array()}};
+      for (const auto& m : empirical) sim["margins"].push_back(EmpiricalJson(m));
+      j["simulated"] = sim;
+    }
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << r.BriefReport() << "\n";
@@ -111,6 +176,7 @@ int RunMargin(const MarginArgs& a) {
         std::cout << "  " << name << "        " << ofbtune::StatusName((*c)->summary.status) << " at "
                   << FormatNumber((*c)->phi1_s * 1e3) << " ms (margin " << FormatNumber((*c)->summary.margin) << ", "
                   << (*c)->summary.solver_status << ")\n";
+    if (a.simulate) PrintEmpirical(empirical, r, empirical_options.duration_factor, duration_s);
     if (!failure.empty()) std::cout << "  ERROR: " << failure << "\n";
   }
   if (!failure.empty()) {

@@ -148,3 +148,20 @@ TEST_CASE("ofbverify falsify --help lists every flag") {
                            "--threads", "--restarts", "--maximize", "--write-scenario", "--plot", "--json", "--quiet"})
     CHECK_THAT(help.out, Catch::Contains(flag));
 }
+
+TEST_CASE("ofbverify margin --simulate: the empirical margins next to the certified one") {
+  const CommandResult r = Run("ofbverify", "margin " + FastGains() + " --scenario " + ShortRow2() + " --simulate --json");
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["simulated"]["duration_factor"] == 2.0);  // the tuner's long-run rule
+  REQUIRE(j["simulated"]["margins"].size() == 5);
+  const auto& constant = j["simulated"]["margins"][0];
+  REQUIRE(constant["name"] == "constant delay");
+  REQUIRE(constant["diverges_at"].get<double>() > constant["stable_up_to"].get<double>());
+  const CommandResult table = Run("ofbverify", "margin " + FastGains() + " --scenario " + ShortRow2() + " --simulate");
+  CHECK_THAT(table.out, Catch::Contains("stable in simulation up to"));
+  const CommandResult missing = Run("ofbverify", "margin " + FastGains() + " --delay-rate-max 1e-4 --simulate");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.err, Catch::Contains("--scenario"));
+}

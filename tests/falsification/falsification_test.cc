@@ -7,6 +7,7 @@
 #include <random>
 
 #include "ofbtune/error.h"
+#include "ofbtune/falsification/empirical_margin.h"
 #include "ofbtune/falsification/problem.h"
 #include "ofbtune/nlopt/falsifier.h"
 #include "../test_util.h"
@@ -208,4 +209,34 @@ TEST_CASE("falsification: the same seed gives the same report on 1 and 2 threads
       if (!maximize) REQUIRE((a.falsified && a.simulations < 24));  // the stop rule was exercised
     }
   }
+}
+
+TEST_CASE("empirical margins: the bracket is stable below and diverged above, to the tolerance") {
+  Scenario base = ShortRow2(3.0);
+  base.gains.alpha = 60;
+  base.gains.k1 = 300;
+  EmpiricalMarginOptions o;
+  o.duration_factor = 1.0;
+  o.delay_tolerance_s = 0.2e-3;
+  o.fraction_tolerance = 0.05;
+  o.threads = 2;
+  const std::vector<EmpiricalMargin> margins = ComputeEmpiricalMargins(base, o);
+  REQUIRE(margins.size() == 5);
+  REQUIRE(margins[0].name == "constant delay");
+  for (const auto& m : margins) {
+    INFO(m.name);
+    REQUIRE(m.stable_at_zero);
+    if (!m.unstable) continue;
+    const double tol = m.unit == "ms" ? o.delay_tolerance_s * 1e3 : o.fraction_tolerance;
+    REQUIRE(*m.unstable - m.stable <= tol);
+    REQUIRE(*m.unstable > m.stable);
+  }
+  // Re-run the constant-delay bracket: completed at the stable end, diverged at the other.
+  const EmpiricalMargin& d = margins[0];
+  REQUIRE(d.unstable.has_value());
+  Scenario s = base;
+  s.delay_controller = s.delay_plant = DelayProfile::Constant(d.stable * 1e-3);
+  REQUIRE(Simulate(s).status == SimulationStatus::kCompleted);
+  s.delay_controller = s.delay_plant = DelayProfile::Constant(*d.unstable * 1e-3);
+  REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
 }

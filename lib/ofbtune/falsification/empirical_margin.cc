@@ -1,0 +1,137 @@
+#include "ofbtune/falsification/empirical_margin.h"
+
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <thread>
+
+#include "ofbtune/error.h"
+#include "ofbtune/simulation/simulator.h"
+
+namespace ofbtune {
+namespace {
+
+struct Probe {
+  bool admissible = true;  ///< the perturbed scenario is valid (e.g. tau_p >= 0)
+  bool stable = false;
+  std::optional<double> diverged_at_s;
+};
+
+// A run of the long-run rule at parameter x (scenario built by `at`; invalid = not admissible).
+Probe Run(const std::function<Scenario(double)>& at, double x, const EmpiricalMarginOptions& o, int* simulations) {
+  Probe p;
+  Scenario s;
+  try {
+    s = at(x);
+    s.duration_s *= o.duration_factor;
+    s.Validate();
+  } catch (const InputError&) {
+    p.admissible = false;
+    return p;
+  }
+  SimulationSummary r;
+  try {
+    r = Simulate(s);
+  } catch (const InputError&) {  // e.g. beyond the run-size limits (limits.h) at a long delay's step
+    p.admissible = false;
+    return p;
+  }
+  ++*simulations;
+  p.stable = r.status == SimulationStatus::kCompleted;
+  if (r.status == SimulationStatus::kDiverged) p.diverged_at_s = r.diverged_at_s;
+  return p;
+}
+
+// Bracket by doubling from `start`, then bisect to `tolerance`; x in [0, cap].
+EmpiricalMargin Bisect(std::string name, std::string unit, const std::function<Scenario(double)>& at, double start,
+                       double cap, double tolerance, const EmpiricalMarginOptions& o) {
+  EmpiricalMargin m;
+  m.name = std::move(name);
+  m.unit = std::move(unit);
+  const Probe zero = Run(at, 0.0, o, &m.simulations);
+  if (!zero.stable) {
+    m.stable_at_zero = false;
+    m.unstable = 0.0;
+    m.diverged_at_s = zero.diverged_at_s;
+    return m;
+  }
+  double lo = 0.0, hi = start;
+  Probe at_hi;
+  for (;;) {  // double until a divergence, the cap or the end of the admissible range
+    at_hi = Run(at, hi, o, &m.simulations);
+    if (!at_hi.admissible || !at_hi.stable) break;
+    lo = hi;
+    if (hi >= cap) {
+      m.stable = cap;
+      m.limit = "stable up to the search cap";
+      return m;
+    }
+    hi = std::min(2.0 * hi, cap);
+  }
+  bool diverged_seen = at_hi.admissible;
+  if (diverged_seen) m.diverged_at_s = at_hi.diverged_at_s;
+  while (hi - lo > tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    const Probe p = Run(at, mid, o, &m.simulations);
+    if (p.admissible && p.stable) {
+      lo = mid;
+    } else {
+      hi = mid;
+      if (p.admissible) {
+        diverged_seen = true;
+        m.diverged_at_s = p.diverged_at_s;
+      }
+    }
+  }
+  m.stable = lo;
+  if (diverged_seen) m.unstable = hi;
+  else m.limit = "stable up to the end of the admissible range (tau_p >= 0)";
+  return m;
+}
+
+}  // namespace
+
+void EmpiricalMarginOptions::Validate() const {
+  Require(std::isfinite(duration_factor) && duration_factor >= 1.0,
+          "empirical margin 'duration_factor' = " + FormatNumber(duration_factor) + ": must be >= 1");
+  Require(delay_tolerance_s > 0.0 && fraction_tolerance > 0.0 && max_delay_s > 0.0 && max_fraction > 0.0,
+          "empirical margin tolerances and caps must be > 0");
+  Require(threads >= 0, "threads = " + std::to_string(threads) + ": must be >= 0");
+}
+
+std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& base, const EmpiricalMarginOptions& o) {
+  o.Validate();
+  base.Validate();
+  const DelayProfile tau_c = base.delay_controller;
+  auto constant = [&](double d_ms) {
+    Scenario s = base;
+    s.delay_controller = s.delay_plant = DelayProfile::Constant(d_ms * 1e-3);
+    return s;
+  };
+  auto plant = [&](double magnitude, double offset) {
+    Scenario s = base;
+    s.delay_plant = tau_c.Scaled(magnitude, offset);
+    return s;
+  };
+  const double start_ms = std::max(1.0, base.delay_controller.RangeMaxValue() * 1e3);
+  std::vector<std::function<EmpiricalMargin()>> jobs = {
+      [&] { return Bisect("constant delay", "ms", constant, start_ms, o.max_delay_s * 1e3, o.delay_tolerance_s * 1e3, o); },
+      [&] { return Bisect("plant offset +", "fraction", [&](double x) { return plant(0, x); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant offset -", "fraction", [&](double x) { return plant(0, -x); }, 0.1, 1.0, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant magnitude +", "fraction", [&](double x) { return plant(x, 0); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant magnitude -", "fraction", [&](double x) { return plant(-x, 0); }, 0.1, 1.0, o.fraction_tolerance, o); },
+  };
+  std::vector<EmpiricalMargin> out(jobs.size());
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < jobs.size();) out[i] = jobs[i]();
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::min<int>(threads, jobs.size()); ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  return out;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,48 @@
+#pragma once
+// Empirical margins (issue 10): the largest constant delay, and the largest plant-delay offset
+// and magnitude mismatch (paper Table II), that a loop survives in a long run, found by bracketing
+// and bisection with simulations. Next to the certified delay margin of (21) they show how far
+// the theorem is from the truth.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ofbtune/model/scenario.h"
+#include "ofbtune/tuning/options.h"
+
+namespace ofbtune {
+
+struct EmpiricalMarginOptions {
+  /// The long-run rule of the tuner (TuningOptions::long_run_factor, default 2): a run is
+  /// "stable" if it completes duration_factor x the scenario's duration without diverging
+  /// (design.md §2), long enough that a slowly growing oscillation shows.
+  double duration_factor = TuningOptions{}.long_run_factor;
+  double delay_tolerance_s = 0.05e-3;  ///< constant delay: bisect until the bracket is this narrow
+  double fraction_tolerance = 0.005;   ///< mismatch fractions: the same, in fraction (0.5 %)
+  double max_delay_s = 1.0;            ///< constant delay: search no further (reported as "beyond")
+  double max_fraction = 10.0;          ///< mismatch: search no further than +1000 %
+  int threads = 0;                     ///< the margins run in parallel (0 = all cores)
+  void Validate() const;
+};
+
+/// One margin: a bracket [stable, unstable] of the parameter.
+struct EmpiricalMargin {
+  std::string name;     ///< "constant delay", "plant offset +", ...
+  std::string unit;     ///< "ms" or "fraction"
+  double stable = 0.0;  ///< the largest value seen stable (0 may be unstable too: then !stable_at_zero)
+  std::optional<double> unstable;  ///< the smallest value seen diverged (none up to the cap / range)
+  std::optional<double> diverged_at_s;  ///< when the run at `unstable` diverged
+  bool stable_at_zero = true;  ///< false: the loop diverges already without the perturbation
+  std::string limit;    ///< why the search stopped without a divergence (cap, admissible range)
+  int simulations = 0;
+};
+
+/// The margins of `scenario` as it is (its gains, its delays): the largest constant delay
+/// tau_c = tau_p = d (ms); the plant offset o >= 0 and o <= 0, and the magnitude m >= 0 and m <= 0
+/// of tau_p = tau_c.Scaled(m, 0) or .Scaled(0, o) (as `ofbtune tune --offset-variants`). Bracketed
+/// by doubling from the profile's max delay (constant) or 0.1 (fractions), then bisected. A
+/// bisection finds one loss of stability; if stability is not monotone in the parameter, a
+/// smaller unstable value can exist (a falsification searches for it).
+std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& scenario, const EmpiricalMarginOptions& options);
+
+}  // namespace ofbtune
