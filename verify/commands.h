@@ -46,6 +46,8 @@ struct RegionArgs {
   std::string k = "10:400:40";
   std::string csv_file;
   std::string plot_file;
+  std::string scenario_file;  ///< --scenario: the plant and run of --simulate
+  bool simulate = false;      ///< --simulate: mark where the loop survives a long run at tau = phi1
   bool json = false;
 };
 int RunRegion(const RegionArgs& args);

@@ -64,6 +64,11 @@ int main(int argc, char** argv) {
   r->add_option("--k", region.k, "k = k1 + k2 + k3 grid LO:HI:N")->capture_default_str();
   r->add_option("--csv", region.csv_file, "Write the grid as CSV (atomically)");
   r->add_option("--plot", region.plot_file, "Draw margin contours in (alpha, k) to this PNG (needs gnuplot)");
+  auto* rscenario = r->add_option("--scenario", region.scenario_file, "With --simulate: the plant, trajectory and run");
+  r->add_flag("--simulate", region.simulate,
+              "Also simulate every grid point (best split) at the constant delay phi1 for 2 x duration_s and mark "
+              "where the loop stays stable")
+      ->needs(rscenario);
   r->add_flag("--json", region.json, "Print one JSON object");
 
   FalsifyArgs falsify;

@@ -7,6 +7,8 @@
 #include "commands.h"
 #include "ofbtune/io/files.h"
 #include "ofbtune/certificate/region.h"
+#include "ofbtune/falsification/empirical_margin.h"
+#include "ofbtune/io/scenario_file.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/exit_status.h"
 #include "ofbtune_cli/gnuplot.h"
@@ -26,16 +28,23 @@ nlohmann::json PointJson(const ofbtune::RegionPoint& p) {
           {"omega", p.omega}, {"psi", p.psi},     {"binding_term", ofbtune::TermName(p.binding_term)}};
 }
 
-// '#' certifiable, '.' not; k grows upwards, alpha to the right.
-void PrintMap(const ofbtune::RegionResult& r, std::ostream& out) {
-  out << "  map ('#' certifiable, '.' not; alpha -> right, k ^ up):\n";
+// '#' certifiable, '.' not (with --simulate: '#' certifiable and stable in simulation, 'o' stable
+// only, '.' neither, 'x' certifiable but diverged); k grows upwards, alpha to the right.
+void PrintMap(const ofbtune::RegionResult& r, const std::vector<char>& stable, std::ostream& out) {
+  out << (stable.empty() ? "  map ('#' certifiable, '.' not; alpha -> right, k ^ up):\n"
+                         : "  map ('#' certifiable + stable in simulation, 'o' stable only, '.' neither, 'x' certifiable "
+                           "but diverged; alpha -> right, k ^ up):\n");
   for (int i = r.k_n - 1; i >= 0; --i) {
     const double k = r.points[i * r.alpha_n].k;
     char label_buffer[32];
     std::snprintf(label_buffer, sizeof label_buffer, "%.4g", k);
     const std::string label = label_buffer;
     out << "  " << std::string(label.size() < 10 ? 10 - label.size() : 0, ' ') << label << " |";
-    for (int j = 0; j < r.alpha_n; ++j) out << (r.points[i * r.alpha_n + j].certified ? '#' : '.');
+    for (int j = 0; j < r.alpha_n; ++j) {
+      const int at = i * r.alpha_n + j;
+      const bool c = r.points[at].certified;
+      out << (stable.empty() ? (c ? '#' : '.') : stable[at] ? (c ? '#' : 'o') : (c ? 'x' : '.'));
+    }
     out << "\n";
   }
   out << "              alpha " << FormatNumber(r.points.front().alpha) << " .. " << FormatNumber(r.points.back().alpha)
@@ -80,16 +89,44 @@ int RunRegion(const RegionArgs& a) {
     std::cerr << "ofbverify region: interrupted after " << r.points.size() << " grid points; nothing written\n";
     return ofbtune::kExitInterrupted;
   }
+  // --simulate: every grid point's best split, on the scenario's plant at tau = phi1 (constant).
+  std::vector<char> stable;
+  ofbtune::EmpiricalMarginOptions simulate_options;
+  if (a.simulate) {
+    Require(!a.scenario_file.empty(), "--simulate needs --scenario (the plant, trajectory and run to simulate)");
+    const ofbtune::Scenario base = ofbtune::LoadScenarioFile(a.scenario_file);
+    std::vector<ofbtune::Gains> gains;
+    for (const auto& p : r.points) {
+      ofbtune::Gains g = base.gains;
+      g.alpha = p.alpha, g.k1 = p.k1, g.k2 = p.k2, g.k3 = p.k3, g.omega = p.omega, g.psi = p.psi;
+      gains.push_back(g);
+    }
+    std::fprintf(stderr, "region: simulating %zu grid points (%g x %g s each), Ctrl-C stops\n", gains.size(),
+                 simulate_options.duration_factor, base.duration_s);
+    stable = ofbtune::SimulatedStable(base, gains, options.phi1_s, simulate_options, &ofbtune::InterruptFlag());
+    if (stable.empty()) {
+      std::cerr << "ofbverify region: interrupted while simulating; nothing written\n";
+      return ofbtune::kExitInterrupted;
+    }
+  }
+  int stable_count = 0, certified_unstable = 0;
+  for (size_t i = 0; i < stable.size(); ++i) {
+    stable_count += stable[i];
+    certified_unstable += r.points[i].certified && !stable[i];
+  }
   if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());
   const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
                             " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);
   if (!a.plot_file.empty())
-    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, title, temp); });
+    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, title, temp, stable); });
   outputs.Commit();
 
   if (a.json) {
     nlohmann::json points = nlohmann::json::array();
-    for (const auto& p : r.points) points.push_back(PointJson(p));
+    for (size_t i = 0; i < r.points.size(); ++i) {
+      points.push_back(PointJson(r.points[i]));
+      if (!stable.empty()) points.back()["stable_in_simulation"] = static_cast<bool>(stable[i]);
+    }
     nlohmann::json j = {{"delay_max_ms", a.delay_max_ms},
                         {"delay_rate_max", a.delay_rate_max},
                         {"alpha", {{"lo", options.alpha.lo}, {"hi", options.alpha.hi}, {"n", options.alpha.n}}},
@@ -99,13 +136,23 @@ int RunRegion(const RegionArgs& a) {
                         {"point_count", r.points.size()},
                         {"best", PointJson(r.best)},
                         {"points", points}};
+    if (a.simulate) {
+      j["simulated"] = {{"rule", "constant delay tau_c = tau_p = phi1, a run of duration_factor x duration_s completes"},
+                        {"duration_factor", simulate_options.duration_factor},
+                        {"stable_count", stable_count},
+                        {"certified_but_diverged", certified_unstable}};
+    }
     if (!a.csv_file.empty()) j["csv"] = a.csv_file;
     if (!a.plot_file.empty()) j["plot"] = a.plot_file;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << title << "\n  " << r.BriefReport() << "\n"
               << "  split: k3 = " << FormatNumber(options.k3_fraction) << " k, k1 : k2 chosen for the best margin\n";
-    if (r.alpha_n <= 100 && r.k_n <= 100) PrintMap(r, std::cout);
+    if (a.simulate)
+      std::cout << "  simulated: " << stable_count << " of " << r.points.size() << " points stable at tau = phi1 = "
+                << FormatNumber(a.delay_max_ms) << " ms (constant) over " << FormatNumber(simulate_options.duration_factor)
+                << " x duration_s; " << certified_unstable << " certified point(s) diverged\n";
+    if (r.alpha_n <= 100 && r.k_n <= 100) PrintMap(r, stable, std::cout);
     if (!a.csv_file.empty()) std::cout << "  wrote " << a.csv_file << "\n";
     if (!a.plot_file.empty()) std::cout << "  wrote " << a.plot_file << "\n";
   }

@@ -16,7 +16,8 @@ namespace {
 double SymLog(double m) { return std::copysign(std::log10(1.0 + std::abs(m)), m); }
 }  // namespace
 
-std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::string& title) {
+std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::string& title,
+                             const std::vector<char>& stable) {
   std::ostringstream s;
   s.precision(10);
   s << "$grid << EOD\n";
@@ -32,6 +33,14 @@ std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::str
     if (p.certified) s << p.alpha << " " << p.k << "\n";
   if (region.certified_count == 0) s << "NaN NaN\n";
   s << "EOD\n";
+  if (!stable.empty()) {
+    s << "$stable << EOD\n";
+    bool any = false;
+    for (size_t i = 0; i < region.points.size() && i < stable.size(); ++i)
+      if (stable[i]) s << region.points[i].alpha << " " << region.points[i].k << "\n", any = true;
+    if (!any) s << "NaN NaN\n";
+    s << "EOD\n";
+  }
   // Contour levels in margin units: fractions of the best margin inside the certifiable part,
   // and -0.1, -0.3, -1, -3, ... down to the worst margin on the grid outside it.
   double worst = 0.0;
@@ -68,15 +77,19 @@ std::string RegionPlotScript(const ofbtune::RegionResult& region, const std::str
     << "plot $grid using 1:2:3 with image notitle, "
        "$levels using 1:2 with lines lc rgb '#404040' lw 1 title 'margin contours at " << label_list << "', "
        "$certified using 1:2 with points pt 7 ps 0.4 lc rgb '#00441b' title 'certifiable (margin > 0)', "
-       "$zero using 1:2 with lines lc rgb '#d7301f' lw 3 title 'margin = 0'\n";
+       "$zero using 1:2 with lines lc rgb '#d7301f' lw 3 title 'margin = 0'";
+  if (!stable.empty())
+    s << ", $stable using 1:2 with points pt 6 ps 0.9 lc rgb '#2166ac' title 'stable in simulation at tau = phi1'";
+  s << "\n";
   return s.str();
 }
 
-void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& title, const std::string& png) {
+void WriteRegionPlot(const ofbtune::RegionResult& region, const std::string& title, const std::string& png,
+                     const std::vector<char>& stable) {
   ofbtune::Require(region.alpha_n >= 2 && region.k_n >= 2,
                    "--plot needs a grid of at least 2 x 2 points (got " + std::to_string(region.alpha_n) + " x " +
                        std::to_string(region.k_n) + ")");
-  ofbtune::RenderGnuplot(RegionPlotScript(region, title), png);
+  ofbtune::RenderGnuplot(RegionPlotScript(region, title, stable), png);
 }
 
 }  // namespace ofbverify

@@ -165,3 +165,19 @@ TEST_CASE("ofbverify margin --simulate: the empirical margins next to the certif
   CHECK(missing.status == 2);
   CHECK_THAT(missing.err, Catch::Contains("--scenario"));
 }
+
+TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, needs --scenario") {
+  const CommandResult r = Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:3 --k 20:600:2 "
+                                           "--scenario " + ShortRow2() + " --simulate --json");
+  INFO(r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["points"].size() == 6);
+  int stable = 0;
+  for (const auto& p : j["points"]) stable += p["stable_in_simulation"].get<bool>();
+  REQUIRE(j["simulated"]["stable_count"] == stable);
+  const CommandResult table = Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:3 --k "
+                                               "20:600:2 --scenario " + ShortRow2() + " --simulate");
+  CHECK_THAT(table.out, Catch::Contains("stable in simulation"));
+  CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
+}

@@ -134,4 +134,27 @@ std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& base, const
   return out;
 }
 
+std::vector<char> SimulatedStable(const Scenario& base, const std::vector<Gains>& gains, double phi1_s,
+                                  const EmpiricalMarginOptions& options, const std::atomic<bool>* cancel) {
+  options.Validate();
+  std::vector<Scenario> runs;
+  runs.reserve(gains.size());
+  for (const Gains& g : gains) {
+    Scenario s = base;
+    s.gains = g;
+    s.delay_controller = s.delay_plant = DelayProfile::Constant(phi1_s);
+    s.duration_s *= options.duration_factor;
+    runs.push_back(std::move(s));
+  }
+  SimulationOptions run_options;
+  run_options.cancel = cancel;
+  const std::vector<SimulationSummary> results = SimulateBatch(runs, options.threads, run_options);
+  std::vector<char> stable;
+  for (const auto& r : results) {
+    if (r.status == SimulationStatus::kInterrupted) return {};
+    stable.push_back(r.status == SimulationStatus::kCompleted);
+  }
+  return stable;
+}
+
 }  // namespace ofbtune

@@ -3,6 +3,7 @@
 // and magnitude mismatch (paper Table II), that a loop survives in a long run, found by bracketing
 // and bisection with simulations. Next to the certified delay margin of (21) they show how far
 // the theorem is from the truth.
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,5 +45,12 @@ struct EmpiricalMargin {
 /// bisection finds one loss of stability; if stability is not monotone in the parameter, a
 /// smaller unstable value can exist (a falsification searches for it).
 std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& scenario, const EmpiricalMarginOptions& options);
+
+/// For each gain set, true if `base` with those gains survives the long-run rule at the worst
+/// corner of a delay box that simulation can hold: the constant delay tau_c = tau_p = phi1_s (a
+/// rate |tau_dot| = phi2 > 0 cannot be held for ever inside the band). The runs go through
+/// SimulateBatch on `threads` threads; `cancel` stops them (then the result is empty).
+std::vector<char> SimulatedStable(const Scenario& base, const std::vector<Gains>& gains, double phi1_s,
+                                  const EmpiricalMarginOptions& options, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace ofbtune
