@@ -3,6 +3,7 @@
 # Table I row, the tuned uncertified and certified gains of ./bench/tune_tables.sh (its OUTDIR,
 # default out/tune-tables) falsified for divergence over mismatch envelopes of 30 % and 50 %
 # (--offset F --magnitude F), default budget and seed; then the certified vs the simulated margins.
+# TABLES_ONLY=1 prints the tables from the JSON files of an earlier run.
 # Run from the repository root after the build: ./bench/falsify_tables.sh [GAINSDIR] [OUTDIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,6 +12,7 @@ GAINS=${1:-out/tune-tables}
 OUT=${2:-out/falsify-tables}
 mkdir -p "$OUT"
 for row in 1 2 3 4; do
+  [ -n "${TABLES_ONLY:-}" ] && break  # TABLES_ONLY=1: only the tables, from the JSON files already in OUTDIR
   for mode in uncertified certified; do
     g="$GAINS/row$row-$mode.json"
     [ -f "$g" ] || continue
@@ -52,6 +54,8 @@ for row in (1, 2, 3, 4):
         if j is None: continue
         m = {x["name"]: x for x in j["simulated"]["margins"]}
         cert = f"{j['phi1_star_ms']:.3f}" if j["certifiable"] else "none"
-        pct = lambda x: f"{100*x['stable_up_to']:.1f}" + ("" if x["diverges_at"] is not None else "+")
-        print(f"| {row} | {mode} | {cert} | {m['constant delay']['stable_up_to']:.2f} | −{pct(m['plant offset -'])} … +{pct(m['plant offset +'])} | −{pct(m['plant magnitude -'])} … +{pct(m['plant magnitude +'])} |")
+        pct = lambda x: f"{100*x['stable_up_to']:.1f}" + ("" if x["diverges_at"] is not None else "*")
+        c = m['constant delay']
+        const = f"{c['stable_up_to']:.2f}" if c["diverges_at"] is not None else f"≥ {c['stable_up_to']:.0f} (cap)"
+        print(f"| {row} | {mode} | {cert} | {const} | −{pct(m['plant offset -'])} … +{pct(m['plant offset +'])} | −{pct(m['plant magnitude -'])} … +{pct(m['plant magnitude +'])} |")
 PY
