@@ -18,6 +18,12 @@ struct TuneArguments {
   std::string output, toml_path, history_path, plot_path;  ///< -o, --toml, --history, --plot
   bool json = false;   ///< --json
   bool quiet = false;  ///< -q, --quiet
+  /// --falsify: after the search, falsify the tuned gains (divergence, over the first base
+  /// scenario's delay range and the widest mismatch fractions of the set); if broken, add the
+  /// worst case to the base scenarios and search again, up to falsify_rounds rounds.
+  bool falsify = false;
+  int falsify_rounds = 3;         ///< --falsify-rounds: falsifications at most (so rounds - 1 re-tunes), >= 1
+  int falsify_evaluations = 100;  ///< --falsify-evaluations: budget of each falsification, >= 1
 };
 
 /// Parses `tune`'s arguments (argv[0] is "tune") into *args and validates the options. Returns

@@ -19,6 +19,8 @@
 
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
+#include "ofbtune/falsification/problem.h"
+#include "ofbtune/nlopt/falsifier.h"
 #include "ofbtune_cli/gnuplot.h"
 #include "ofbtune_cli/interrupt.h"
 #include "ofbtune/ipopt/certifier.h"
@@ -103,6 +105,78 @@ std::filesystem::path CanonicalPath(const std::string& path, const std::string& 
   }
 }
 
+// One round of --falsify: the gains falsified, and what the falsifier found.
+struct FalsifyRound {
+  Gains gains;
+  SearchReport report;
+  bool retuned = false;  ///< the worst case was added to the scenarios and the gains tuned again
+};
+
+// --falsify: falsify the tuned gains for divergence over the first base scenario's delay range and
+// the set's widest mismatch fractions (FalsificationProblem defaults otherwise); while broken,
+// add the worst case (its tau_c and tau_p tables) to the base scenarios and search again, at most
+// args.falsify_rounds times; the last round checks the gains that are exported.
+TuningSummary FalsifyAndRetune(const TuneArguments& args, std::vector<Scenario> base, TuningSummary summary,
+                               const std::function<TuningSummary(const TuningProblem&)>& search,
+                               std::vector<FalsifyRound>* rounds) {
+  const TuningOptions& o = args.options;
+  FalsificationOptions fo;
+  fo.evaluations = args.falsify_evaluations;
+  fo.seed = o.seed;
+  fo.threads = o.threads;
+  for (double f : o.offset_variants) fo.offset_fraction = std::max(fo.offset_fraction, std::min(f, 0.99));
+  for (double f : o.magnitude_variants) fo.magnitude_fraction = std::max(fo.magnitude_fraction, std::min(std::abs(f), 0.99));
+  for (int round = 0; summary.exportable() && !Interrupted(); ++round) {
+    Scenario target = base.front();
+    target.gains = summary.gains;
+    if (o.duration_s) target.duration_s = *o.duration_s;
+    const FalsificationProblem falsification(target, fo);
+    SearchCallbacks callbacks;
+    callbacks.cancel = &InterruptFlag();
+    if (!args.quiet) std::fprintf(stderr, "tune: falsify round %d: %s\n", round + 1, falsification.spec().Describe().c_str());
+    rounds->push_back({summary.gains, Falsify(falsification, callbacks)});
+    if (!rounds->back().report.falsified || round + 1 > args.falsify_rounds - 1) break;
+    Scenario worst = falsification.ScenarioAt(rounds->back().report.worst.signals);
+    worst.gains = base.front().gains;  // the search starts where the first one did
+    worst.name = base.front().name + " [falsify round " + std::to_string(round + 1) + "]";
+    base.push_back(worst);
+    rounds->back().retuned = true;
+    summary = search(TuningProblem(base, o));
+  }
+  return summary;
+}
+
+nlohmann::json RoundsJson(const std::vector<FalsifyRound>& rounds) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& r : rounds)
+    j.push_back({{"alpha", r.gains.alpha},
+                 {"k", r.gains.k()},
+                 {"falsified", r.report.falsified},
+                 {"simulations", r.report.simulations},
+                 {"wall_time_s", r.report.wall_time_s},
+                 {"diverged_at_s", r.report.worst.run.diverged_at_s ? nlohmann::json(*r.report.worst.run.diverged_at_s)
+                                                                    : nlohmann::json()},
+                 {"worst_robustness", r.report.worst.robustness.robustness},
+                 {"retuned", r.retuned}});
+  return j;
+}
+
+std::string RoundsReport(const std::vector<FalsifyRound>& rounds) {
+  std::ostringstream s;
+  s << "falsification rounds (divergence, ofbverify falsify's NLopt search):\n";
+  for (size_t i = 0; i < rounds.size(); ++i) {
+    const FalsifyRound& r = rounds[i];
+    s << "  round " << i + 1 << ": alpha " << FormatNumber(r.gains.alpha) << ", k " << FormatNumber(r.gains.k()) << ": "
+      << (r.report.falsified ? "FALSIFIED in " : "not falsified within ") << r.report.simulations << " simulations";
+    if (r.report.falsified && r.report.worst.run.diverged_at_s)
+      s << " (diverged at " << FormatNumber(*r.report.worst.run.diverged_at_s) << " s)";
+    s << (r.retuned ? "; worst case added, tuned again" : "") << "\n";
+  }
+  if (!rounds.empty() && rounds.back().report.falsified)
+    s << "  WARNING: the exported gains are still broken by the last falsification\n";
+  return s.str();
+}
+
 }  // namespace
 
 int RunTune(int argc, char** argv) {
@@ -119,7 +193,7 @@ int RunTune(int argc, char** argv) {
   std::vector<Scenario> files_read;
   for (const auto& f : files) files_read.push_back(LoadScenarioFile(f));
   const std::vector<Scenario> base = TuningBaseScenarios(std::move(files_read), delay_spec);
-  TuningProblem problem(base, o);
+  const TuningProblem problem(base, o);
 
   // One file per output, and none of them an input (a scenario file would be overwritten). The
   // outputs are written together at the end, all or none.
@@ -138,36 +212,42 @@ int RunTune(int argc, char** argv) {
   if (!plot_path.empty())
     Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
 
-  // ---- The search. ----
-  Progress progress(quiet, o.max_time_s);
-  progress.Note(std::to_string(problem.scenarios().size()) + " scenario(s), " + std::to_string(problem.dimension()) +
-                "-dimensional search, budget " + std::to_string(o.max_evaluations) + " evaluations" +
-                (o.certify ? ", certified mode" : ""));
-  // Decided before the search and said in its first lines (even with -q: it is not progress).
-  if (!problem.step_note().empty()) std::fprintf(stderr, "tune: note: %s\n", problem.step_note().c_str());
-  TuningCallbacks callbacks;
-  callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
-  callbacks.should_stop = [] { return Interrupted(); };
-  callbacks.cancel_runs = &InterruptFlag();
-  callbacks.on_final_stage = [&](const std::string& what) { progress.Note(what); };
-  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
-  TuningSummary summary;
-  try {
-    summary = Tune(problem, callbacks);
-  } catch (...) {
+  // ---- The search (again after each successful falsification with --falsify). ----
+  auto search = [&](const TuningProblem& problem) {
+    Progress progress(quiet, o.max_time_s);
+    progress.Note(std::to_string(problem.scenarios().size()) + " scenario(s), " + std::to_string(problem.dimension()) +
+                  "-dimensional search, budget " + std::to_string(o.max_evaluations) + " evaluations" +
+                  (o.certify ? ", certified mode" : ""));
+    // Decided before the search and said in its first lines (even with -q: it is not progress).
+    if (!problem.step_note().empty()) std::fprintf(stderr, "tune: note: %s\n", problem.step_note().c_str());
+    TuningCallbacks callbacks;
+    callbacks.on_evaluation = [&](const EvaluationRecord& r, const TuningSummary& s) { progress.Update(r, s); };
+    callbacks.should_stop = [] { return Interrupted(); };
+    callbacks.cancel_runs = &InterruptFlag();
+    callbacks.on_final_stage = [&](const std::string& what) { progress.Note(what); };
+    callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
+    TuningSummary summary;
+    try {
+      summary = Tune(problem, callbacks);
+    } catch (...) {
+      progress.Finish();
+      throw;
+    }
     progress.Finish();
-    throw;
-  }
-  progress.Finish();
-  if (Interrupted() && !summary.interrupted && summary.found &&
-      (summary.termination == TuningTermination::kConverged || summary.termination == TuningTermination::kMaxEvaluations ||
-       summary.termination == TuningTermination::kMaxTime)) {
-    // Ctrl-C after the search, during the final re-simulation: that finished, so the result is
-    // complete; it is reported and written like any interrupted run.
-    summary.interrupted = true;
-    summary.termination = TuningTermination::kInterrupted;
-    summary.message = "interrupted during the final re-simulation (the search had finished: " + summary.message + ")";
-  }
+    if (Interrupted() && !summary.interrupted && summary.found &&
+        (summary.termination == TuningTermination::kConverged || summary.termination == TuningTermination::kMaxEvaluations ||
+         summary.termination == TuningTermination::kMaxTime)) {
+      // Ctrl-C after the search, during the final re-simulation: that finished, so the result is
+      // complete; it is reported and written like any interrupted run.
+      summary.interrupted = true;
+      summary.termination = TuningTermination::kInterrupted;
+      summary.message = "interrupted during the final re-simulation (the search had finished: " + summary.message + ")";
+    }
+    return summary;
+  };
+  TuningSummary summary = search(problem);
+  std::vector<FalsifyRound> rounds;
+  if (args.falsify) summary = FalsifyAndRetune(args, base, std::move(summary), search, &rounds);
 
   // ---- Outputs (all or none). ----
   if (summary.exportable()) {
@@ -180,9 +260,12 @@ int RunTune(int argc, char** argv) {
   outputs.Commit();
 
   if (json) {
-    std::cout << summary.ToJson().dump(2) << "\n";
+    nlohmann::json j = summary.ToJson();
+    if (args.falsify) j["falsify_rounds"] = RoundsJson(rounds);
+    std::cout << j.dump(2) << "\n";
   } else {
     std::cout << summary.FullReport();
+    if (args.falsify) std::cout << RoundsReport(rounds);
     if (summary.exportable() && !output.empty()) std::cout << "gains written to " << output << "\n";
   }
   if (summary.termination == TuningTermination::kFailure) {

@@ -181,3 +181,31 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
   CHECK_THAT(table.out, Catch::Contains("stable in simulation"));
   CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
 }
+
+TEST_CASE("ofbtune tune --falsify: the rounds are reported; bad values exit 2") {
+  const std::string scenario = ShortRow2();
+  const CommandResult r = Run("ofbtune", "tune " + scenario + " --mismatch 0.3 --evaluations 12 --falsify "
+                                         "--falsify-evaluations 8 --falsify-rounds 2 --threads 2 -q --json");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.contains("falsify_rounds"));
+  const auto& rounds = j["falsify_rounds"];
+  REQUIRE(rounds.size() >= 1);
+  REQUIRE(rounds.size() <= 2);
+  for (size_t i = 0; i < rounds.size(); ++i) {
+    REQUIRE(rounds[i]["simulations"].get<int>() <= 8);
+    // A round re-tunes exactly when it falsified and a further round was allowed.
+    REQUIRE(rounds[i]["retuned"].get<bool>() == (rounds[i]["falsified"].get<bool>() && i + 1 < 2));
+  }
+  const CommandResult table = Run("ofbtune", "tune " + scenario + " --mismatch 0.3 --evaluations 12 --falsify "
+                                             "--falsify-evaluations 8 --threads 2 -q");
+  CHECK_THAT(table.out, Catch::Contains("falsification rounds"));
+  for (const char* flags : {"--falsify --falsify-rounds 0", "--falsify --falsify-evaluations 0",
+                            "--falsify --delay-set curve"}) {
+    const CommandResult bad = Run("ofbtune", "tune " + scenario + " --evaluations 4 -q " + flags);
+    INFO(flags << "\n" << bad.err);
+    CHECK(bad.status == 2);
+    CHECK_THAT(bad.err, Catch::Contains("--falsify"));
+  }
+}
