@@ -17,6 +17,7 @@ void RegisterModel(py::module_& m);        // Gains, Scenario, load_scenario, ga
 void RegisterSimulation(py::module_& m);   // simulate, simulate_batch, SimulationResult
 void RegisterCertificate(py::module_& m);  // certify, delay_margin, region
 void RegisterTuning(py::module_& m);       // tune, TuneResult
+void RegisterFalsification(py::module_& m);  // falsify
 
 /// JSON -> Python (dict, list, str, int, float, bool, None).
 py::object ToPython(const nlohmann::json& json);

@@ -98,4 +98,5 @@ PYBIND11_MODULE(ofbtune, m) {
   RegisterSimulation(m);
   RegisterCertificate(m);
   RegisterTuning(m);
+  RegisterFalsification(m);
 }

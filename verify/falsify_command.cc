@@ -8,12 +8,12 @@
 #include "commands.h"
 #include "ofbtune/error.h"
 #include "ofbtune/falsification/problem.h"
+#include "ofbtune/falsification/report_json.h"
 #include "ofbtune/io/files.h"
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/io/scenario_rewrite.h"
 #include "ofbtune/model/gains.h"
 #include "ofbtune/nlopt/falsifier.h"
-#include "ofbtune/simulation/summary_json.h"
 #include "ofbtune_cli/exit_status.h"
 #include "ofbtune_cli/gnuplot.h"
 #include "ofbtune_cli/interrupt.h"
@@ -58,39 +58,6 @@ ofbtune::FalsificationOptions OptionsFrom(const FalsifyArgs& a) {
   o.restarts = a.restarts;
   o.maximize = a.maximize;
   return o;
-}
-
-nlohmann::json SignalJson(const ofbtune::DelaySignals& s) {
-  nlohmann::json j = {{"controller", s.controller.Describe()}, {"plant", s.plant.Describe()}};
-  if (!s.knot_times_s.empty()) {
-    std::vector<double> c, p;
-    for (double v : s.controller_s) c.push_back(v * 1e3);
-    for (double v : s.plant_s) p.push_back(v * 1e3);
-    j["knot_times_s"] = s.knot_times_s;
-    j["controller_ms"] = c;
-    j["plant_ms"] = p;
-  }
-  return j;
-}
-
-nlohmann::json CaseJson(const FalsificationCase& c) {
-  return {{"robustness", JsonNumber(c.robustness.robustness)},
-          {"violated", c.robustness.violated},
-          {"diverged", c.robustness.diverged},
-          {"value", JsonNumber(c.robustness.value)},
-          {"peak_tracking_deg", c.run.diverged ? nlohmann::json() : nlohmann::json(c.run.peak_tracking_deg)},
-          {"figures", ofbtune::SimulationSummaryJson(c.run)},
-          {"signal", SignalJson(c.signals)}};
-}
-
-nlohmann::json SearchJson(const SearchReport& r) {
-  return {{"method", r.method},
-          {"falsified", r.falsified},
-          {"simulations", r.simulations},
-          {"invalid_runs", r.invalid_runs},
-          {"wall_time_s", r.wall_time_s},
-          {"interrupted", r.interrupted},
-          {"worst_robustness", r.have_worst ? JsonNumber(r.worst.robustness.robustness) : nlohmann::json()}};
 }
 
 std::string Short(double x) {
@@ -225,12 +192,8 @@ int RunFalsify(const FalsifyArgs& a) {
     std::cerr << "ofbverify falsify: interrupted before the first simulation completed; nothing written\n";
     return ofbtune::kExitInterrupted;
   }
-  // The worst case: a violation beats none; then the larger robustness; ties go to the optimiser.
-  const bool random_worse = !optimiser.have_worst || (random.have_worst && ((random.falsified && !optimiser.falsified) ||
-                             (random.falsified == optimiser.falsified &&
-                              ofbtune::Worse(random.worst.robustness, optimiser.worst.robustness))));
-  const SearchReport& winner = random_worse ? random : optimiser;
-  const std::string found_by = random_worse ? "the random baseline" : "NLopt";
+  std::string found_by;
+  const SearchReport& winner = ofbtune::WorstSearch(optimiser, random, &found_by);
 
   // The worst case as a scenario file, re-read and re-simulated: the figures reported are those
   // of the file, which `ofbtune simulate` reproduces.
@@ -257,34 +220,9 @@ int RunFalsify(const FalsifyArgs& a) {
   outputs.Commit();
 
   if (a.json) {
-    const auto& o = problem.options();
-    const auto& spec = problem.spec();
-    nlohmann::json j = {
-        {"verdict", falsified ? "falsified" : "not falsified"},
-        {"falsified", falsified},
-        {"found_by", falsified ? nlohmann::json(found_by) : nlohmann::json()},
-        {"requirement", {{"kind", ofbtune::ToString(o.requirement.kind)},
-                         {"threshold", o.requirement.threshold},
-                         {"unit", o.requirement.Unit()},
-                         {"settling_s", o.requirement.settling_s},
-                         {"description", o.requirement.Describe()}}},
-        {"admissible_set", {{"source", problem.spec_source()},
-                            {"delay_min_ms", spec.min_s * 1e3},
-                            {"delay_max_ms", spec.max_s * 1e3},
-                            {"delay_rate_max", spec.max_rate},
-                            {"mismatch_min_ms", spec.mismatch_min_s() * 1e3},
-                            {"mismatch_max_ms", spec.mismatch_s * 1e3},
-                            {"mismatch_rate_max", spec.mismatch_rate},
-                            {"control_points", spec.control_points},
-                            {"interpolation", ofbtune::ToString(spec.interpolation)},
-                            {"rate_bounds_applied", spec.interpolation == ofbtune::Interpolation::kLinear}}},
-        {"budget", o.evaluations},
-        {"seed", o.seed},
-        {"searches", {SearchJson(optimiser), SearchJson(random)}},
-        {"nominal", CaseJson(nominal)},
-        {"worst", CaseJson(worst)},
-        {"scenario_file", a.write_scenario.empty() ? nlohmann::json() : nlohmann::json(a.write_scenario)},
-        {"gains_file", a.gains_file}};
+    nlohmann::json j = ofbtune::FalsificationJson(problem, nominal, optimiser, random, worst, found_by);
+    j["scenario_file"] = a.write_scenario.empty() ? nlohmann::json() : nlohmann::json(a.write_scenario);
+    j["gains_file"] = a.gains_file;
     std::cout << j.dump(2) << "\n";
   } else {
     PrintTable(problem, a, nominal, optimiser, random, worst, found_by);

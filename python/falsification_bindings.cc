@@ -1,0 +1,66 @@
+// falsify (the search of `ofbverify falsify`: the NLopt search and the uniform random baseline,
+// the same budget and seed; returns the dict of `ofbverify falsify --json`). Runs without the GIL.
+#include <pybind11/stl.h>
+
+#include <optional>
+
+#include "bindings.h"
+#include "ofbtune/error.h"
+#include "ofbtune/falsification/problem.h"
+#include "ofbtune/falsification/report_json.h"
+#include "ofbtune/nlopt/falsifier.h"
+
+namespace ofbtune::python {
+namespace {
+
+py::object Falsify(const py::object& gains, const py::object& scenario, const std::string& requirement,
+                   std::optional<double> threshold, double settling_s, double offset, double magnitude,
+                   double mismatch_s, int control_points, const std::string& interpolation, int evaluations,
+                   long long seed, int threads, int restarts, bool maximize) {
+  Scenario base = ScenarioArgument(scenario, "falsify(scenario)");
+  base.gains = GainsArgument(gains, "falsify(gains)");
+  FalsificationOptions o;
+  o.requirement.kind = ParseRequirementKind(requirement, "falsify(requirement)");
+  if (o.requirement.kind != RequirementKind::kDivergence) {
+    Require(threshold.has_value(), "falsify: requirement='" + requirement + "' needs threshold=");
+    o.requirement.threshold = *threshold;
+    o.requirement.settling_s = settling_s;
+  }
+  Require(seed >= 0, "falsify: seed = " + std::to_string(seed) + " must be >= 0");
+  o.offset_fraction = offset;
+  o.magnitude_fraction = magnitude;
+  o.mismatch_s = mismatch_s;
+  o.control_points = control_points;
+  o.interpolation = ParseInterpolation(interpolation, "falsify(interpolation)");
+  o.evaluations = evaluations;
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.threads = threads;
+  o.restarts = restarts;
+  o.maximize = maximize;
+  const FalsificationProblem problem(base, o);
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    const FalsificationCase nominal = problem.Nominal();
+    const SearchReport optimiser = ofbtune::Falsify(problem);
+    const SearchReport random = RandomSearch(problem);
+    std::string found_by;
+    const SearchReport& winner = WorstSearch(optimiser, random, &found_by);
+    j = FalsificationJson(problem, nominal, optimiser, random, winner.worst, found_by);
+  }
+  return ToPython(j);
+}
+
+}  // namespace
+
+void RegisterFalsification(py::module_& m) {
+  m.def("falsify", &Falsify, py::arg("gains"), py::arg("scenario"), py::kw_only(),
+        py::arg("requirement") = "divergence", py::arg("threshold") = py::none(), py::arg("settling_s") = 0.0,
+        py::arg("offset") = 0.0, py::arg("magnitude") = 0.0, py::arg("mismatch_s") = 0.0,
+        py::arg("control_points") = 6, py::arg("interpolation") = "linear", py::arg("evaluations") = 300,
+        py::arg("seed") = 1, py::arg("threads") = 0, py::arg("restarts") = 4, py::arg("maximize") = false,
+        "Searches the admissible delay signals for one that breaks the requirement, as `ofbverify falsify` does "
+        "(its flags by keyword, SI units: mismatch_s in seconds); returns the dict of its --json.");
+}
+
+}  // namespace ofbtune::python

@@ -1,0 +1,25 @@
+"""ofbtune.falsify: the dict of `ofbverify falsify --json`, with the same verdicts and budgets."""
+import pytest
+
+import ofbtune
+
+FAST = {"alpha": 60, "k1": 300, "k2": 40, "k3": 10, "omega": 0.1,
+        "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3}
+
+
+def test_falsify_impossible_and_unviolatable(short_row2):
+    r = ofbtune.falsify(FAST, short_row2, requirement="rms-tracking", threshold=0.0, evaluations=5,
+                        restarts=1, threads=1)
+    assert r["falsified"] and [s["simulations"] for s in r["searches"]] == [1, 1]
+    r = ofbtune.falsify(FAST, short_row2, requirement="peak-torque", threshold=1e12, evaluations=4,
+                        restarts=1, threads=1)
+    assert r["verdict"] == "not falsified"
+    assert [s["simulations"] for s in r["searches"]] == [4, 4]
+    assert r["worst"]["robustness"] < 0
+
+
+def test_falsify_bad_input(short_row2):
+    with pytest.raises(ValueError, match="threshold"):
+        ofbtune.falsify(FAST, short_row2, requirement="rms-tracking")
+    with pytest.raises(ValueError, match="--evaluations"):
+        ofbtune.falsify(FAST, short_row2, evaluations=0)
