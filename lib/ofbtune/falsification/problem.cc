@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <thread>
 
@@ -169,7 +170,8 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
   report.interrupted = callbacks.cancel && callbacks.cancel->load();
   report.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (callbacks.progress)
-    callbacks.progress(report.method, report.simulations, o.evaluations, report.worst.robustness.robustness);
+    callbacks.progress(report.method, report.simulations, o.evaluations,
+                       report.have_worst ? report.worst.robustness.robustness : -std::numeric_limits<double>::infinity());
   return report;
 }
 

@@ -186,7 +186,7 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
   report.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (callbacks.progress)
     callbacks.progress("nlopt", report.simulations, o.evaluations,
-                       report.have_worst ? report.worst.robustness.robustness : 0.0);
+                       report.have_worst ? report.worst.robustness.robustness : -std::numeric_limits<double>::infinity());
   return report;
 }
 
