@@ -117,8 +117,12 @@ int RunRegion(const RegionArgs& a) {
   if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());
   const std::string title = "Certified region of Theorem 1, (21): tau <= " + FormatNumber(a.delay_max_ms) +
                             " ms, |tau_dot| <= " + FormatNumber(a.delay_rate_max);
+  // (The key may have no room for one more title: the title says what the rings are.)
+  const std::string plot_title = a.simulate ? title + "\\nblue rings: stable in simulation at tau = phi1 (constant), " +
+                                                  FormatNumber(simulate_options.duration_factor) + " x duration_s"
+                                            : title;
   if (!a.plot_file.empty())
-    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, title, temp, stable); });
+    outputs.StageWith(a.plot_file, [&](const std::string& temp) { WriteRegionPlot(r, plot_title, temp, stable); });
   outputs.Commit();
 
   if (a.json) {
