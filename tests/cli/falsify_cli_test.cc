@@ -70,7 +70,7 @@ TEST_CASE("ofbverify falsify: falsified exits 1, the worst case re-simulates to 
   }
 }
 
-TEST_CASE("ofbverify falsify: not falsified exits 0; the re-simulated worst case has the reported figures") {
+TEST_CASE("ofbverify falsify: not falsified exits 0, the re-simulated worst case has the reported figures") {
   const std::string worst = ScratchPath("safe-worst.toml");
   const CommandResult r =
       Run("ofbverify", "falsify " + FastGains() + " --scenario " + ShortRow2() +
@@ -182,7 +182,7 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
   CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
 }
 
-TEST_CASE("ofbtune tune --falsify: the rounds are reported; bad values exit 2") {
+TEST_CASE("ofbtune tune --falsify: the rounds are reported, bad values exit 2") {
   const std::string scenario = ShortRow2();
   const CommandResult r = Run("ofbtune", "tune " + scenario + " --mismatch 0.3 --evaluations 12 --falsify "
                                          "--falsify-evaluations 8 --falsify-rounds 2 --threads 2 -q --json");

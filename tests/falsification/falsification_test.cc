@@ -141,7 +141,7 @@ TEST_CASE("falsification options: each bad value is an InputError naming the fla
   REQUIRE_THROWS_WITH(ParseInterpolation("cubic", "--interpolation"), Catch::Contains("linear, constant"));
 }
 
-TEST_CASE("falsification: a requirement that cannot be violated is never falsified; both searches spend the budget") {
+TEST_CASE("falsification: a requirement that cannot be violated is never falsified, both searches spend the budget") {
   FalsificationOptions o = Small(12);
   o.requirement.kind = RequirementKind::kPeakTorque;
   o.requirement.threshold = 1e12;
