@@ -6,6 +6,7 @@
 #include "ofbtune/version.h"
 #include "ofbtune_cli/exit_status.h"
 #include "simulate_command.h"
+#include "sweep_command.h"
 #if __has_include("tune_command.h")
 #include "tune_command.h"
 #define OFBTUNE_HAS_TUNE 1
@@ -18,6 +19,7 @@ void Usage(std::ostream& out) {
          "commands:\n"
          "  simulate   simulate scenario files and print RMS tracking / estimation / torque\n"
          "  tune       search gains for a delay spec with NLopt (robust, optionally certified)\n"
+         "  sweep      run a campaign (simulate / certify / tune over a grid or samples of scenario keys)\n"
          "  version    print the version\n\n"
          "exit status: 0 ok, 1 a run diverged / nothing certifiable, 2 bad input, 3 Ipopt did not confirm,\n"
          "4 optimiser failure, 70 internal error, 130 interrupted (see each command's --help)\n";
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
   // Exit statuses: README "Exit status" (2 bad input, 70 internal error, per command otherwise).
   return ofbtune::RunGuarded("ofbtune " + command, [&]() -> int {
     if (command == "simulate") return ofbtune::RunSimulate(argc - 1, argv + 1);
+    if (command == "sweep") return ofbtune::RunSweep(argc - 1, argv + 1);
 #ifdef OFBTUNE_HAS_TUNE
     if (command == "tune") return ofbtune::RunTune(argc - 1, argv + 1);
 #endif

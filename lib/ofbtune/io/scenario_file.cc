@@ -5,6 +5,7 @@
 #include <set>
 #include <toml++/toml.h>
 
+#include "ofbtune/io/detail/table_reader.h"
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
@@ -12,109 +13,8 @@
 namespace ofbtune {
 namespace {
 
-// Reads the keys of one TOML table, checking types, and reports any key it was not asked for.
-class TableReader {
- public:
-  TableReader(const toml::table* table, std::string source, std::string name)
-      : table_(table), source_(std::move(source)), name_(std::move(name)) {}
-
-  bool present() const { return table_ != nullptr; }
-  bool has(const std::string& key) const { return table_ && table_->contains(key); }
-
-  std::optional<double> Number(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) return *v;
-    throw Error(key, *node, "must be a number");
-  }
-  std::optional<std::int64_t> Integer(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    if (node->is_integer()) return node->value<std::int64_t>();
-    throw Error(key, *node, "must be an integer");
-  }
-  std::optional<std::string> String(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    if (node->is_string()) return node->value<std::string>();
-    throw Error(key, *node, "must be a string");
-  }
-  std::optional<std::vector<double>> Numbers(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    const toml::array* a = node->as_array();
-    if (!a) throw Error(key, *node, "must be an array of numbers");
-    std::vector<double> out;
-    for (const auto& e : *a) {
-      if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, "must hold only numbers");
-      out.push_back(*e.value<double>());
-    }
-    return out;
-  }
-  /// A number or an array of numbers (Gamma: scalar or diagonal).
-  std::optional<std::vector<double>> NumberOrNumbers(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    if (node->is_array()) return Numbers(key);
-    return std::vector<double>{*Number(key)};
-  }
-  std::optional<Eigen::MatrixXd> Matrix(const std::string& key) {
-    const toml::node* node = Find(key);
-    if (!node) return std::nullopt;
-    const toml::array* rows = node->as_array();
-    if (!rows || rows->empty()) throw Error(key, *node, "must be an array of rows (arrays of numbers)");
-    std::vector<std::vector<double>> values;
-    for (const auto& r : *rows) {
-      const toml::array* row = r.as_array();
-      if (!row) throw Error(key, r, "must be an array of rows (arrays of numbers)");
-      values.emplace_back();
-      for (const auto& e : *row) {
-        if (!(e.is_floating_point() || e.is_integer())) throw Error(key, e, "must hold only numbers");
-        values.back().push_back(*e.value<double>());
-      }
-      if (values.back().size() != values.front().size()) throw Error(key, r, "rows must all have the same length");
-    }
-    Eigen::MatrixXd m(values.size(), values.front().size());
-    for (size_t i = 0; i < values.size(); ++i)
-      for (size_t j = 0; j < values[i].size(); ++j) m(i, j) = values[i][j];
-    return m;
-  }
-  /// Throws for the first key of the table that was never asked for.
-  void RejectUnknown(const std::vector<std::string>& allowed) const {
-    if (!table_) return;
-    for (const auto& [key, node] : *table_) {
-      if (used_.count(std::string(key.str()))) continue;
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(source_ + ":" + std::to_string(node.source().begin.line) + ": unknown key '" + std::string(key.str()) +
-                       "' in [" + name_ + "] (allowed: " + list + ")");
-    }
-  }
-  std::string where(const std::string& key) const {
-    const toml::node* node = table_ ? table_->get(key) : nullptr;
-    return source_ + (node ? ":" + std::to_string(node->source().begin.line) : "") + ": " + name_ + "." + key;
-  }
-
- private:
-  const toml::node* Find(const std::string& key) {
-    used_.insert(key);
-    return table_ ? table_->get(key) : nullptr;
-  }
-  InputError Error(const std::string& key, const toml::node& node, const std::string& rule) const {
-    return InputError(source_ + ":" + std::to_string(node.source().begin.line) + ": " + name_ + "." + key + " " + rule);
-  }
-  const toml::table* table_;
-  std::string source_, name_;
-  std::set<std::string> used_;
-};
-
-const toml::table* SubTable(const toml::table& root, const std::string& key, const std::string& source) {
-  const toml::node* node = root.get(key);
-  if (!node) return nullptr;
-  if (!node->is_table())
-    throw InputError(source + ":" + std::to_string(node->source().begin.line) + ": '" + key + "' must be a table");
-  return node->as_table();
-}
+using detail::SubTable;
+using detail::TableReader;
 
 std::vector<double> Scaled(std::vector<double> v, double factor) {
   for (double& x : v) x *= factor;
@@ -184,14 +84,91 @@ int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& pl
 
 }  // namespace
 
-Scenario ParseScenario(const std::string& text, const std::string& source) {
-  toml::table root;
+namespace {
+
+toml::table ParseToml(const std::string& text, const std::string& source) {
   try {
-    root = toml::parse(text, source);
+    return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
                      ": TOML syntax error: " + std::string(e.description()));
   }
+}
+
+std::vector<std::string> SplitPath(const std::string& path, const std::string& origin) {
+  std::vector<std::string> parts;
+  std::string::size_type start = 0;
+  for (;;) {
+    const std::string::size_type dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    Require(!parts.back().empty(), origin + ": key path '" + path + "' has an empty part");
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// The node at a dotted path, nullptr if absent.
+const toml::node* NodeAt(const toml::table& root, const std::vector<std::string>& parts, size_t count) {
+  const toml::table* table = &root;
+  const toml::node* node = &root;
+  for (size_t i = 0; i < count; ++i) {
+    if (!table) return nullptr;
+    node = table->get(parts[i]);
+    if (!node) return nullptr;
+    table = node->as_table();
+  }
+  return node;
+}
+
+// Sets root[path] (dotted: "delay.controller.offset_ms") to the override's value, creating the
+// tables on the way (a relative override's table as a copy of its base's table); a path through
+// or onto a non-table / array / string is an InputError.
+void ApplyOverride(toml::table& root, const KeyOverride& o) {
+  const std::vector<std::string> parts = SplitPath(o.path, o.origin);
+  double value = o.value;
+  if (o.mode != KeyOverride::Mode::kSet) {
+    const std::vector<std::string> base = SplitPath(o.base_path, o.origin);
+    const toml::node* number = NodeAt(root, base, base.size());
+    Require(!number || number->is_number(), o.origin + ": '" + o.base_path + "' is not a number in the scenario");
+    const double b = number ? *number->value<double>() : 0.0;
+    value = o.mode == KeyOverride::Mode::kAdd ? b + o.value : b * (1.0 + o.value);
+    const toml::node* base_table = NodeAt(root, base, base.size() - 1);
+    if (!NodeAt(root, parts, parts.size() - 1) && base_table && base_table->is_table()) {
+      toml::table copy = *base_table->as_table();  // created below by the walk, then filled
+      toml::table* parent = &root;
+      for (size_t i = 0; i + 2 < parts.size(); ++i) {
+        toml::node* next = parent->get(parts[i]);
+        if (!next) next = &parent->insert_or_assign(parts[i], toml::table{}).first->second;
+        Require(next->is_table(), o.origin + ": key path '" + o.path + "': '" + parts[i] + "' is not a table");
+        parent = next->as_table();
+      }
+      parent->insert_or_assign(parts[parts.size() - 2], std::move(copy));
+    }
+  }
+  toml::table* table = &root;
+  for (size_t i = 0;; ++i) {
+    const std::string& key = parts[i];
+    if (i + 1 == parts.size()) {
+      const toml::node* old = table->get(key);
+      Require(!old || old->is_number(), o.origin + ": key path '" + o.path +
+                                            "' names a table, an array or a string in the scenario (an axis sets a number)");
+      // An integer key (observer.hidden_neurons, seeds) stays an integer when the value is whole.
+      const bool as_integer = (o.integer || (old && old->is_integer())) && std::floor(value) == value &&
+                              std::fabs(value) < 9.0e15;
+      if (as_integer)
+        table->insert_or_assign(key, static_cast<std::int64_t>(value));
+      else
+        table->insert_or_assign(key, value);
+      return;
+    }
+    toml::node* next = table->get(key);
+    if (!next) next = &table->insert_or_assign(key, toml::table{}).first->second;
+    Require(next->is_table(), o.origin + ": key path '" + o.path + "': '" + key + "' is not a table in the scenario");
+    table = next->as_table();
+  }
+}
+
+Scenario ParseScenarioTable(const toml::table& root, const std::string& source) {
   for (const auto& [key, node] : root) {
     static const std::set<std::string> sections{"scenario", "plant", "trajectory", "delay", "observer",
                                                 "gains", "sensor", "integrator"};
@@ -298,6 +275,19 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   }
   s.Validate();
   return s;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& source) {
+  return ParseScenarioTable(ParseToml(text, source), source);
+}
+
+Scenario ParseScenarioWithOverrides(const std::string& text, const std::string& source,
+                                    const std::vector<KeyOverride>& overrides) {
+  toml::table root = ParseToml(text, source);
+  for (const KeyOverride& o : overrides) ApplyOverride(root, o);
+  return ParseScenarioTable(root, source);
 }
 
 Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }

@@ -1,0 +1,247 @@
+#include "ofbtune/campaign/campaign.h"
+
+#include <cassert>
+#include <algorithm>
+#include <cmath>
+
+#include "ofbtune/error.h"
+#include "ofbtune/enum_names.h"
+
+namespace ofbtune {
+
+namespace {
+constexpr EnumName<CampaignKind> kCampaignKinds[] = {{CampaignKind::kGrid, "grid"}, {CampaignKind::kSamples, "samples"}};
+constexpr EnumName<SampleMethod> kSampleMethods[] = {{SampleMethod::kSobol, "sobol"}, {SampleMethod::kRandom, "random"}};
+constexpr EnumName<TaskKind> kTaskKinds[] = {
+    {TaskKind::kSimulate, "simulate"}, {TaskKind::kCertify, "certify"}, {TaskKind::kTune, "tune"}};
+constexpr EnumName<AxisScale> kAxisScales[] = {{AxisScale::kLinear, "lin"}, {AxisScale::kLog, "log"}};
+}  // namespace
+
+const char* ToString(CampaignKind kind) { return EnumToString(kind, kCampaignKinds); }
+CampaignKind ParseCampaignKind(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kCampaignKinds, where);
+}
+const char* ToString(SampleMethod method) { return EnumToString(method, kSampleMethods); }
+SampleMethod ParseSampleMethod(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kSampleMethods, where);
+}
+const char* ToString(TaskKind kind) { return EnumToString(kind, kTaskKinds); }
+TaskKind ParseTaskKind(const std::string& text, const std::string& where) {
+  Require(text != "falsify", where + " = 'falsify' is not available yet (allowed: simulate, certify, tune)");
+  return ParseEnum(text, kTaskKinds, where);
+}
+AxisScale ParseAxisScale(const std::string& text, const std::string& where) { return ParseEnum(text, kAxisScales, where); }
+
+Tolerance Campaign::ToleranceFor(const std::string& column) const {
+  if (auto it = tolerances.find(column); it != tolerances.end()) return it->second;
+  // rms_tracking_deg_2 -> rms_tracking_deg
+  const auto underscore = column.rfind('_');
+  if (underscore != std::string::npos && underscore + 1 < column.size() &&
+      column.find_first_not_of("0123456789", underscore + 1) == std::string::npos)
+    if (auto it = tolerances.find(column.substr(0, underscore)); it != tolerances.end()) return it->second;
+  return tolerance;
+}
+
+std::uint64_t PointSeed(std::uint64_t campaign_seed, long index) {
+  // SplitMix64 (Steele, Lea, Flood 2014) of the seed mixed with the index.
+  std::uint64_t z = campaign_seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(index) + 0x632BE59BD9B4E019ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+namespace {
+
+// Sobol direction numbers, Joe & Kuo (2008) new-joe-kuo-6.21201, dimensions 2..13 (s, a, m_1..m_s);
+// dimension 1 is the van der Corput sequence.
+struct SobolPrimitive {
+  int s;
+  unsigned a;
+  unsigned m[5];
+};
+constexpr SobolPrimitive kSobol[] = {
+    {1, 0, {1}},          {2, 1, {1, 3}},          {3, 1, {1, 3, 1}},       {3, 2, {1, 1, 1}},
+    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}},   {5, 2, {1, 1, 5, 5, 17}}, {5, 4, {1, 1, 5, 5, 5}},
+    {5, 7, {1, 1, 7, 11, 19}}, {5, 11, {1, 1, 5, 1, 1}}, {5, 13, {1, 1, 1, 3, 11}}, {5, 14, {1, 3, 5, 5, 31}},
+};
+constexpr int kSobolBits = 32;
+constexpr size_t kSobolMaxDimensions = 1 + sizeof(kSobol) / sizeof(kSobol[0]);
+
+std::vector<std::uint32_t> SobolDirections(size_t dimension) {
+  std::vector<std::uint32_t> v(kSobolBits);
+  if (dimension == 0) {
+    for (int i = 0; i < kSobolBits; ++i) v[i] = 1u << (31 - i);
+    return v;
+  }
+  const SobolPrimitive& p = kSobol[dimension - 1];
+  for (int i = 0; i < kSobolBits; ++i) {
+    if (i < p.s) {
+      v[i] = p.m[i] << (31 - i);
+    } else {
+      v[i] = v[i - p.s] ^ (v[i - p.s] >> p.s);
+      for (int k = 1; k < p.s; ++k) v[i] ^= ((p.a >> (p.s - 1 - k)) & 1u) * v[i - k];
+    }
+  }
+  return v;
+}
+
+// Coordinate `dimension` of Sobol point `n` (n >= 1: the origin is skipped), digitally shifted by
+// `shift` (Owen's random digital shift keeps the net property; the seed chooses it).
+double SobolCoordinate(std::uint64_t n, const std::vector<std::uint32_t>& directions, std::uint32_t shift) {
+  std::uint32_t x = 0;
+  for (int bit = 0; n && bit < kSobolBits; ++bit, n >>= 1)
+    if (n & 1u) x ^= directions[bit];
+  return (x ^ shift) * (1.0 / 4294967296.0);
+}
+
+double UnitToAxis(const Axis& a, double u) {
+  double v = a.scale == AxisScale::kLog ? std::exp(std::log(a.lower) + u * (std::log(a.upper) - std::log(a.lower)))
+                                        : a.lower + u * (a.upper - a.lower);
+  if (a.integer) v = std::min(std::floor(v), std::floor(a.upper));
+  return v;
+}
+
+}  // namespace
+
+std::vector<Point> ExpandPoints(const Campaign& c) {
+  std::vector<Point> points;
+  const size_t dims = c.axes.size();
+  for (int base = 0; base < static_cast<int>(c.scenario_files.size()); ++base) {
+    if (c.kind == CampaignKind::kGrid) {
+      std::vector<size_t> at(dims, 0);
+      for (bool more = true; more;) {
+        for (int certify : c.certify_modes) {
+          Point p;
+          p.base = base;
+          for (size_t d = 0; d < dims; ++d) p.coordinates.push_back(c.axes[d].values[at[d]]);
+          p.certify = certify;
+          points.push_back(std::move(p));
+        }
+        more = false;  // odometer, last axis fastest
+        for (size_t d = dims; d-- > 0;) {
+          if (++at[d] < c.axes[d].values.size()) {
+            more = true;
+            break;
+          }
+          at[d] = 0;
+        }
+      }
+    } else {
+      Require(c.method != SampleMethod::kSobol || dims <= kSobolMaxDimensions,
+              c.source + ": method = 'sobol' supports up to " + std::to_string(kSobolMaxDimensions) + " axes (got " +
+                  std::to_string(dims) + "; use method = 'random')");
+      std::vector<std::vector<std::uint32_t>> directions;
+      std::vector<std::uint32_t> shifts;
+      for (size_t d = 0; d < dims; ++d) {
+        directions.push_back(SobolDirections(d));
+        shifts.push_back(static_cast<std::uint32_t>(PointSeed(c.seed, -1 - static_cast<long>(d)) >> 32));
+      }
+      for (int sample = 0; sample < c.samples; ++sample) {
+        for (int certify : c.certify_modes) {
+          Point p;
+          p.base = base;
+          p.certify = certify;
+          const std::uint64_t sample_seed = PointSeed(c.seed, static_cast<long>(base) * c.samples + sample);
+          for (size_t d = 0; d < dims; ++d) {
+            double u;
+            if (c.method == SampleMethod::kSobol) {
+              u = SobolCoordinate(static_cast<std::uint64_t>(sample) + 1, directions[d], shifts[d]);
+            } else {
+              u = (PointSeed(sample_seed, static_cast<long>(d)) >> 11) * (1.0 / 9007199254740992.0);
+            }
+            p.coordinates.push_back(UnitToAxis(c.axes[d], u));
+          }
+          points.push_back(std::move(p));
+        }
+      }
+    }
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    points[i].index = static_cast<long>(i);
+    points[i].seed = PointSeed(c.seed, points[i].index);
+  }
+  return points;
+}
+
+std::vector<KeyOverride> PointOverrides(const Campaign& c, const Point& p) {
+  assert(p.coordinates.size() == c.axes.size());
+  std::vector<KeyOverride> out;
+  for (int relative = 0; relative < 2; ++relative)
+    for (size_t d = 0; d < c.axes.size(); ++d) {
+      const Axis& a = c.axes[d];
+      if ((a.mode != KeyOverride::Mode::kSet) != (relative == 1)) continue;
+      KeyOverride o;
+      o.path = a.key;
+      o.value = p.coordinates[d];
+      o.mode = a.mode;
+      o.base_path = a.base_key;
+      o.integer = a.integer;
+      o.origin = a.origin;
+      out.push_back(o);
+    }
+  for (const std::string& key : c.seed_keys) {
+    KeyOverride o;
+    o.path = key;
+    o.value = static_cast<double>(p.seed >> 12);  // < 2^52: exact as a double and a TOML integer
+    o.integer = true;
+    o.origin = c.source + ": seed_keys";
+    out.push_back(o);
+  }
+  return out;
+}
+
+Scenario PointScenario(const Campaign& c, const Point& p) {
+  try {
+    Scenario s = ParseScenarioWithOverrides(c.scenario_texts[p.base], c.scenario_files[p.base], PointOverrides(c, p));
+    s.name = c.name + "#" + std::to_string(p.index);
+    return s;
+  } catch (const InputError& e) {
+    std::string where = c.source + ": point " + std::to_string(p.index) + " (";
+    for (size_t d = 0; d < c.axes.size(); ++d)
+      where += (d ? ", " : "") + c.axes[d].name + " = " + FormatNumber(p.coordinates[d]);
+    throw InputError(where + "): " + e.what());
+  }
+}
+
+}  // namespace ofbtune
+
+namespace ofbtune {
+
+const std::vector<std::string>& TaskFigureNames(TaskKind task) {
+  static const std::vector<std::string> simulate{"diverged", "diverged_at_s", "rms_tracking_deg",
+                                                 "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"};
+  static const std::vector<std::string> certify{"certified", "margin"};
+  static const std::vector<std::string> tune{"found", "certified", "margin", "cost_before", "cost_after", "diverged",
+                                             "rms_tracking_deg", "rms_estimation_deg_per_s", "peak_torque_Nm",
+                                             "long_run_diverged", "evaluations"};
+  switch (task) {
+    case TaskKind::kSimulate: return simulate;
+    case TaskKind::kCertify: return certify;
+    case TaskKind::kTune: return tune;
+  }
+  assert(false && "every TaskKind has figures");
+  return simulate;
+}
+
+bool PerJointFigure(const std::string& name) { return name.rfind("rms_", 0) == 0 || name.rfind("peak_", 0) == 0; }
+
+size_t CoordinateColumnCount(const Campaign& c) { return 2 + c.axes.size() + (c.certify_modes.size() > 1 ? 1 : 0); }
+
+std::vector<std::string> ResultColumns(const Campaign& c, int joints) {
+  std::vector<std::string> columns{"point", "base"};
+  for (const Axis& a : c.axes) columns.push_back(a.name);
+  if (c.certify_modes.size() > 1) columns.push_back("certify");
+  columns.push_back("status");
+  for (const std::string& f : TaskFigureNames(c.task)) {
+    if (!c.figures.empty() && std::find(c.figures.begin(), c.figures.end(), f) == c.figures.end()) continue;
+    if (PerJointFigure(f))
+      for (int j = 1; j <= joints; ++j) columns.push_back(f + "_" + std::to_string(j));
+    else
+      columns.push_back(f);
+  }
+  for (const char* g : {"alpha", "k1", "k2", "k3", "omega", "psi"}) columns.push_back(g);
+  for (const char* tail : {"wall_time_s", "rank", "thread", "message", "check"}) columns.push_back(tail);
+  return columns;
+}
+
+}  // namespace ofbtune

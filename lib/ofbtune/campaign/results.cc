@@ -1,0 +1,203 @@
+#include "ofbtune/campaign/results.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+
+namespace ofbtune {
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Cell(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char ch : text) {
+    if (ch == '"') out += '"';
+    out += (ch == '\n' || ch == '\r') ? ' ' : ch;
+  }
+  return out + "\"";
+}
+
+// Splits one CSV line (no newline inside: FormatRow never writes one).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted) {
+      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cells.back() += '"';
+        ++i;
+      } else if (ch == '"') {
+        quoted = false;
+      } else {
+        cells.back() += ch;
+      }
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      cells.emplace_back();
+    } else {
+      cells.back() += ch;
+    }
+  }
+  return cells;
+}
+
+std::string Join(const std::vector<std::string>& cells) {
+  std::string line;
+  for (size_t i = 0; i < cells.size(); ++i) line += (i ? "," : "") + Cell(cells[i]);
+  return line;
+}
+
+void WriteAll(int fd, const std::string& text, const std::string& path) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    Require(n > 0, path + ": cannot append a row: " + std::strerror(errno));
+    done += static_cast<size_t>(n);
+  }
+}
+
+}  // namespace
+
+std::string RowCheck(const std::string& text) {
+  std::uint32_t h = 2166136261u;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 16777619u;
+  }
+  char out[9];
+  std::snprintf(out, sizeof out, "%08x", h);
+  return out;
+}
+
+std::string FormatRow(const std::vector<std::string>& cells) {
+  const std::string line = Join(cells) + ",";
+  return line + RowCheck(line) + "\n";
+}
+
+size_t ResultsFile::Column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return i;
+  throw InputError(path + ": no column '" + name + "'");
+}
+
+ResultsFile ReadResultsFile(const std::string& path) {
+  ResultsFile f;
+  f.path = path;
+  const std::string text = ReadFile(path);
+  size_t start = 0, line_number = 0;
+  while (start < text.size()) {
+    const size_t end = text.find('\n', start);
+    const bool complete = end != std::string::npos;
+    const std::string line = text.substr(start, complete ? end - start : std::string::npos);
+    const size_t next = complete ? end + 1 : text.size();
+    ++line_number;
+    if (line_number == 1) {
+      Require(complete, path + ": the header line is incomplete");
+      f.header = SplitCsv(line);
+      Require(!f.header.empty() && f.header.back() == "check", path + ": not a results.csv of `ofbtune sweep` (no check column)");
+      f.valid_bytes = next;
+    } else {
+      const size_t comma = line.rfind(',');
+      const bool good = complete && comma != std::string::npos && line.substr(comma + 1) == RowCheck(line.substr(0, comma + 1));
+      if (good) {
+        ResultRow row = SplitCsv(line);
+        row.pop_back();
+        if (row.size() + 1 == f.header.size()) {
+          f.rows.push_back(std::move(row));
+          if (f.dropped) f.damaged_inside = true;
+          f.valid_bytes = next;
+        } else {
+          ++f.dropped;
+        }
+      } else {
+        ++f.dropped;
+      }
+    }
+    start = next;
+  }
+  Require(line_number >= 1, path + ": empty (no header)");
+  return f;
+}
+
+void ResultsOptions::Validate() const {
+  Require(std::isfinite(sync_interval_s) && sync_interval_s >= 0.0,
+          "ResultsOptions::sync_interval_s = " + FormatNumber(sync_interval_s) + " must be a finite number >= 0");
+}
+
+ResultsStore::ResultsStore(const std::string& dir, const std::vector<std::string>& header, const std::string& fingerprint,
+                           bool resume, ResultsOptions options)
+    : dir_(dir), options_(options) {
+  options_.Validate();
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "gains", ec);
+  Require(!ec, dir + ": cannot create the results folder: " + ec.message());
+  const std::string csv = (fs::path(dir) / "results.csv").string();
+  const std::string print = (fs::path(dir) / "fingerprint").string();
+  const bool exists = fs::exists(csv, ec) && fs::file_size(csv, ec) > 0;
+  std::uint64_t keep = 0;
+  if (resume && exists) {
+    Require(!fs::exists(print) || ReadFile(print) == fingerprint + "\n",
+            dir + ": the campaign or its scenario files changed since these results were written (fingerprint differs); "
+                  "use a new results folder");
+    ResultsFile old = ReadResultsFile(csv);
+    Require(old.header == header, csv + ": its columns differ from this campaign's; use a new results folder");
+    Require(!old.damaged_inside, csv + ": a damaged row before the last one (not a torn write); inspect the file");
+    dropped_ = old.dropped;
+    for (const ResultRow& row : old.rows) finished_.insert(std::stol(row[0]));
+    keep = old.valid_bytes;
+  } else {
+    Require(!exists, csv + " exists: use --resume to continue that campaign, or another results folder");
+  }
+  WriteFileAtomically(print, fingerprint + "\n");
+  fd_ = ::open(csv.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  Require(fd_ >= 0, csv + ": cannot open for writing: " + std::strerror(errno));
+  if (keep == 0) {
+    Require(::ftruncate(fd_, 0) == 0, csv + ": cannot truncate: " + std::strerror(errno));
+    WriteAll(fd_, Join(header) + "\n", csv);
+  } else {
+    Require(::ftruncate(fd_, static_cast<off_t>(keep)) == 0, csv + ": cannot drop the torn row: " + std::strerror(errno));
+  }
+  Require(::lseek(fd_, 0, SEEK_END) >= 0, csv + ": cannot seek: " + std::strerror(errno));
+  ::fsync(fd_);
+  last_sync_ = Now();
+}
+
+ResultsStore::~ResultsStore() {
+  if (fd_ >= 0) {
+    Sync();
+    ::close(fd_);
+  }
+}
+
+void ResultsStore::Append(const std::vector<std::string>& cells) {
+  WriteAll(fd_, FormatRow(cells), dir_ + "/results.csv");
+  finished_.insert(std::stol(cells.at(0)));
+  dirty_ = true;
+  if (Now() - last_sync_ >= options_.sync_interval_s) Sync();
+}
+
+void ResultsStore::Sync() {
+  if (!dirty_) return;
+  ::fsync(fd_);
+  dirty_ = false;
+  last_sync_ = Now();
+}
+
+}  // namespace ofbtune

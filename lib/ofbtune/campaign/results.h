@@ -1,0 +1,80 @@
+#pragma once
+// RESULTS_DIR/results.csv of `ofbtune sweep`: a header, then one row per finished point,
+// appended as it finishes. Every row ends with `check`, the FNV-1a hash of the row before it, so
+// that a half-written last row (power cut mid-write) is detected and dropped on --resume; rows
+// are written with one write(2) each (a killed process loses nothing written) and fsync'ed at
+// most every ResultsOptions::sync_interval_s (a power cut loses at most that much, re-run on
+// resume). RESULTS_DIR/fingerprint holds the hash of the campaign and its scenario files, so
+// that --resume refuses a campaign that changed.
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ofbtune {
+
+/// FNV-1a, 32 bits, as 8 lower-case hex digits.
+std::string RowCheck(const std::string& text);
+
+/// One results.csv row split into cells (CSV quoting undone).
+using ResultRow = std::vector<std::string>;
+
+/// CSV line of `cells` (quoted where needed) with its check appended, ending in '\n'.
+std::string FormatRow(const std::vector<std::string>& cells);
+
+/// Reads a results.csv: the header and the rows whose check is right. `dropped` counts the
+/// rows that were not (a torn last row; any other is reported as damage by the caller),
+/// `valid_bytes` is the length of the file up to the last good row.
+struct ResultsFile {
+  std::vector<std::string> header;
+  std::vector<ResultRow> rows;
+  int dropped = 0;
+  bool damaged_inside = false;  ///< a bad row that was not the last one
+  std::uint64_t valid_bytes = 0;
+  /// The column index of `name`; InputError naming the file if there is none.
+  size_t Column(const std::string& name) const;
+  std::string path;
+};
+ResultsFile ReadResultsFile(const std::string& path);
+
+struct ResultsOptions {
+  /// fsync results.csv at most this often (s); 0 = after every row. Default 0.2 (measured cost
+  /// in README "`ofbtune sweep`"): a power cut loses at most 0.2 s of rows, which --resume re-runs.
+  double sync_interval_s = 0.2;
+  void Validate() const;
+};
+
+/// The writer of one results directory (one per campaign run; not thread-safe: the caller
+/// serialises Append).
+class ResultsStore {
+ public:
+  /// Creates `dir` (and dir/gains) if needed. New run: refuses an existing non-empty
+  /// results.csv. resume: checks the fingerprint and the header, keeps the good rows (a torn
+  /// last row is dropped, the file truncated after the last good row) and lists the finished
+  /// points. InputError naming the path for any problem.
+  ResultsStore(const std::string& dir, const std::vector<std::string>& header, const std::string& fingerprint,
+               bool resume, ResultsOptions options = {});
+  ~ResultsStore();
+  ResultsStore(const ResultsStore&) = delete;
+  ResultsStore& operator=(const ResultsStore&) = delete;
+
+  const std::set<long>& finished() const { return finished_; }
+  int dropped_rows() const { return dropped_; }
+  const std::string& dir() const { return dir_; }
+  /// Appends one row (cells in header order, without check); the point is then finished.
+  void Append(const std::vector<std::string>& cells);
+  /// fsyncs what was appended.
+  void Sync();
+
+ private:
+  std::string dir_;
+  int fd_ = -1;
+  ResultsOptions options_;
+  std::set<long> finished_;
+  int dropped_ = 0;
+  double last_sync_ = 0.0;
+  bool dirty_ = false;
+};
+
+}  // namespace ofbtune

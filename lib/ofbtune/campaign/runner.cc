@@ -1,0 +1,135 @@
+#include "ofbtune/campaign/runner.h"
+
+#include <algorithm>
+#include <cassert>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "ofbtune/enum_names.h"
+#include "ofbtune/error.h"
+
+namespace ofbtune {
+namespace {
+
+constexpr EnumName<PointStatus> kPointStatuses[] = {{PointStatus::kOk, "ok"},
+                                                    {PointStatus::kDiverged, "diverged"},
+                                                    {PointStatus::kNoResult, "no_result"},
+                                                    {PointStatus::kFailed, "failed"}};
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Number(double x) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
+}  // namespace
+
+const char* ToString(PointStatus status) { return EnumToString(status, kPointStatuses); }
+PointStatus ParsePointStatus(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kPointStatuses, where);
+}
+
+std::vector<std::string> ResultCells(const Campaign& c, const std::vector<std::string>& columns, const Point& p,
+                                     const PointResult& r) {
+  std::vector<std::string> cells;
+  cells.push_back(std::to_string(p.index));
+  cells.push_back(std::to_string(p.base));
+  for (double x : p.coordinates) cells.push_back(Number(x));
+  if (c.certify_modes.size() > 1) cells.push_back(std::to_string(p.certify));
+  cells.push_back(ToString(r.status));
+  const size_t gains_at = static_cast<size_t>(std::find(columns.begin(), columns.end(), "alpha") - columns.begin());
+  assert(gains_at < columns.size());
+  for (size_t i = cells.size(); i < gains_at; ++i) {
+    auto it = r.figures.find(columns[i]);
+    cells.push_back(it == r.figures.end() ? "" : Number(it->second));
+  }
+  if (r.gains) {
+    for (double g : {r.gains->alpha, r.gains->k1, r.gains->k2, r.gains->k3, r.gains->omega}) cells.push_back(Number(g));
+    cells.push_back(r.gains->psi ? Number(*r.gains->psi) : "");  // psi absent: free (gains.h)
+  } else {
+    cells.insert(cells.end(), 6, "");
+  }
+  cells.push_back(Number(r.wall_time_s));
+  cells.push_back(std::to_string(r.rank));
+  cells.push_back(std::to_string(r.thread));
+  cells.push_back(r.message);
+  return cells;
+}
+
+void RunnerOptions::Validate() const {
+  Require(threads >= 0 && threads <= 1024, "threads = " + std::to_string(threads) + " must be in 0..1024 (0 = all cores)");
+}
+
+void RunPoints(const std::vector<Point>& todo, const PointTask& task,
+               const std::function<void(const Point&, PointResult&)>& sink, const RunnerOptions& options) {
+  options.Validate();
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, todo.size())));
+  std::atomic<size_t> next{0};
+  std::mutex sink_mutex;
+  std::exception_ptr sink_error;
+  auto work = [&](int thread) {
+    for (;;) {
+      if (options.cancel && options.cancel->load()) return;
+      const size_t i = next.fetch_add(1);
+      if (i >= todo.size()) return;
+      PointResult r;
+      const double start = Now();
+      try {
+        r = task(todo[i], thread);
+      } catch (const std::exception& e) {
+        r = PointResult{};
+        r.status = PointStatus::kFailed;
+        r.message = e.what();
+      }
+      r.wall_time_s = Now() - start;
+      r.thread = thread;
+      std::lock_guard<std::mutex> lock(sink_mutex);
+      if (sink_error) return;
+      try {
+        sink(todo[i], r);
+      } catch (...) {  // e.g. the disk is full: stop every thread, report it once
+        sink_error = std::current_exception();
+        next.store(todo.size());
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (auto& t : pool) t.join();
+  if (sink_error) std::rethrow_exception(sink_error);
+}
+
+ProgressMeter::ProgressMeter(long total, long already_done)
+    : total_(total), done_(already_done), started_with_(already_done), start_(Now()), last_print_(Now()) {}
+
+std::optional<std::string> ProgressMeter::Count(PointStatus status) {
+  ++done_;
+  if (status == PointStatus::kFailed) ++failed_;
+  if (status == PointStatus::kDiverged) ++diverged_;
+  const double now = Now();
+  if (done_ < total_ && now - last_print_ < 2.0) return std::nullopt;
+  last_print_ = now;
+  return Line();
+}
+
+std::string ProgressMeter::Line() const {
+  const double elapsed = Now() - start_;
+  const long ran = done_ - started_with_;
+  const double rate = elapsed > 0.0 ? ran / elapsed : 0.0;
+  const double eta = rate > 0.0 ? (total_ - done_) / rate : 0.0;
+  char line[200];
+  std::snprintf(line, sizeof line, "sweep: %ld/%ld points, %.1f points/s, ETA %.0f s, %ld failed, %ld diverged", done_,
+                total_, rate, eta, failed_, diverged_);
+  return line;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,239 @@
+#include "ofbtune/io/campaign_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/detail/table_reader.h"
+#include "ofbtune/io/files.h"
+
+namespace ofbtune {
+namespace {
+
+using detail::SubTable;
+using detail::TableReader;
+
+constexpr long kMaxPoints = 10'000'000;
+
+struct Shortcut {
+  const char* name;
+  const char* key;
+  KeyOverride::Mode mode;
+  const char* base_key;
+  bool integer;
+};
+// Named axes (README): the controller's delay (the plant follows unless the scenario sets
+// [delay.plant]), plant/controller mismatch (paper Table II) and the observer size.
+constexpr Shortcut kShortcuts[] = {
+    {"delay_offset_ms", "delay.controller.offset_ms", KeyOverride::Mode::kSet, "", false},
+    {"delay_amplitude_ms", "delay.controller.amplitude_ms", KeyOverride::Mode::kSet, "", false},
+    {"delay_frequency", "delay.controller.frequency", KeyOverride::Mode::kSet, "", false},
+    // plant offset = controller offset + value (ms)
+    {"mismatch_offset_ms", "delay.plant.offset_ms", KeyOverride::Mode::kAdd, "delay.controller.offset_ms", false},
+    // plant amplitude = controller amplitude * (1 + value): Table II's magnitude fraction
+    {"mismatch_magnitude", "delay.plant.amplitude_ms", KeyOverride::Mode::kScale, "delay.controller.amplitude_ms", false},
+    {"hidden_neurons", "observer.hidden_neurons", KeyOverride::Mode::kSet, "", true},
+};
+
+std::string ShortcutList() {
+  std::string list;
+  for (const Shortcut& s : kShortcuts) list += (list.empty() ? "" : ", ") + std::string(s.name);
+  return list;
+}
+
+bool Finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+Axis ReadAxis(const toml::table* table, const std::string& source, int i, CampaignKind kind) {
+  const std::string name = "axis[" + std::to_string(i) + "]";
+  TableReader r(table, source, name);
+  Axis a;
+  a.name = r.String("name").value_or("");
+  a.origin = source + ":" + std::to_string(table->source().begin.line) + ": axis '" + a.name + "'";
+  Require(!a.name.empty() && a.name.find_first_of(",\"\n\r") == std::string::npos,
+          r.where("name") + " must be a non-empty column name without commas or quotes");
+  const auto key = r.String("key");
+  const auto shortcut = r.String("shortcut");
+  Require(key.has_value() != shortcut.has_value(), a.origin + ": give exactly one of key (a dotted scenario key path) "
+                                                              "or shortcut (" + ShortcutList() + ")");
+  if (key) {
+    a.key = *key;
+    Require(!a.key.empty() && a.key.front() != '.' && a.key.back() != '.' && a.key.find("..") == std::string::npos,
+            r.where("key") + " = '" + a.key + "' must be a dotted key path, e.g. delay.controller.offset_ms");
+  } else {
+    const Shortcut* s = nullptr;
+    for (const Shortcut& c : kShortcuts)
+      if (*shortcut == c.name) s = &c;
+    Require(s != nullptr, r.where("shortcut") + " = '" + *shortcut + "' is unknown (allowed: " + ShortcutList() + ")");
+    a.key = s->key;
+    a.mode = s->mode;
+    a.base_key = s->base_key;
+    a.integer = s->integer;
+  }
+  if (auto v = r.Boolean("integer")) a.integer = *v;
+  const auto values = r.Numbers("values");
+  const auto range = r.Numbers("range");
+  const auto count = r.Integer("count");
+  if (auto s = r.String("scale")) a.scale = ParseAxisScale(*s, r.where("scale"));
+  if (range) {
+    Require(range->size() == 2 && Finite(*range) && (*range)[0] <= (*range)[1],
+            r.where("range") + " must be [lower, upper] with finite lower <= upper");
+    a.lower = (*range)[0];
+    a.upper = (*range)[1];
+    Require(a.scale == AxisScale::kLinear || a.lower > 0.0, r.where("range") + " must be > 0 for scale = 'log'");
+  }
+  if (kind == CampaignKind::kGrid) {
+    Require(values.has_value() != range.has_value(),
+            a.origin + ": a grid axis needs exactly one of values = [...] or range = [lower, upper] with count");
+    if (values) {
+      Require(!values->empty() && Finite(*values), r.where("values") + " must be a non-empty list of finite numbers");
+      Require(!count && !r.has("scale"), a.origin + ": count and scale go with range, not values");
+      a.values = *values;
+      if (const toml::node* n = r.Node("values"))
+        if (const toml::array* arr = n->as_array())
+          a.integer = a.integer || std::all_of(arr->begin(), arr->end(), [](const toml::node& e) { return e.is_integer(); });
+    } else {
+      Require(count && *count >= 1 && *count <= kMaxPoints, a.origin + ": range needs count (an integer >= 1)");
+      for (std::int64_t k = 0; k < *count; ++k) {
+        const double u = *count == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(*count - 1);
+        a.values.push_back(a.scale == AxisScale::kLog ? a.lower * std::pow(a.upper / a.lower, u)
+                                                      : a.lower + u * (a.upper - a.lower));
+      }
+    }
+  } else {
+    Require(range.has_value() && !values && !count,
+            a.origin + ": an axis of kind = 'samples' needs range = [lower, upper] (and no values or count)");
+  }
+  r.RejectUnknown({"name", "key", "shortcut", "values", "range", "count", "scale", "integer"});
+  return a;
+}
+
+void ReadTolerance(TableReader& r, Tolerance& t) {
+  t.abs_tol = r.Number("abs_tol").value_or(t.abs_tol);
+  t.rel_tol = r.Number("rel_tol").value_or(t.rel_tol);
+  Require(std::isfinite(t.abs_tol) && t.abs_tol >= 0.0, r.where("abs_tol") + " must be a finite number >= 0");
+  Require(std::isfinite(t.rel_tol) && t.rel_tol >= 0.0, r.where("rel_tol") + " must be a finite number >= 0");
+  r.RejectUnknown({"abs_tol", "rel_tol"});
+}
+
+void ReadTask(const toml::table* table, const std::string& source, Campaign& c) {
+  TableReader r(table, source, "task");
+  c.task = ParseTaskKind(r.String("kind").value_or("simulate"), r.where("kind"));
+  if (auto args = r.Strings("tune_args")) {
+    Require(c.task == TaskKind::kTune, r.where("tune_args") + " goes with kind = 'tune'");
+    c.tune_args = *args;
+  }
+  if (const toml::node* n = r.Node("certify")) {
+    Require(c.task == TaskKind::kTune, r.where("certify") + " goes with kind = 'tune'");
+    if (n->is_boolean())
+      c.certify_modes = {*n->value<bool>() ? 1 : 0};
+    else if (n->is_string() && *n->value<std::string>() == "both")
+      c.certify_modes = {0, 1};
+    else
+      throw InputError(r.where("certify") + " must be true, false or \"both\"");
+  }
+  if (auto f = r.Strings("figures")) {
+    const auto& names = TaskFigureNames(c.task);
+    for (const std::string& name : *f) {
+      std::string list;
+      for (const auto& a : names) list += (list.empty() ? "" : ", ") + a;
+      Require(std::find(names.begin(), names.end(), name) != names.end(),
+              r.where("figures") + ": '" + name + "' is not a figure of task '" + ToString(c.task) + "' (allowed: " + list + ")");
+    }
+    c.figures = *f;
+  }
+  r.RejectUnknown({"kind", "tune_args", "certify", "figures"});
+}
+
+void ReadBaseline(const toml::table* table, const std::string& source, Campaign& c) {
+  if (!table) return;
+  TableReader r(table, source, "baseline");
+  const toml::table* figures = SubTable(*table, "figures", source);
+  r.Node("figures");
+  ReadTolerance(r, c.tolerance);
+  if (!figures) return;
+  for (const auto& [key, node] : *figures) {
+    const std::string name(key.str());
+    Require(node.is_table(), source + ":" + std::to_string(node.source().begin.line) + ": baseline.figures." + name +
+                                 " must be a table { abs_tol = ..., rel_tol = ... }");
+    TableReader f(node.as_table(), source, "baseline.figures." + name);
+    Tolerance t = c.tolerance;
+    ReadTolerance(f, t);
+    c.tolerances[name] = t;
+  }
+}
+
+}  // namespace
+
+Campaign ParseCampaign(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+  for (const auto& [key, node] : root) {
+    static const std::set<std::string> sections{"campaign", "task", "axis", "baseline"};
+    if (!sections.count(std::string(key.str())))
+      throw InputError(source + ":" + std::to_string(node.source().begin.line) + ": unknown section [" +
+                       std::string(key.str()) + "] (allowed: campaign, task, [[axis]], baseline)");
+  }
+  Campaign c;
+  c.source = source;
+  c.text = text;
+  {
+    TableReader r(SubTable(root, "campaign", source), source, "campaign");
+    c.name = r.String("name").value_or(std::filesystem::path(source).stem().string());
+    auto files = r.Strings("scenarios");
+    Require(files && !files->empty(), source + ": campaign.scenarios (a list of base scenario files) is required");
+    const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+    for (const std::string& f : *files) c.scenario_files.push_back((folder / f).lexically_normal().string());
+    c.kind = ParseCampaignKind(r.String("kind").value_or("grid"), r.where("kind"));
+    if (auto n = r.Integer("samples")) {
+      Require(c.kind == CampaignKind::kSamples, r.where("samples") + " goes with kind = 'samples'");
+      Require(*n >= 1 && *n <= kMaxPoints, r.where("samples") + " = " + std::to_string(*n) + " must be in 1..1e7");
+      c.samples = static_cast<int>(*n);
+    }
+    Require(c.kind != CampaignKind::kSamples || c.samples >= 1, r.where("kind") + " = 'samples' needs samples = N");
+    if (auto m = r.String("method")) c.method = ParseSampleMethod(*m, r.where("method"));
+    if (auto s = r.Integer("seed")) {
+      Require(*s >= 0, r.where("seed") + " must be >= 0");
+      c.seed = static_cast<std::uint64_t>(*s);
+    }
+    c.seed_keys = r.Strings("seed_keys").value_or(std::vector<std::string>{});
+    r.RejectUnknown({"name", "scenarios", "kind", "samples", "method", "seed", "seed_keys"});
+  }
+  ReadTask(SubTable(root, "task", source), source, c);
+  if (const toml::node* axes = root.get("axis")) {
+    const toml::array* list = axes->as_array();
+    Require(list && list->is_array_of_tables(),
+            source + ":" + std::to_string(axes->source().begin.line) + ": axes are [[axis]] tables");
+    int i = 0;
+    for (const toml::node& a : *list) c.axes.push_back(ReadAxis(a.as_table(), source, i++, c.kind));
+  }
+  std::set<std::string> names{"point", "base", "certify", "status", "alpha", "k1", "k2", "k3", "omega", "psi",
+                              "wall_time_s", "rank", "thread", "message", "check"};
+  for (const std::string& f : TaskFigureNames(c.task)) names.insert(f);
+  std::set<std::string> seen;
+  for (const Axis& a : c.axes) {
+    Require(!names.count(a.name), a.origin + ": the name is a results column already; choose another");
+    Require(seen.insert(a.name).second, a.origin + ": two axes have this name");
+  }
+  ReadBaseline(SubTable(root, "baseline", source), source, c);
+  double total = static_cast<double>(c.scenario_files.size()) * c.certify_modes.size();
+  if (c.kind == CampaignKind::kGrid)
+    for (const Axis& a : c.axes) total *= static_cast<double>(a.values.size());
+  else
+    total *= c.samples;
+  Require(total <= kMaxPoints, source + ": the campaign has " + FormatNumber(total) + " points (at most 1e7)");
+  for (const std::string& f : c.scenario_files) c.scenario_texts.push_back(ReadFile(f));
+  return c;
+}
+
+Campaign LoadCampaignFile(const std::string& path) { return ParseCampaign(ReadFile(path), path); }
+
+}  // namespace ofbtune

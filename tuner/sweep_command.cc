@@ -1,0 +1,174 @@
+// `ofbtune sweep CAMPAIGN.toml -o RESULTS_DIR [--resume] [--threads N] [--baseline OLD_DIR] ...`
+// and `ofbtune sweep --summarize RESULTS_DIR` (issue 11; README "`ofbtune sweep`"): expands the
+// campaign into points, runs the task of each on threads (dynamic: a free thread takes the next
+// point), appends a row per finished point to RESULTS_DIR/results.csv, then prints the summary,
+// draws the heat maps and compares with a baseline.
+#include "sweep_command.h"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "ofbtune/campaign/baseline.h"
+#include "ofbtune/campaign/results.h"
+#include "ofbtune/campaign/runner.h"
+#include "ofbtune/error.h"
+#include "ofbtune/io/campaign_file.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune_cli/exit_status.h"
+#include "ofbtune_cli/gnuplot.h"
+#include "ofbtune_cli/interrupt.h"
+#include "sweep_summary.h"
+#include "sweep_tasks.h"
+
+namespace ofbtune {
+namespace {
+
+struct SweepArguments {
+  std::string campaign, output, summarize, baseline, figure, plot;
+  int threads = 0;
+  bool resume = false, no_plot = false, quiet = false, json = false;
+  double sync_interval_s = 0.2;
+};
+
+std::string CsvPath(const std::string& dir) { return (std::filesystem::path(dir) / "results.csv").string(); }
+
+// Runs the points not finished yet; returns false if interrupted.
+bool RunCampaign(const SweepArguments& a, const Campaign& c) {
+  const std::vector<Point> points = ExpandPoints(c);
+  SweepTasks tasks(c, points, (std::filesystem::path(a.output) / "gains").string());
+  ResultsOptions results_options;
+  results_options.sync_interval_s = a.sync_interval_s;
+  const std::vector<std::string> columns = ResultColumns(c, tasks.joints());
+  ResultsStore store(a.output, columns, CampaignFingerprint(c), a.resume, results_options);
+  std::vector<Point> todo;
+  for (const Point& p : points)
+    if (!store.finished().count(p.index)) todo.push_back(p);
+  if (!a.quiet) {
+    std::fprintf(stderr, "sweep: %s: %zu points (%s, task %s), %zu finished, %zu to run%s\n", c.name.c_str(), points.size(),
+                 ToString(c.kind), ToString(c.task), points.size() - todo.size(), todo.size(),
+                 store.dropped_rows() ? ", a torn last row dropped" : "");
+  }
+  ProgressMeter meter(static_cast<long>(points.size()), static_cast<long>(points.size() - todo.size()));
+  RunnerOptions options;
+  options.threads = a.threads;
+  options.cancel = &InterruptFlag();
+  const std::vector<std::string> cell_columns(columns.begin(), columns.end() - 1);
+  RunPoints(
+      todo,
+      [&](const Point& p, int) { return tasks.Run(p, &InterruptFlag()); },
+      [&](const Point& p, PointResult& r) {
+        if (r.incomplete) return;
+        store.Append(ResultCells(c, cell_columns, p, r));
+        if (auto line = meter.Count(r.status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
+      },
+      options);
+  store.Sync();
+  return !Interrupted();
+}
+
+int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* campaign) {
+  const ResultsFile results = ReadResultsFile(CsvPath(dir));
+  nlohmann::json json;
+  if (a.json) {
+    json["results"] = CsvPath(dir);
+    json["points"] = results.rows.size();
+  } else {
+    std::cout << SummaryTable(results);
+  }
+  const std::string figure = a.figure.empty() ? DefaultHeatMapFigure(results) : a.figure;
+  if (!a.figure.empty()) results.Column(a.figure);  // InputError if there is none
+  const std::string png = a.plot.empty() ? (std::filesystem::path(dir) / "summary.png").string() : a.plot;
+  if (!a.no_plot && !figure.empty() && CoordinateCount(results) > 2 && !results.rows.empty()) {
+    if (GnuplotAvailable()) {
+      OutputSet outputs;
+      outputs.Add(png, "--plot");
+      try {
+        outputs.StageWith(png, [&](const std::string& temp) { DrawHeatMaps(results, figure, temp, campaign ? campaign->name : dir); });
+        outputs.Commit();
+        if (!a.json) std::cout << "heat maps of " << figure << " written to " << png << "\n";
+        json["plot"] = png;
+      } catch (const InputError& e) {
+        if (!a.plot.empty()) throw;  // asked for: an error; the default picture: a note
+        std::fprintf(stderr, "sweep: note: no heat maps: %s\n", e.what());
+      }
+    } else {
+      Require(a.plot.empty(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
+      if (!a.quiet) std::fprintf(stderr, "sweep: note: no heat maps (gnuplot-nox is not installed)\n");
+    }
+  }
+  int status = 0;
+  if (!a.baseline.empty()) {
+    const ResultsFile old = ReadResultsFile(CsvPath(a.baseline));
+    const Campaign defaults;
+    const BaselineComparison cmp =
+        CompareWithBaseline(ResultRecords(old), ResultRecords(results),
+                            [&](const std::string& f) { return (campaign ? *campaign : defaults).ToleranceFor(f); });
+    if (a.json) {
+      json["baseline"] = {{"compared", cmp.compared}, {"missing_in_baseline", cmp.missing_in_baseline},
+                          {"regressions", nlohmann::json::array()}};
+      for (const Regression& r : cmp.regressions)
+        json["baseline"]["regressions"].push_back({{"point", r.key}, {"figure", r.figure}, {"what", r.what}});
+    } else {
+      std::cout << "baseline " << a.baseline << ": " << cmp.compared << " points compared, " << cmp.regressions.size()
+                << " regression(s)" << (cmp.missing_in_baseline ? ", " + std::to_string(cmp.missing_in_baseline) + " not in the baseline" : "")
+                << "\n"
+                << FormatRegressions(cmp);
+    }
+    if (!cmp.regressions.empty()) status = 1;
+  }
+  if (a.json) std::cout << json.dump(2) << "\n";
+  return status;
+}
+
+}  // namespace
+
+int RunSweep(int argc, char** argv) {
+  InterruptGuard interrupt_guard;  // Ctrl-C / SIGTERM: running points finish, no new one starts
+  CLI::App app{"Run a campaign: a task (simulate, certify, tune) at every point of a grid or of Monte Carlo samples "
+               "over scenario keys; one results.csv row per finished point; resumable; heat maps and a table."};
+  app.name("ofbtune sweep");
+  SweepArguments a;
+  app.add_option("campaign", a.campaign, "Campaign TOML file (README \"ofbtune sweep\")")->check(CLI::ExistingFile);
+  app.add_option("-o,--output", a.output, "Results folder (results.csv, gains/, summary.png)");
+  app.add_flag("--resume", a.resume, "Continue the campaign in -o: run only the points not finished (a torn last row is dropped)");
+  app.add_option("--threads", a.threads, "Threads (default 0 = all cores; results do not depend on it)")->check(CLI::Range(0, 1024));
+  app.add_option("--summarize", a.summarize, "Only summarise this results folder (table, heat maps, --baseline)");
+  app.add_option("--baseline", a.baseline, "Compare with this results folder (per-figure tolerances of [baseline]); exit 1 on a regression");
+  app.add_option("--figure", a.figure, "Column drawn in the heat maps (default: rms_tracking_deg_1, or margin)");
+  app.add_option("--plot", a.plot, "Heat-map PNG (default RESULTS_DIR/summary.png)");
+  app.add_flag("--no-plot", a.no_plot, "No heat maps");
+  app.add_option("--sync-interval-s", a.sync_interval_s, "fsync results.csv at most this often, s (default 0.2; 0 = every row)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--json", a.json, "Print the summary (and baseline regressions) as JSON");
+  app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+  app.footer("Exit status: 0 done (failed or diverged points are recorded in results.csv, not fatal), 1 a regression "
+             "against --baseline, 2 bad input (nothing run), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM "
+             "(finished rows kept: run again with --resume).");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  if (!a.summarize.empty()) {
+    Require(a.output.empty() && !a.resume, "--summarize DIR reads a results folder: no -o or --resume with it");
+    std::optional<Campaign> campaign;
+    if (!a.campaign.empty()) campaign = LoadCampaignFile(a.campaign);
+    return Summarize(a, a.summarize, campaign ? &*campaign : nullptr);
+  }
+  Require(!a.campaign.empty(), "give CAMPAIGN.toml -o RESULTS_DIR, or --summarize RESULTS_DIR (see --help)");
+  Require(!a.output.empty(), "-o RESULTS_DIR is required");
+  if (!a.baseline.empty()) ReadResultsFile(CsvPath(a.baseline));  // checked before the run
+  const Campaign campaign = LoadCampaignFile(a.campaign);
+  if (!RunCampaign(a, campaign)) {
+    std::fprintf(stderr, "sweep: interrupted; the finished points are in %s (run again with --resume)\n", CsvPath(a.output).c_str());
+    return kExitInterrupted;
+  }
+  return Summarize(a, a.output, &campaign);
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,171 @@
+#include "sweep_summary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "ofbtune/error.h"
+#include "ofbtune_cli/gnuplot.h"
+
+namespace ofbtune {
+namespace {
+
+std::optional<double> Value(const std::string& cell) {
+  if (cell.empty()) return std::nullopt;
+  try {
+    size_t used = 0;
+    const double v = std::stod(cell, &used);
+    if (used == cell.size()) return v;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+size_t StatusColumn(const ResultsFile& r) { return r.Column("status"); }
+
+std::string Label(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+}  // namespace
+
+size_t CoordinateCount(const ResultsFile& results) { return StatusColumn(results); }
+
+std::vector<std::string> FigureColumns(const ResultsFile& r) {
+  const size_t from = StatusColumn(r) + 1, to = r.Column("wall_time_s");
+  return std::vector<std::string>(r.header.begin() + static_cast<long>(from), r.header.begin() + static_cast<long>(to));
+}
+
+std::string SummaryTable(const ResultsFile& r) {
+  std::ostringstream s;
+  const size_t status = StatusColumn(r);
+  std::map<std::string, long> counts;
+  for (const ResultRow& row : r.rows) ++counts[row[status]];
+  s << r.rows.size() << " points:";
+  for (const auto& [name, n] : counts) s << " " << n << " " << name;
+  s << "\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-28s %8s %14s %14s %14s\n", "figure", "points", "min", "median", "max");
+  s << line;
+  for (const std::string& f : FigureColumns(r)) {
+    const size_t col = r.Column(f);
+    std::vector<double> v;
+    for (const ResultRow& row : r.rows)
+      if (auto x = Value(row[col]); x && std::isfinite(*x)) v.push_back(*x);
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    const double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    std::snprintf(line, sizeof line, "%-28s %8zu %14.6g %14.6g %14.6g\n", f.c_str(), v.size(), v.front(), median, v.back());
+    s << line;
+  }
+  return s.str();
+}
+
+std::string DefaultHeatMapFigure(const ResultsFile& r) {
+  for (const char* name : {"rms_tracking_deg_1", "margin", "cost_after"})
+    for (const std::string& f : FigureColumns(r))
+      if (f == name) return f;
+  const auto f = FigureColumns(r);
+  return f.empty() ? "" : f.front();
+}
+
+void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::string& png, const std::string& title) {
+  const size_t status = StatusColumn(r), value = r.Column(figure);
+  // Coordinates: columns 2 .. status-1 (point, base first). x, y = the first two with > 1 value;
+  // every other coordinate (base included) with > 1 value makes panels.
+  std::vector<size_t> varying;
+  std::vector<std::vector<double>> levels;
+  for (size_t c = 1; c < status; ++c) {
+    std::set<double> distinct;
+    for (const ResultRow& row : r.rows)
+      if (auto x = Value(row[c])) distinct.insert(*x);
+    if (distinct.size() > 1) {
+      varying.push_back(c);
+      levels.emplace_back(distinct.begin(), distinct.end());
+    }
+  }
+  Require(!varying.empty(), r.path + ": no coordinate varies; nothing to draw");
+  const bool grid = varying.size() >= 2 && levels[0].size() <= 60 && levels[1].size() <= 60;
+  const size_t x_col = varying[0], y_col = varying.size() >= 2 ? varying[1] : 0;
+  auto index_of = [&](size_t axis, double v) {
+    return static_cast<double>(std::lower_bound(levels[axis].begin(), levels[axis].end(), v) - levels[axis].begin());
+  };
+  // Panels: every combination of the remaining coordinates, in order of appearance.
+  std::map<std::string, std::vector<const ResultRow*>> panels;
+  std::vector<std::string> panel_order;
+  for (const ResultRow& row : r.rows) {
+    std::string key;
+    for (size_t i = 2; i < varying.size(); ++i) key += (key.empty() ? "" : ", ") + r.header[varying[i]] + " = " + row[varying[i]];
+    if (!panels.count(key)) panel_order.push_back(key);
+    panels[key].push_back(&row);
+  }
+  Require(panel_order.size() <= 12, r.path + ": " + std::to_string(panel_order.size()) +
+                                        " panels (at most 12): use --figure on a campaign with fewer axes");
+  std::ostringstream g;
+  g.precision(12);
+  const int columns = panel_order.size() <= 1 ? 1 : 2;
+  const int rows = static_cast<int>((panel_order.size() + columns - 1) / columns);
+  g << "set multiplot layout " << rows << "," << columns << " title '" << title << ": " << figure
+    << " (x: diverged, o: failed / no result)'\n";
+  g << "set palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\nset key off\nset grid front\n";
+  for (const std::string& key : panel_order) {
+    std::ostringstream ok, bad, failed;
+    for (const ResultRow* row : panels[key]) {
+      const auto x = Value((*row)[x_col]);
+      const auto y = y_col ? Value((*row)[y_col]) : std::optional<double>(0.0);
+      if (!x || !y) continue;
+      const double px = grid ? index_of(0, *x) : *x, py = grid ? index_of(1, *y) : *y;
+      const std::string& st = (*row)[status];
+      if (st == "diverged") bad << px << " " << py << "\n";
+      else if (st != "ok") failed << px << " " << py << "\n";
+      if (auto v = Value((*row)[value]); v && std::isfinite(*v)) ok << px << " " << py << " " << *v << "\n";
+    }
+    g << "$ok << EOD\n" << ok.str() << "EOD\n$bad << EOD\n" << bad.str() << "EOD\n$failed << EOD\n" << failed.str() << "EOD\n";
+    g << "set title '" << key << "'\nset xlabel '" << r.header[x_col] << "'\nset ylabel '"
+      << (y_col ? r.header[y_col] : figure) << "'\n";
+    std::vector<std::string> layers;  // only non-empty data blocks (gnuplot warns about empty ones)
+    if (grid) {
+      g << "set xtics (";
+      for (size_t i = 0; i < levels[0].size(); ++i) g << (i ? ", " : "") << "'" << Label(levels[0][i]) << "' " << i;
+      g << ") rotate by 45 right\nset ytics (";
+      for (size_t i = 0; i < levels[1].size(); ++i) g << (i ? ", " : "") << "'" << Label(levels[1][i]) << "' " << i;
+      g << ")\nset xrange [-0.5:" << levels[0].size() - 0.5 << "]\nset yrange [-0.5:" << levels[1].size() - 0.5 << "]\n";
+      if (!ok.str().empty()) layers.push_back("$ok using 1:2:(0.5):(0.5):3 with boxxyerror fs solid 1.0 noborder fc palette");
+    } else if (y_col) {
+      if (!ok.str().empty()) layers.push_back("$ok using 1:2:3 with points pt 7 ps 0.6 lc palette");
+    } else {
+      if (!ok.str().empty()) layers.push_back("$ok using 1:3 with linespoints pt 7 lc rgb '#2c7bb6'");
+    }
+    const std::string yb = y_col ? "1:2" : "1:(0)";
+    if (!bad.str().empty()) layers.push_back("$bad using " + yb + " with points pt 2 ps 1.5 lc rgb 'black'");
+    if (!failed.str().empty()) layers.push_back("$failed using " + yb + " with points pt 6 ps 1.5 lc rgb 'black'");
+    if (layers.empty()) layers.push_back("NaN notitle");
+    g << "plot ";
+    for (size_t i = 0; i < layers.size(); ++i) g << (i ? ", " : "") << layers[i];
+    g << "\n";
+  }
+  g << "unset multiplot\n";
+  const int height = 420 * rows + 80;
+  RenderGnuplot(g.str(), png, columns == 1 ? 800 : 1400, height);
+}
+
+std::vector<FigureRecord> ResultRecords(const ResultsFile& r) {
+  std::vector<FigureRecord> out;
+  const size_t status = StatusColumn(r);
+  const std::vector<std::string> figures = FigureColumns(r);
+  for (const ResultRow& row : r.rows) {
+    FigureRecord f;
+    f.key = row[0];
+    f.status = row[status];
+    for (size_t i = 0; i < figures.size(); ++i) f.figures[figures[i]] = Value(row[status + 1 + i]);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,32 @@
+#pragma once
+// The summary of a results folder of `ofbtune sweep` (after a run, and --summarize): a table of
+// the figures over the points and heat maps over the first two axes (gnuplot), and the
+// comparison with a baseline results folder.
+#include <string>
+
+#include "ofbtune/campaign/baseline.h"
+#include "ofbtune/campaign/campaign.h"
+#include "ofbtune/campaign/results.h"
+
+namespace ofbtune {
+
+/// The number of coordinate columns (point, base, axes, certify): those before status.
+size_t CoordinateCount(const ResultsFile& results);
+/// The figure columns of a results file (between status and wall_time_s, gains included).
+std::vector<std::string> FigureColumns(const ResultsFile& results);
+
+/// The table printed after a run: points by status, then min / median / max of each figure.
+std::string SummaryTable(const ResultsFile& results);
+
+/// Draws `figure` (default: the first RMS tracking or margin column) as heat maps over the first
+/// two axes, one panel per value of the other coordinates (base, further axes, certify), with
+/// the diverged points marked (the divergence boundary) to `png` via gnuplot.
+void DrawHeatMaps(const ResultsFile& results, const std::string& figure, const std::string& png, const std::string& title);
+
+/// The default figure of the heat maps.
+std::string DefaultHeatMapFigure(const ResultsFile& results);
+
+/// The records of a results file for CompareWithBaseline (key = point index).
+std::vector<FigureRecord> ResultRecords(const ResultsFile& results);
+
+}  // namespace ofbtune

@@ -1,0 +1,170 @@
+#include "sweep_tasks.h"
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "ofbtune/campaign/results.h"
+#include "ofbtune/certificate/scenario_delay_set.h"
+#include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/nlopt/tuner.h"
+#include "ofbtune/simulation/simulator.h"
+#include "ofbtune/tuning/problem.h"
+#include "tune_arguments.h"
+
+namespace ofbtune {
+namespace {
+
+void PerJoint(std::map<std::string, double>& figures, const std::string& name, const std::vector<double>& values) {
+  for (size_t j = 0; j < values.size(); ++j) figures[name + "_" + std::to_string(j + 1)] = values[j];
+}
+
+TuningOptions ParseTuneArgs(const Campaign& c) {
+  std::vector<std::string> words{"tune", c.scenario_files.front()};
+  words.insert(words.end(), c.tune_args.begin(), c.tune_args.end());
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  TuneArguments args;
+  std::ostringstream out, err;
+  const std::string where = c.source + ": task.tune_args";
+  try {
+    if (const auto status = ParseTuneArguments(static_cast<int>(argv.size()), argv.data(), &args, out, err))
+      throw InputError(where + ": " + (err.str().empty() ? std::string("--help is not a tune option here") : err.str()));
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    throw InputError(m.rfind(where, 0) == 0 ? m : where + ": " + m);
+  }
+  Require(args.scenario_files.size() == 1, where + ": no scenario files here (the points' scenarios are tuned)");
+  Require(args.delay_spec.empty(), where + ": no --delay here (the delay comes from the point's scenario; use an axis)");
+  Require(args.output.empty() && args.toml_path.empty() && args.history_path.empty() && args.plot_path.empty(),
+          where + ": no output files here (-o, --toml, --history, --plot): the gains of each point go to RESULTS_DIR/gains/");
+  Require(!args.options.certify, where + ": no --certify here: use [task] certify = true | false | \"both\"");
+  TuningOptions o = args.options;
+  if (o.threads == 0) o.threads = 1;  // the sweep's threads run the points
+  return o;
+}
+
+}  // namespace
+
+std::string CampaignFingerprint(const Campaign& c) {
+  std::string all = c.text;
+  for (const std::string& t : c.scenario_texts) all += "\n\x1f" + t;
+  return RowCheck(all) + " " + std::to_string(all.size());
+}
+
+SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string gains_dir)
+    : campaign_(campaign), gains_dir_(std::move(gains_dir)) {
+  for (const Point& p : points) {
+    scenarios_.push_back(PointScenario(campaign, p));
+    const int n = static_cast<int>(scenarios_.back().trajectory.amplitude_rad.size());
+    if (scenarios_.size() == 1) joints_ = n;
+    Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
+                              " joints, point 0 has " + std::to_string(joints_) + " (base scenarios must agree)");
+  }
+  if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
+}
+
+PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
+  const Scenario& s = scenarios_.at(static_cast<size_t>(point.index));
+  switch (campaign_.task) {
+    case TaskKind::kSimulate: return Simulate(s, cancel);
+    case TaskKind::kCertify: return Certify(s);
+    case TaskKind::kTune: return Tune(point, s, cancel);
+  }
+  throw std::logic_error("unhandled task");
+}
+
+PointResult SweepTasks::Simulate(const Scenario& s, const std::atomic<bool>* cancel) const {
+  SimulationOptions options;
+  options.cancel = cancel;
+  const SimulationSummary r = ofbtune::Simulate(s, options);
+  PointResult out;
+  out.gains = s.gains;
+  if (r.status == SimulationStatus::kInterrupted) {
+    out.incomplete = true;
+    return out;
+  }
+  out.figures["diverged"] = r.diverged ? 1.0 : 0.0;
+  if (r.status == SimulationStatus::kIntegratorFailed) {
+    out.status = PointStatus::kFailed;
+    out.message = r.message;
+    return out;
+  }
+  if (r.diverged) {  // design.md §2: no figures for a diverged run, only when it happened
+    out.status = PointStatus::kDiverged;
+    out.message = r.message;
+    if (r.diverged_at_s) out.figures["diverged_at_s"] = *r.diverged_at_s;
+    return out;
+  }
+  PerJoint(out.figures, "rms_tracking_deg", r.rms_tracking_deg);
+  PerJoint(out.figures, "rms_estimation_deg_per_s", r.rms_estimation_deg_per_s);
+  PerJoint(out.figures, "rms_torque_Nm", r.rms_torque_Nm);
+  PerJoint(out.figures, "peak_torque_Nm", r.peak_torque_Nm);
+  return out;
+}
+
+PointResult SweepTasks::Certify(const Scenario& s) const {
+  // Condition (21) over the controller delay's whole range (design.md §3), Ipopt certifier.
+  const DelaySet set = ScenarioDelaySet(s, false, false, s.source);
+  const CertificateRecord c = CertifyRecord(s.gains, set);
+  PointResult out;
+  out.figures["certified"] = c.certified ? 1.0 : 0.0;
+  out.figures["margin"] = c.margin;
+  out.gains = s.gains;
+  out.gains->omega = c.omega;
+  out.gains->psi = c.psi;
+  out.message = c.verdict;
+  if (c.verdict == "solver failed") {
+    out.status = PointStatus::kFailed;
+    out.message = "Ipopt: " + c.solver_status + " " + c.reason;
+  }
+  return out;
+}
+
+PointResult SweepTasks::Tune(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const {
+  TuningOptions o = tune_options_;
+  o.certify = point.certify == 1;
+  TuningProblem problem(TuningBaseScenarios({s}, ""), o);
+  TuningCallbacks callbacks;
+  callbacks.should_stop = [cancel] { return cancel && cancel->load(); };
+  callbacks.cancel_runs = cancel;
+  callbacks.certifier = [&](const Gains& g, const DelaySet& set) { return CertifyRecord(g, set, CertificateOptionsFor(o)); };
+  const TuningSummary t = ofbtune::Tune(problem, callbacks);
+  PointResult out;
+  if (t.interrupted || (cancel && cancel->load())) {
+    out.incomplete = true;
+    return out;
+  }
+  if (t.termination == TuningTermination::kFailure) {
+    out.status = PointStatus::kFailed;
+    out.message = t.message;
+    return out;
+  }
+  out.figures["found"] = t.found ? 1.0 : 0.0;
+  out.figures["certified"] = t.certificate.available && t.certificate.certified ? 1.0 : 0.0;
+  out.figures["margin"] = t.certificate.available ? t.certificate.margin : t.fast_margin;
+  out.figures["evaluations"] = t.evaluations;
+  out.message = t.message;
+  if (!t.exportable()) {
+    out.status = PointStatus::kNoResult;
+    return out;
+  }
+  out.gains = t.gains;
+  out.figures["cost_before"] = t.cost_before;
+  out.figures["cost_after"] = t.cost_after;
+  out.figures["diverged"] = t.any_diverged_after ? 1.0 : 0.0;
+  out.figures["long_run_diverged"] = t.long_run_diverged ? 1.0 : 0.0;
+  if (!t.scenarios.empty() && !t.scenarios.front().after.diverged) {
+    const SimulationSummary& a = t.scenarios.front().after;
+    PerJoint(out.figures, "rms_tracking_deg", a.rms_tracking_deg);
+    PerJoint(out.figures, "rms_estimation_deg_per_s", a.rms_estimation_deg_per_s);
+    PerJoint(out.figures, "peak_torque_Nm", a.peak_torque_Nm);
+  }
+  if (t.any_diverged_after) out.status = PointStatus::kDiverged;
+  // Written before the row: a row that says "tuned" always has its gains file.
+  WriteFileAtomically(gains_dir_ + "/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n");
+  return out;
+}
+
+}  // namespace ofbtune

@@ -1,0 +1,43 @@
+#pragma once
+// The tasks of `ofbtune sweep` (simulate, certify, tune) run at one campaign point, shared by the
+// thread runner of `ofbtune sweep` and the MPI driver of `ofbtune-mpi`.
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ofbtune/campaign/campaign.h"
+#include "ofbtune/campaign/runner.h"
+#include "ofbtune/model/scenario.h"
+#include "ofbtune/tuning/options.h"
+
+namespace ofbtune {
+
+class SweepTasks {
+ public:
+  /// Reads every point's scenario (InputError naming the point and the key if one is bad) and,
+  /// for kTune, parses tune_args with `ofbtune tune`'s parser. `gains_dir` receives the tuned
+  /// gains files (point-<index>.json).
+  SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string gains_dir);
+
+  /// The joint count of the base scenarios (all the same).
+  int joints() const { return joints_; }
+  /// Runs the task at `point`; PointResult::incomplete when `cancel` stopped it.
+  PointResult Run(const Point& point, const std::atomic<bool>* cancel) const;
+
+ private:
+  PointResult Simulate(const Scenario& s, const std::atomic<bool>* cancel) const;
+  PointResult Certify(const Scenario& s) const;
+  PointResult Tune(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
+
+  const Campaign& campaign_;
+  std::vector<Scenario> scenarios_;  ///< by point index
+  TuningOptions tune_options_;
+  std::string gains_dir_;
+  int joints_ = 0;
+};
+
+/// The fingerprint of a campaign: its text and its scenario files.
+std::string CampaignFingerprint(const Campaign& campaign);
+
+}  // namespace ofbtune
