@@ -1,5 +1,5 @@
 // `ofbtune simulate SCENARIO.toml... [--gains G.json] [--integrator rk4|cvode] [--step-s S]
-//  [--json] [--csv FILE] [--plot FILE.png] [--threads N]`
+//  [--json] [--csv FILE] [--plot FILE.png] [--threads N] [--baseline B.json | --write-baseline B.json]`
 #include "simulate_command.h"
 
 #include <CLI/CLI.hpp>
@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ofbtune/campaign/baseline.h"
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/exit_status.h"
@@ -123,7 +124,8 @@ int RunSimulate(int argc, char** argv) {
                "input) for one or more scenario files and print RMS tracking, estimation and torque figures."};
   app.name("ofbtune simulate");
   std::vector<std::string> files;
-  std::string gains_path, integrator, csv_path, plot_path;
+  std::string gains_path, integrator, csv_path, plot_path, baseline_path, write_baseline_path;
+  Tolerance tolerance;
   double step_s = 0.0;
   bool json = false, allow_long_runs = false;
   int threads = 1;
@@ -137,10 +139,17 @@ int RunSimulate(int argc, char** argv) {
   app.add_option("--plot", plot_path, "Draw tracking error, estimation error, torque and delay to this PNG (gnuplot)");
   app.add_option("--threads", threads, "Threads for several scenarios (results do not depend on it)")
       ->check(CLI::Range(1, 256));
+  app.add_option("--baseline", baseline_path,
+                 "Compare every figure with this baseline (from --write-baseline); exit 1 on a regression");
+  app.add_option("--write-baseline", write_baseline_path, "Store the runs' figures as a baseline JSON file");
+  app.add_option("--abs-tol", tolerance.abs_tol, "Baseline: absolute tolerance per figure (default 1e-9)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--rel-tol", tolerance.rel_tol, "Baseline: relative tolerance per figure (default 1e-6)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--allow-long-runs", allow_long_runs,
                "Run beyond the limits of 1e8 integration steps / samples per run and 1e7 recorded rows (README "
                "\"Limits\"); progress on stderr, Ctrl-C stops");
-  app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed, 2 bad input (nothing "
+  app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed or a --baseline regression, 2 bad input (nothing "
              "written), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (nothing written).");
   try {
     app.parse(argc, argv);
@@ -156,6 +165,9 @@ int RunSimulate(int argc, char** argv) {
     OutputSet outputs;  // all written after the runs, or none
     outputs.Add(csv_path, "--csv");
     outputs.Add(plot_path, "--plot");
+    outputs.Add(write_baseline_path, "--write-baseline");
+    std::vector<FigureRecord> baseline;
+    if (!baseline_path.empty()) baseline = ParseBaselineJson(ReadFile(baseline_path), baseline_path);
     if (!plot_path.empty())
       Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
     std::optional<IntegratorMethod> method;
@@ -184,11 +196,22 @@ int RunSimulate(int argc, char** argv) {
     };
     auto results = SimulateBatch(scenarios, threads, options);
     bool interrupted = Interrupted();
+    bool baseline_regressions = false;
     for (const auto& r : results) interrupted = interrupted || r.status == SimulationStatus::kInterrupted;
     if (!interrupted) {
       if (!csv_path.empty()) outputs.Stage(csv_path, SeriesCsv(results[0]));
       if (!plot_path.empty()) outputs.StageWith(plot_path, [&](const std::string& temp) { Plot(results[0], temp); });
+      std::vector<FigureRecord> records;
+      for (const auto& r : results) records.push_back(SimulationFigures(r));
+      if (!write_baseline_path.empty()) outputs.Stage(write_baseline_path, BaselineJson(records).dump(2) + "\n");
       outputs.Commit();
+      if (!baseline_path.empty()) {
+        const BaselineComparison cmp = CompareWithBaseline(baseline, records, [&](const std::string&) { return tolerance; });
+        std::cerr << "baseline " << baseline_path << ": " << cmp.compared << " run(s) compared, " << cmp.regressions.size()
+                  << " regression(s)" << (cmp.missing_in_baseline ? ", " + std::to_string(cmp.missing_in_baseline) + " not in the baseline" : "")
+                  << "\n" << FormatRegressions(cmp);
+        baseline_regressions = !cmp.regressions.empty();
+      }
     }
     if (json) {
       nlohmann::json out = nlohmann::json::array();
@@ -201,6 +224,7 @@ int RunSimulate(int argc, char** argv) {
       std::cerr << "ofbtune simulate: interrupted; no output file written\n";
       return kExitInterrupted;
     }
+    if (baseline_regressions) return 1;
     for (const auto& r : results)
       if (r.diverged) return 1;
     return 0;

@@ -45,6 +45,61 @@ BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline
   return out;
 }
 
+FigureRecord SimulationFigures(const SimulationSummary& r) {
+  FigureRecord f;
+  f.key = r.scenario;
+  f.status = ToString(r.status);
+  if (r.diverged) {  // design.md §2: a diverged run has no figures, only when it happened
+    f.figures["diverged_at_s"] = r.diverged_at_s;
+    return f;
+  }
+  const auto per_joint = [&](const std::string& name, const std::vector<double>& v) {
+    for (size_t j = 0; j < v.size(); ++j) f.figures[name + "_" + std::to_string(j + 1)] = v[j];
+  };
+  per_joint("rms_tracking_deg", r.rms_tracking_deg);
+  per_joint("rms_estimation_deg_per_s", r.rms_estimation_deg_per_s);
+  per_joint("rms_torque_Nm", r.rms_torque_Nm);
+  per_joint("peak_torque_Nm", r.peak_torque_Nm);
+  return f;
+}
+
+nlohmann::json BaselineJson(const std::vector<FigureRecord>& records) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const FigureRecord& r : records) {
+    nlohmann::json figures = nlohmann::json::object();
+    for (const auto& [name, v] : r.figures) figures[name] = v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+    runs.push_back({{"key", r.key}, {"status", r.status}, {"figures", figures}});
+  }
+  return {{"ofbtune_baseline", 1}, {"runs", runs}};
+}
+
+std::vector<FigureRecord> ParseBaselineJson(const std::string& text, const std::string& where) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": not JSON: " + e.what());
+  }
+  Require(j.is_object() && j.value("ofbtune_baseline", 0) == 1 && j.contains("runs") && j["runs"].is_array(),
+          where + ": not a baseline of `ofbtune simulate --write-baseline` (needs \"ofbtune_baseline\": 1 and \"runs\")");
+  std::vector<FigureRecord> out;
+  for (const auto& run : j["runs"]) {
+    Require(run.is_object() && run.contains("key") && run["key"].is_string() && run.contains("status") &&
+                run["status"].is_string() && run.contains("figures") && run["figures"].is_object(),
+            where + ": runs[" + std::to_string(out.size()) + "] needs key, status (strings) and figures (an object)");
+    FigureRecord f;
+    f.key = run["key"].get<std::string>();
+    f.status = run["status"].get<std::string>();
+    for (const auto& [name, v] : run["figures"].items()) {
+      Require(v.is_null() || v.is_number(), where + ": runs[" + std::to_string(out.size()) + "].figures." + name +
+                                                " must be a number or null");
+      f.figures[name] = v.is_null() ? std::nullopt : std::optional<double>(v.get<double>());
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
 std::string FormatRegressions(const BaselineComparison& c, size_t limit) {
   std::string out;
   for (size_t i = 0; i < c.regressions.size() && i < limit; ++i)

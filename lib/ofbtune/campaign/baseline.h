@@ -10,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "ofbtune/campaign/campaign.h"
+#include "ofbtune/simulation/simulator.h"
 
 namespace ofbtune {
 
@@ -36,6 +39,15 @@ struct BaselineComparison {
 /// other, or out of tolerance, is a regression; so is any status change.
 BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline, const std::vector<FigureRecord>& current,
                                        const std::function<Tolerance(const std::string& figure)>& tolerance_for);
+
+/// The figures of one simulation (design.md §2, per joint; none when it diverged, then
+/// diverged_at_s), keyed by the scenario's name.
+FigureRecord SimulationFigures(const SimulationSummary& summary);
+
+/// The baseline file of `ofbtune simulate --write-baseline`: {"ofbtune_baseline": 1, "runs": [...]}.
+nlohmann::json BaselineJson(const std::vector<FigureRecord>& records);
+/// Reads it back; InputError naming `where` and the key if it is not one.
+std::vector<FigureRecord> ParseBaselineJson(const std::string& text, const std::string& where);
 
 /// The regressions as lines for the terminal (at most `limit`, then a count).
 std::string FormatRegressions(const BaselineComparison& comparison, size_t limit = 50);
