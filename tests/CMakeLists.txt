@@ -24,6 +24,7 @@ ofbtune_add_test(io ofbtune::core)
 ofbtune_add_test(simulation ofbtune::core)
 ofbtune_add_test(certificate ofbtune::core ofbtune::ipopt)  # cross-checked against the Ipopt certifier
 ofbtune_add_test(tuning ofbtune::core)
+ofbtune_add_test(campaign ofbtune::core)
 ofbtune_add_test(ipopt ofbtune::core ofbtune::ipopt)
 ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune

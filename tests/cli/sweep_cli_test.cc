@@ -1,0 +1,222 @@
+// `ofbtune sweep` end to end (README "`ofbtune sweep`"): the smoke campaign, identical results on
+// 1 and 2 threads, resume after a real SIGKILL and after a torn last row, bad campaign files
+// (exit 2 naming the key), a failing point recorded (not fatal), and the baseline comparison.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "../cli_util.h"
+#include "../test_util.h"
+#include "../time_scale.h"
+#include "ofbtune/campaign/results.h"
+
+using namespace ofbtune::testing;
+
+namespace {
+
+const std::string kOfbtune = BinaryPath("ofbtune");
+
+std::string Campaign(const std::string& name, const std::string& body) {
+  return WriteScratch(name + ".toml", "[campaign]\nscenarios = [\"" + SourcePath("scenarios/paper/table1-row2.toml") +
+                                          "\"]\n" + body);
+}
+
+// The rows of a results file without the columns that depend on who ran them and when
+// (wall_time_s, rank, thread) and the check, sorted by point.
+std::vector<std::string> Comparable(const std::string& dir) {
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(dir + "/results.csv");
+  const size_t wall = f.Column("wall_time_s");
+  std::vector<std::pair<long, std::string>> rows;
+  for (const auto& row : f.rows) {
+    std::string line;
+    for (size_t i = 0; i < row.size(); ++i)
+      if (i < wall || i > wall + 2) line += row[i] + ",";
+    rows.push_back({std::stol(row[0]), line});
+  }
+  std::sort(rows.begin(), rows.end());
+  std::vector<std::string> out;
+  for (auto& r : rows) out.push_back(r.second);
+  return out;
+}
+
+std::string Sweep(const std::string& args) { return kOfbtune + " sweep " + args; }
+
+// 48 simulate points of 12 s runs: long enough on one thread to be killed in the middle.
+const char* kSlowGrid = R"(
+[[axis]]
+name = "offset_ms"
+shortcut = "delay_offset_ms"
+range = [5, 30]
+count = 12
+[[axis]]
+name = "amplitude_ms"
+key = "delay.controller.amplitude_ms"
+values = [0, 1, 2, 3]
+[[axis]]
+name = "duration_s"
+key = "scenario.duration_s"
+values = [12]
+)";
+
+}  // namespace
+
+TEST_CASE("sweep: the smoke campaign runs 12 points; 1 and 2 threads give the same results", "[cli][sweep]") {
+  const std::string smoke = SourcePath("scenarios/campaigns/smoke.toml");
+  const auto one = RunCommand(Sweep(smoke + " -o " + ScratchPath("smoke1") + " --threads 1 --no-plot"));
+  INFO(one.err);
+  REQUIRE(one.status == 0);
+  CHECK_THAT(one.out, Catch::Contains("12 points: 12 ok"));
+  CHECK_THAT(one.err, Catch::Contains("12/12 points"));
+  const auto two = RunCommand(Sweep(smoke + " -o " + ScratchPath("smoke2") + " --threads 2 -q --no-plot"));
+  REQUIRE(two.status == 0);
+  const auto a = Comparable(ScratchPath("smoke1")), b = Comparable(ScratchPath("smoke2"));
+  REQUIRE(a.size() == 12);
+  CHECK(a == b);
+  const auto summary = RunCommand(Sweep("--summarize " + ScratchPath("smoke2") + " --no-plot"));
+  CHECK(summary.status == 0);
+  CHECK_THAT(summary.out, Catch::Contains("rms_tracking_deg_1"));
+}
+
+TEST_CASE("sweep: a SIGKILL mid-campaign, then --resume, completes it; nothing lost or counted twice", "[cli][sweep][signals]") {
+  const std::string c = Campaign("slow", kSlowGrid);
+  const std::string ref = ScratchPath("slow-ref"), killed = ScratchPath("slow-killed");
+  REQUIRE(RunCommand(Sweep(c + " -o " + ref + " --threads 2 -q --no-plot")).status == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execl(kOfbtune.c_str(), kOfbtune.c_str(), "sweep", c.c_str(), "-o", killed.c_str(), "--threads", "1",
+            "--sync-interval-s", "0", static_cast<char*>(nullptr));
+    ::_exit(99);
+  }
+  // Kill it once a few rows are in (within 60 s, however loaded the machine).
+  auto rows = [&] {
+    const std::string text = Slurp(killed + "/results.csv");
+    return std::count(text.begin(), text.end(), '\n') - 1;
+  };
+  for (int i = 0; i < 3000 * TimeScale() && rows() < 6; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGKILL);
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  REQUIRE(WIFSIGNALED(raw));
+  const long before = rows();
+  INFO("rows before the resume: " << before);
+  REQUIRE(before >= 6);
+  REQUIRE(before < 48);
+  const auto resumed = RunCommand(Sweep(c + " -o " + killed + " --resume --threads 2 --no-plot"));
+  INFO(resumed.err);
+  REQUIRE(resumed.status == 0);
+  CHECK_THAT(resumed.err, Catch::Contains("to run"));
+  CHECK(Comparable(killed) == Comparable(ref));  // every point once, same figures
+  // Resuming a finished campaign runs nothing.
+  const auto again = RunCommand(Sweep(c + " -o " + killed + " --resume --no-plot"));
+  CHECK(again.status == 0);
+  CHECK_THAT(again.err, Catch::Contains("48 finished, 0 to run"));
+}
+
+TEST_CASE("sweep: a torn last row (power cut mid-write) is dropped and its point re-run on --resume", "[cli][sweep]") {
+  const std::string smoke = SourcePath("scenarios/campaigns/smoke.toml"), dir = ScratchPath("torn");
+  REQUIRE(RunCommand(Sweep(smoke + " -o " + dir + " -q --no-plot")).status == 0);
+  const auto full = Comparable(dir);
+  const std::string text = Slurp(dir + "/results.csv");
+  std::ofstream(dir + "/results.csv") << text.substr(0, text.size() - 30);
+  const auto r = RunCommand(Sweep(smoke + " -o " + dir + " --resume --no-plot"));
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("11 finished, 1 to run, a torn last row dropped"));
+  CHECK(Comparable(dir) == full);
+  // Without --resume an existing results folder is refused.
+  const auto refused = RunCommand(Sweep(smoke + " -o " + dir + " --no-plot"));
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("use --resume"));
+}
+
+TEST_CASE("sweep: bad campaign files exit 2 naming the key and line; nothing is written", "[cli][sweep]") {
+  struct Case {
+    std::string body, expected;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"seeed = 3\n", "bad.toml:3: unknown key 'seeed' in [campaign]"},
+           {"[task]\nkind = 'simulate'\nfigures = ['rms']\n", "task.figures: 'rms' is not a figure"},
+           {"[[axis]]\nname = 'n'\nkey = 'observer.hidden_neurons'\nvalues = [4, 0]\n",
+            "point 1 (n = 0)"},
+           {"[[axis]]\nname = 'x'\nkey = 'gains.alpha'\nvalues = [1]\nrange = [1, 2]\n", "exactly one of values"},
+           {"[task]\nkind = 'tune'\ntune_args = ['-o', 'x.json']\n", "task.tune_args: no output files here"},
+       }) {
+    const std::string dir = ScratchPath("bad-out");
+    const auto r = RunCommand(Sweep(Campaign("bad", k.body) + " -o " + dir));
+    INFO(k.body);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(k.expected));
+    CHECK_FALSE(Exists(dir + "/results.csv"));
+  }
+}
+
+TEST_CASE("sweep: a task failing on one point is recorded with its message; the others run", "[cli][sweep]") {
+  // certify: at frequency 200 rad/s the 2 ms amplitude gives |tau_dot| = 0.4 >= 1/3 (Assumption 3).
+  const std::string c = Campaign("fail", R"(
+[task]
+kind = "certify"
+[[axis]]
+name = "frequency"
+shortcut = "delay_frequency"
+values = [0.1, 200]
+)");
+  const std::string dir = ScratchPath("fail-out");
+  const auto r = RunCommand(Sweep(c + " -o " + dir + " --no-plot"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(dir + "/results.csv");
+  REQUIRE(f.rows.size() == 2);
+  std::map<std::string, std::vector<std::string>> by_point;
+  for (const auto& row : f.rows) by_point[row[0]] = row;
+  CHECK(by_point["0"][f.Column("status")] == "ok");
+  CHECK(by_point["0"][f.Column("margin")] != "");
+  CHECK(by_point["1"][f.Column("status")] == "failed");
+  CHECK_THAT(by_point["1"][f.Column("message")], Catch::Contains("1/3"));
+  CHECK_THAT(r.out, Catch::Contains("1 failed") && Catch::Contains("1 ok"));
+}
+
+TEST_CASE("sweep --baseline: an unchanged run passes; a changed figure and a new divergence are regressions (exit 1)",
+          "[cli][sweep]") {
+  const std::string grid = "[[axis]]\nname = 'offset_ms'\nshortcut = 'delay_offset_ms'\nvalues = [5, 10]\n"
+                           "[[axis]]\nname = 'duration_s'\nkey = 'scenario.duration_s'\nvalues = [3]\n";
+  const std::string base = ScratchPath("bl-base");
+  REQUIRE(RunCommand(Sweep(Campaign("bl", grid) + " -o " + base + " -q --no-plot")).status == 0);
+  const auto same = RunCommand(Sweep(Campaign("bl", grid) + " -o " + ScratchPath("bl-same") + " -q --no-plot --baseline " + base));
+  INFO(same.out);
+  CHECK(same.status == 0);
+  CHECK_THAT(same.out, Catch::Contains("2 points compared, 0 regression(s)"));
+  // A changed trajectory frequency changes every RMS figure beyond the default tolerance...
+  const std::string changed = grid + "[[axis]]\nname = 'f'\nkey = 'trajectory.frequency'\nvalues = [1.52]\n";
+  const auto moved = RunCommand(Sweep(Campaign("bl2", changed) + " -o " + ScratchPath("bl-moved") + " -q --no-plot --baseline " + base));
+  CHECK(moved.status == 1);
+  CHECK_THAT(moved.out, Catch::Contains("REGRESSION 0: rms_tracking_deg_1"));
+  // ... but not beyond a tolerance that allows it.
+  const auto tolerant = RunCommand(Sweep(Campaign("bl3", changed + "[baseline]\nrel_tol = 0.5\n") + " -o " +
+                                         ScratchPath("bl-tolerant") + " -q --no-plot --baseline " + base));
+  CHECK(tolerant.status == 0);
+  // A divergence bound the run leaves: a divergence where the baseline had none.
+  const std::string diverging = grid + "[[axis]]\nname = 'bound'\nkey = 'scenario.divergence_bound'\nvalues = [0.01]\n";
+  const auto diverged = RunCommand(Sweep(Campaign("bl4", diverging) + " -o " + ScratchPath("bl-div") + " -q --no-plot --baseline " + base));
+  CHECK(diverged.status == 1);
+  CHECK_THAT(diverged.out, Catch::Contains("NEW DIVERGENCE: ok -> diverged"));
+}
+
+TEST_CASE("simulate --baseline: unchanged passes, a changed figure is a regression", "[cli][sweep]") {
+  const std::string scenario = WriteScratch("bl-row2.toml", Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 3.0"));
+  const std::string baseline = ScratchPath("bl.json");
+  REQUIRE(RunCommand(kOfbtune + " simulate " + scenario + " --write-baseline " + baseline).status == 0);
+  CHECK(RunCommand(kOfbtune + " simulate " + scenario + " --baseline " + baseline).status == 0);
+  const std::string moved = WriteScratch("bl-row2b.toml", Replace(Slurp(scenario), "frequency = 1.5", "frequency = 1.52"));
+  const auto r = RunCommand(kOfbtune + " simulate " + moved + " --baseline " + baseline);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Catch::Contains("REGRESSION table1-row2: rms_tracking_deg_1"));
+}
