@@ -54,3 +54,12 @@ add_library(ofbtune_cli STATIC ${OFBTUNE_CLI_SOURCES})
 target_include_directories(ofbtune_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(ofbtune_cli PUBLIC ofbtune::core)
 ofbtune_set_warnings(ofbtune_cli)
+
+# ofbtune::mpi — mpi/: the MPI driver of `ofbtune-mpi sweep`, only when MPI is found (optional:
+# the rest of the build does not need it; see the top-level OFBTUNE_MPI option).
+if(OFBTUNE_MPI_FOUND)
+  add_library(ofbtune_mpi STATIC ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/mpi/distributor.cc)
+  add_library(ofbtune::mpi ALIAS ofbtune_mpi)
+  target_link_libraries(ofbtune_mpi PUBLIC ofbtune::core PRIVATE MPI::MPI_CXX)
+  ofbtune_set_warnings(ofbtune_mpi)
+endif()

@@ -6,10 +6,12 @@
 #include "sweep_command.h"
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "ofbtune/campaign/baseline.h"
@@ -36,37 +38,109 @@ struct SweepArguments {
 
 std::string CsvPath(const std::string& dir) { return (std::filesystem::path(dir) / "results.csv").string(); }
 
-// Runs the points not finished yet; returns false if interrupted.
-bool RunCampaign(const SweepArguments& a, const Campaign& c) {
-  const std::vector<Point> points = ExpandPoints(c);
-  SweepTasks tasks(c, points, (std::filesystem::path(a.output) / "gains").string());
-  ResultsOptions results_options;
-  results_options.sync_interval_s = a.sync_interval_s;
-  const std::vector<std::string> columns = ResultColumns(c, tasks.joints());
-  ResultsStore store(a.output, columns, CampaignFingerprint(c), a.resume, results_options);
-  std::vector<Point> todo;
-  for (const Point& p : points)
-    if (!store.finished().count(p.index)) todo.push_back(p);
-  if (!a.quiet) {
+constexpr char kCellSeparator = '\x1f';  // never inside a cell (messages are cleaned)
+
+std::string EncodeRow(const std::vector<std::string>& cells) {
+  std::string row;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (i) row += kCellSeparator;
+    for (char ch : cells[i]) row += ch == kCellSeparator ? ' ' : ch;
+  }
+  return row;
+}
+
+std::vector<std::string> DecodeRow(const std::string& row) {
+  std::vector<std::string> cells(1);
+  for (char ch : row) {
+    if (ch == kCellSeparator)
+      cells.emplace_back();
+    else
+      cells.back() += ch;
+  }
+  return cells;
+}
+
+// Runs the points not finished yet; returns false if interrupted. With a backend, every rank
+// comes here; rank 0 alone opens the results and prints.
+bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend* backend) {
+  const int rank = backend ? backend->rank : 0;
+  std::vector<Point> points;
+  std::unique_ptr<SweepTasks> tasks;
+  std::unique_ptr<ResultsStore> store;
+  std::vector<std::string> columns;
+  std::exception_ptr error;
+  try {
+    points = ExpandPoints(c);
+    tasks = std::make_unique<SweepTasks>(c, points, (std::filesystem::path(a.output) / "gains").string());
+    columns = ResultColumns(c, tasks->joints());
+    if (rank == 0) {
+      ResultsOptions results_options;
+      results_options.sync_interval_s = a.sync_interval_s;
+      store = std::make_unique<ResultsStore>(a.output, columns, CampaignFingerprint(c), a.resume, results_options);
+    }
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (backend && !backend->all_ok(!error)) {
+    if (error) std::rethrow_exception(error);
+    throw InputError("another rank stopped");  // rank 0 reports the cause
+  }
+  if (error) std::rethrow_exception(error);
+  std::vector<long> todo;
+  if (rank == 0)
+    for (const Point& p : points)
+      if (!store->finished().count(p.index)) todo.push_back(p.index);
+  if (rank == 0 && !a.quiet)
     std::fprintf(stderr, "sweep: %s: %zu points (%s, task %s), %zu finished, %zu to run%s\n", c.name.c_str(), points.size(),
                  ToString(c.kind), ToString(c.task), points.size() - todo.size(), todo.size(),
-                 store.dropped_rows() ? ", a torn last row dropped" : "");
-  }
+                 store->dropped_rows() ? ", a torn last row dropped" : "");
   ProgressMeter meter(static_cast<long>(points.size()), static_cast<long>(points.size() - todo.size()));
-  RunnerOptions options;
-  options.threads = a.threads;
-  options.cancel = &InterruptFlag();
   const std::vector<std::string> cell_columns(columns.begin(), columns.end() - 1);
-  RunPoints(
-      todo,
-      [&](const Point& p, int) { return tasks.Run(p, &InterruptFlag()); },
-      [&](const Point& p, PointResult& r) {
-        if (r.incomplete) return;
-        store.Append(ResultCells(c, cell_columns, p, r));
-        if (auto line = meter.Count(r.status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
-      },
-      options);
-  store.Sync();
+  const size_t status_column = CoordinateColumnCount(c);
+  const EncodedTask run = [&](long index, int thread) {
+    const Point& p = points.at(static_cast<size_t>(index));
+    PointResult r;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      r = tasks->Run(p, &InterruptFlag());
+    } catch (const std::exception& e) {  // a failing point is recorded, not fatal
+      r = PointResult{};
+      r.status = PointStatus::kFailed;
+      r.message = e.what();
+    }
+    if (r.incomplete) return std::string();
+    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.rank = rank;
+    r.thread = thread;
+    return EncodeRow(ResultCells(c, cell_columns, p, r));
+  };
+  const auto record = [&](const std::string& row) {
+    const std::vector<std::string> cells = DecodeRow(row);
+    store->Append(cells);
+    const PointStatus status = ParsePointStatus(cells.at(status_column), "results row");
+    if (auto line = meter.Count(status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
+  };
+  if (backend) {
+    backend->distribute(todo, a.threads, run, record, [] { return Interrupted(); });
+  } else {
+    std::vector<Point> todo_points;
+    for (long i : todo) todo_points.push_back(points[static_cast<size_t>(i)]);
+    RunnerOptions options;
+    options.threads = a.threads;
+    options.cancel = &InterruptFlag();
+    RunPoints(
+        todo_points, [&](const Point& p, int thread) {
+          PointResult r;
+          r.message = run(p.index, thread);  // the encoded row travels in the message
+          r.incomplete = r.message.empty();
+          return r;
+        },
+        [&](const Point&, PointResult& r) {
+          if (!r.incomplete) record(r.message);
+        },
+        options);
+  }
+  if (store) store->Sync();
   return !Interrupted();
 }
 
@@ -126,7 +200,7 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
 
 }  // namespace
 
-int RunSweep(int argc, char** argv) {
+int RunSweep(int argc, char** argv, const SweepBackend* backend) {
   InterruptGuard interrupt_guard;  // Ctrl-C / SIGTERM: running points finish, no new one starts
   CLI::App app{"Run a campaign: a task (simulate, certify, tune) at every point of a grid or of Monte Carlo samples "
                "over scenario keys; one results.csv row per finished point; resumable; heat maps and a table."};
@@ -155,6 +229,7 @@ int RunSweep(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
   if (!a.summarize.empty()) {
+    if (backend && backend->rank != 0) return 0;
     Require(a.output.empty() && !a.resume, "--summarize DIR reads a results folder: no -o or --resume with it");
     std::optional<Campaign> campaign;
     if (!a.campaign.empty()) campaign = LoadCampaignFile(a.campaign);
@@ -164,7 +239,9 @@ int RunSweep(int argc, char** argv) {
   Require(!a.output.empty(), "-o RESULTS_DIR is required");
   if (!a.baseline.empty()) ReadResultsFile(CsvPath(a.baseline));  // checked before the run
   const Campaign campaign = LoadCampaignFile(a.campaign);
-  if (!RunCampaign(a, campaign)) {
+  const bool finished = RunCampaign(a, campaign, backend);
+  if (backend && backend->rank != 0) return finished ? 0 : kExitInterrupted;
+  if (!finished) {
     std::fprintf(stderr, "sweep: interrupted; the finished points are in %s (run again with --resume)\n", CsvPath(a.output).c_str());
     return kExitInterrupted;
   }

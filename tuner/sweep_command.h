@@ -4,7 +4,30 @@
 //
 // Exit status: 0 every point ran (failed / diverged points are recorded, not fatal), 1 a
 // baseline regression, 2 bad input (nothing run), 130 interrupted (finished rows kept: --resume).
+#include <functional>
+#include <string>
+#include <vector>
+
 namespace ofbtune {
-/// argv[0] is "sweep"; parses its own options.
-int RunSweep(int argc, char** argv);
+
+/// Runs a point by index on a rank's thread; returns its encoded row (EncodeRow), empty when
+/// Ctrl-C stopped it.
+using EncodedTask = std::function<std::string(long index, int thread)>;
+
+/// How the points are spread: threads in this process (no backend), or the MPI driver of
+/// `ofbtune-mpi`. Only rank 0 writes results, prints and summarises.
+struct SweepBackend {
+  int rank = 0;
+  /// Collective: true iff `ok` on every rank (so that an error on one rank ends all of them).
+  std::function<bool(bool ok)> all_ok;
+  /// Collective: runs every index of `todo` (rank 0's list) with `run` on `threads` threads per
+  /// rank; `record` (rank 0) gets each row; `stop` (rank 0) ends the hand-out.
+  std::function<void(const std::vector<long>& todo, int threads, const EncodedTask& run,
+                     const std::function<void(const std::string& row)>& record, const std::function<bool()>& stop)>
+      distribute;
+};
+
+/// argv[0] is "sweep"; parses its own options. `backend` null: threads.
+int RunSweep(int argc, char** argv, const SweepBackend* backend = nullptr);
+
 }  // namespace ofbtune

@@ -1,0 +1,52 @@
+// ofbtune-mpi: `mpirun -n R ofbtune-mpi sweep CAMPAIGN.toml -o RESULTS_DIR [--threads T]
+// [--rank0-threads N] [--resume] ...` — `ofbtune sweep` with its points spread over MPI ranks
+// (README "MPI"): rank 0 coordinates, writes results.csv and summarises; every rank runs points
+// on T threads. A separate executable so that the ordinary `ofbtune` never links MPI.
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ofbtune/error.h"
+#include "ofbtune/mpi/distributor.h"
+#include "ofbtune/version.h"
+#include "ofbtune_cli/exit_status.h"
+#include "sweep_command.h"
+
+int main(int argc, char** argv) {
+  ofbtune::mpi::Session session(&argc, &argv);
+  if (argc < 2 || std::strcmp(argv[1], "sweep") != 0) {
+    if (session.rank() == 0)
+      std::cerr << "usage: mpirun -n R ofbtune-mpi sweep CAMPAIGN.toml -o RESULTS_DIR [--rank0-threads N] [ofbtune sweep "
+                   "options]\n(ofbtune " OFBTUNE_VERSION "; see `ofbtune sweep --help`)\n";
+    return ofbtune::kExitBadInput;
+  }
+  // --rank0-threads N is ours; everything else is `ofbtune sweep`'s.
+  ofbtune::mpi::DistributorOptions options;
+  std::vector<char*> args;
+  bool rank0_threads_given = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--rank0-threads") && i + 1 < argc) {
+      options.rank0_threads = std::atoi(argv[++i]);
+      rank0_threads_given = true;
+      continue;
+    }
+    args.push_back(argv[i]);
+  }
+  ofbtune::SweepBackend backend;
+  backend.rank = session.rank();
+  backend.all_ok = [&](bool ok) { return session.AllOk(ok); };
+  backend.distribute = [&](const std::vector<long>& todo, int threads, const ofbtune::EncodedTask& run,
+                           const std::function<void(const std::string&)>& record, const std::function<bool()>& stop) {
+    ofbtune::mpi::DistributorOptions o = options;
+    o.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (!rank0_threads_given) o.rank0_threads = o.threads;
+    ofbtune::mpi::Distribute(session, todo, run, record, stop, o);
+  };
+  // Only rank 0 reports errors (every rank meets the same bad input).
+  if (session.rank() != 0) std::cerr.setstate(std::ios::failbit);
+  return ofbtune::RunGuarded("ofbtune-mpi sweep", [&] {
+    return ofbtune::RunSweep(static_cast<int>(args.size()), args.data(), &backend);
+  });
+}
