@@ -82,6 +82,9 @@ endif()
 # --- Install: libraries, headers (lib/CMakeLists.txt), executables, scenarios, CMake package,
 # pkg-config file. `cmake --install build --prefix P`; README "Install and use as a library". ---
 install(TARGETS ofbtune ofbverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET ofbtune-mpi)
+  install(TARGETS ofbtune-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/scenarios)
 include(CMakePackageConfigHelpers)
 set(OFBTUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ofbtune)

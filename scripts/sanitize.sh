@@ -24,9 +24,11 @@ command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 
 # configure_build DIR FLAGS TARGET...: a RelWithDebInfo-like -O1 build with FLAGS, log in DIR.log.
+# Without ofbtune-mpi: Open MPI itself (libmpi, its libevent progress thread) is not sanitizer
+# clean (leak and race reports from inside it); the MPI test runs in the ordinary build.
 configure_build() {
   local dir=$1 flags=$2; shift 2
-  cmake -S . -B "$dir" -DOFBTUNE_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g $flags" \
+  cmake -S . -B "$dir" -DOFBTUNE_BUILD_PYTHON=OFF -DOFBTUNE_MPI=OFF -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g $flags" \
     -DCMAKE_EXE_LINKER_FLAGS="$flags" "${launcher[@]}" > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
   nice -n 10 cmake --build "$dir" -j2 "$@" >> "$dir.log" 2>&1 || { tail -60 "$dir.log"; exit 1; }
 }

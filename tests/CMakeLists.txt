@@ -53,3 +53,10 @@ add_test(NAME "install: cmake --install, find_package(ofbtune 0.2) + examples/cu
                  "${CMAKE_CXX_COMPILER_LAUNCHER}")
 set_tests_properties("install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
                      PROPERTIES TIMEOUT 300)
+# ofbtune-mpi on loopback (built when MPI is found): 1 vs 3 ranks, a killed rank then --resume.
+if(TARGET ofbtune-mpi)
+  add_test(NAME "mpi: 1 and 3 ranks agree; a rank killed, then --resume completes the campaign"
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties("mpi: 1 and 3 ranks agree; a rank killed, then --resume completes the campaign"
+                       PROPERTIES TIMEOUT 600)
+endif()

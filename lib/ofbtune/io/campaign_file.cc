@@ -230,7 +230,13 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
   else
     total *= c.samples;
   Require(total <= kMaxPoints, source + ": the campaign has " + FormatNumber(total) + " points (at most 1e7)");
-  for (const std::string& f : c.scenario_files) c.scenario_texts.push_back(ReadFile(f));
+  for (const std::string& f : c.scenario_files) {
+    try {
+      c.scenario_texts.push_back(ReadFile(f));
+    } catch (const InputError& e) {
+      throw InputError(source + ": campaign.scenarios (relative to the campaign file's folder): " + e.what());
+    }
+  }
   return c;
 }
 

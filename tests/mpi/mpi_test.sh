@@ -1,0 +1,74 @@
+#!/bin/sh
+# ofbtune-mpi on loopback (README "MPI"): 1 and 3 ranks give the same results.csv (sorted, without
+# wall_time_s, rank, thread, check); a rank killed (SIGKILL) mid-campaign, then --resume with 3
+# ranks, completes it with the same rows as an uninterrupted run. Usage: mpi_test.sh BUILD SOURCE
+set -eu
+build=$1
+source=$(cd "$2" && pwd)
+bin=$build/bin
+work=$(mktemp -d /tmp/ofbtune-mpi-test-XXXXXX)
+trap 'rm -rf "$work"' EXIT
+[ -n "${KEEP:-}" ] && trap - EXIT
+mpirun="mpirun --oversubscribe"
+[ "$(id -u)" -eq 0 ] && mpirun="$mpirun --allow-run-as-root"
+export OMPI_MCA_btl=self,vader   # loopback: shared memory only, no network probing
+
+# comparable DIR: the rows without the columns that depend on who ran them, sorted by point.
+comparable() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "wall_time_s") w = i; next }
+           { line = ""; for (i = 1; i < NF; ++i) if (i < w || i > w + 2) line = line $i ","; print line }' "$1/results.csv" |
+    sort -t, -k1,1n
+}
+rows() { [ -f "$1/results.csv" ] && echo $(( $(wc -l < "$1/results.csv") - 1 )) || echo 0; }
+
+smoke=$source/scenarios/campaigns/smoke.toml
+timeout 120 $mpirun -n 1 "$bin/ofbtune-mpi" sweep "$smoke" -o "$work/one" --threads 1 -q --no-plot > /dev/null
+timeout 120 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$smoke" -o "$work/three" --threads 1 -q --no-plot > /dev/null
+[ "$(rows "$work/three")" -eq 12 ] || { echo "FAIL: 3 ranks wrote $(rows "$work/three") rows, not 12"; exit 1; }
+comparable "$work/one" > "$work/one.txt"
+comparable "$work/three" > "$work/three.txt"
+cmp -s "$work/one.txt" "$work/three.txt" || { echo "FAIL: 1 and 3 ranks differ"; diff "$work/one.txt" "$work/three.txt" | head; exit 1; }
+ranks=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "rank") r = i; next } { print $r }' "$work/three/results.csv" | sort -u | wc -l)
+[ "$ranks" -ge 2 ] || { echo "FAIL: the points of the 3-rank run all ran on one rank"; exit 1; }
+echo "ok: 1 and 3 ranks give the same 12 rows ($ranks ranks ran points)"
+
+# 192 points of 20 s runs, one thread per rank (~1.5 s on 2 cores): killed after a few rows.
+cat > "$work/slow.toml" <<TOML
+[campaign]
+scenarios = ["$source/scenarios/paper/table1-row2.toml"]
+[[axis]]
+name = "offset_ms"
+shortcut = "delay_offset_ms"
+range = [5, 30]
+count = 24
+[[axis]]
+name = "amplitude_ms"
+key = "delay.controller.amplitude_ms"
+values = [0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5]
+TOML
+timeout 300 "$bin/ofbtune" sweep "$work/slow.toml" -o "$work/reference" --threads 2 -q --no-plot > /dev/null
+timeout 300 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$work/slow.toml" -o "$work/killed" --threads 1 --rank0-threads 0 \
+  --sync-interval-s 0 -q --no-plot > "$work/killed.log" 2>&1 &
+launcher=$!
+# The rank-1 process (its environment says so), found while the campaign starts.
+victim=""
+i=0
+while [ -z "$victim" ] && [ $i -lt 3000 ]; do
+  for p in $(pgrep -P "$(pgrep -P $launcher || echo none)" 2>/dev/null); do
+    if tr '\0' '\n' 2>/dev/null < "/proc/$p/environ" | grep -qx 'OMPI_COMM_WORLD_RANK=1'; then victim=$p; fi
+  done 2>/dev/null
+  sleep 0.01; i=$((i + 1))
+done
+[ -n "$victim" ] || { echo "FAIL: no rank-1 process found to kill"; kill $launcher 2>/dev/null; exit 1; }
+i=0
+while [ "$(rows "$work/killed")" -lt 6 ] && [ $i -lt 3000 ]; do sleep 0.01; i=$((i + 1)); done
+kill -9 "$victim"
+wait $launcher && { echo "FAIL: mpirun exited 0 although a rank was killed"; exit 1; } || true
+before=$(rows "$work/killed")
+[ "$before" -lt 192 ] || { echo "FAIL: the campaign finished ($before rows) before the kill"; exit 1; }
+timeout 300 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$work/slow.toml" -o "$work/killed" --resume --threads 1 -q --no-plot > /dev/null
+comparable "$work/reference" > "$work/reference.txt"
+comparable "$work/killed" > "$work/resumed.txt"
+cmp -s "$work/reference.txt" "$work/resumed.txt" || {
+  echo "FAIL: after the kill and --resume the rows differ from an uninterrupted run"; diff "$work/reference.txt" "$work/resumed.txt" | head; exit 1; }
+echo "ok: rank 1 killed after $before of 192 rows; --resume completed the campaign (same 192 rows)"
