@@ -31,6 +31,7 @@ namespace {
 
 struct SweepArguments {
   std::string campaign, output, summarize, baseline, figure, plot;
+  std::vector<std::string> heat_axes;
   int threads = 0;
   bool resume = false, no_plot = false, quiet = false, json = false;
   double sync_interval_s = 0.2;
@@ -161,7 +162,7 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
       OutputSet outputs;
       outputs.Add(png, "--plot");
       try {
-        outputs.StageWith(png, [&](const std::string& temp) { DrawHeatMaps(results, figure, temp, campaign ? campaign->name : dir); });
+        outputs.StageWith(png, [&](const std::string& temp) { DrawHeatMaps(results, figure, a.heat_axes, temp, campaign ? campaign->name : dir); });
         outputs.Commit();
         if (!a.json) std::cout << "heat maps of " << figure << " written to " << png << "\n";
         json["plot"] = png;
@@ -213,6 +214,9 @@ int RunSweep(int argc, char** argv, const SweepBackend* backend) {
   app.add_option("--summarize", a.summarize, "Only summarise this results folder (table, heat maps, --baseline)");
   app.add_option("--baseline", a.baseline, "Compare with this results folder (per-figure tolerances of [baseline]); exit 1 on a regression");
   app.add_option("--figure", a.figure, "Column drawn in the heat maps (default: rms_tracking_deg_1, or margin)");
+  app.add_option("--heat-axes", a.heat_axes, "The x and y columns of the heat maps, e.g. offset_ms,amplitude_ms")
+      ->delimiter(',')
+      ->expected(1, 2);
   app.add_option("--plot", a.plot, "Heat-map PNG (default RESULTS_DIR/summary.png)");
   app.add_flag("--no-plot", a.no_plot, "No heat maps");
   app.add_option("--sync-interval-s", a.sync_interval_s, "fsync results.csv at most this often, s (default 0.2; 0 = every row)")

@@ -74,7 +74,8 @@ std::string DefaultHeatMapFigure(const ResultsFile& r) {
   return f.empty() ? "" : f.front();
 }
 
-void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::string& png, const std::string& title) {
+void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::vector<std::string>& axes, const std::string& png,
+                  const std::string& title) {
   const size_t status = StatusColumn(r), value = r.Column(figure);
   // Coordinates: columns 2 .. status-1 (point, base first). x, y = the first two with > 1 value;
   // every other coordinate (base included) with > 1 value makes panels.
@@ -90,6 +91,15 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::st
     }
   }
   Require(!varying.empty(), r.path + ": no coordinate varies; nothing to draw");
+  // The requested x, y columns first (e.g. offset_ms, amplitude_ms), the others after them.
+  for (size_t want = 0; want < axes.size(); ++want) {
+    const size_t col = r.Column(axes[want]);
+    auto it = std::find(varying.begin(), varying.end(), col);
+    Require(it != varying.end(), "--heat-axes: '" + axes[want] + "' does not vary in " + r.path);
+    const size_t at = static_cast<size_t>(it - varying.begin());
+    std::swap(varying[want], varying[at]);
+    std::swap(levels[want], levels[at]);
+  }
   const bool grid = varying.size() >= 2 && levels[0].size() <= 60 && levels[1].size() <= 60;
   const size_t x_col = varying[0], y_col = varying.size() >= 2 ? varying[1] : 0;
   auto index_of = [&](size_t axis, double v) {
@@ -100,7 +110,8 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::st
   std::vector<std::string> panel_order;
   for (const ResultRow& row : r.rows) {
     std::string key;
-    for (size_t i = 2; i < varying.size(); ++i) key += (key.empty() ? "" : ", ") + r.header[varying[i]] + " = " + row[varying[i]];
+    for (size_t i = 2; i < varying.size(); ++i)  // a sampled (many-valued) coordinate makes no panels
+      if (levels[i].size() <= 12) key += (key.empty() ? "" : ", ") + r.header[varying[i]] + " = " + row[varying[i]];
     if (!panels.count(key)) panel_order.push_back(key);
     panels[key].push_back(&row);
   }
@@ -113,6 +124,11 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::st
   g << "set multiplot layout " << rows << "," << columns << " title '" << title << ": " << figure
     << " (x: diverged, o: failed / no result)'\n";
   g << "set palette defined (0 '#2c7bb6', 0.5 '#ffffbf', 1 '#d7191c')\nset key off\nset grid front\n";
+  // A figure spanning decades (RMS near a divergence) gets a log colour scale.
+  double low = HUGE_VAL, high = 0.0;
+  for (const ResultRow& row : r.rows)
+    if (auto v = Value(row[value]); v && std::isfinite(*v)) low = std::min(low, *v), high = std::max(high, *v);
+  if (low > 0.0 && high / low > 30.0) g << "set logscale cb\n";
   for (const std::string& key : panel_order) {
     std::ostringstream ok, bad, failed;
     for (const ResultRow* row : panels[key]) {

@@ -18,10 +18,11 @@ std::vector<std::string> FigureColumns(const ResultsFile& results);
 /// The table printed after a run: points by status, then min / median / max of each figure.
 std::string SummaryTable(const ResultsFile& results);
 
-/// Draws `figure` (default: the first RMS tracking or margin column) as heat maps over the first
-/// two axes, one panel per value of the other coordinates (base, further axes, certify), with
-/// the diverged points marked (the divergence boundary) to `png` via gnuplot.
-void DrawHeatMaps(const ResultsFile& results, const std::string& figure, const std::string& png, const std::string& title);
+/// Draws `figure` as heat maps over two coordinates (`axes`: x, y by column name; default the
+/// first two that vary), one panel per value of the other varying coordinates (base, further
+/// axes, certify), with the diverged and failed points marked (the divergence boundary), to `png`.
+void DrawHeatMaps(const ResultsFile& results, const std::string& figure, const std::vector<std::string>& axes,
+                  const std::string& png, const std::string& title);
 
 /// The default figure of the heat maps.
 std::string DefaultHeatMapFigure(const ResultsFile& results);

@@ -56,17 +56,34 @@ std::string CampaignFingerprint(const Campaign& c) {
 SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string gains_dir)
     : campaign_(campaign), gains_dir_(std::move(gains_dir)) {
   for (const Point& p : points) {
-    scenarios_.push_back(PointScenario(campaign, p));
-    const int n = static_cast<int>(scenarios_.back().trajectory.amplitude_rad.size());
-    if (scenarios_.size() == 1) joints_ = n;
+    try {
+      scenarios_.push_back(PointScenario(campaign, p));
+      invalid_.emplace_back();
+    } catch (const InputError& e) {
+      if (!campaign.record_invalid_points) throw;
+      scenarios_.emplace_back();
+      invalid_.push_back(std::string("invalid point: ") + e.what());
+      continue;
+    }
+    const int n = static_cast<int>(scenarios_.back()->trajectory.amplitude_rad.size());
+    if (joints_ == 0) joints_ = n;
     Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
-                              " joints, point 0 has " + std::to_string(joints_) + " (base scenarios must agree)");
+                              " joints, another has " + std::to_string(joints_) + " (base scenarios must agree)");
   }
+  Require(joints_ > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
+                           (invalid_.empty() ? std::string("no points") : invalid_.front()));
   if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
 }
 
 PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
-  const Scenario& s = scenarios_.at(static_cast<size_t>(point.index));
+  const std::optional<Scenario>& scenario = scenarios_.at(static_cast<size_t>(point.index));
+  if (!scenario) {
+    PointResult out;
+    out.status = PointStatus::kFailed;
+    out.message = invalid_[static_cast<size_t>(point.index)];
+    return out;
+  }
+  const Scenario& s = *scenario;
   switch (campaign_.task) {
     case TaskKind::kSimulate: return Simulate(s, cancel);
     case TaskKind::kCertify: return Certify(s);

@@ -3,6 +3,7 @@
 // thread runner of `ofbtune sweep` and the MPI driver of `ofbtune-mpi`.
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,8 @@ class SweepTasks {
   PointResult Tune(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
 
   const Campaign& campaign_;
-  std::vector<Scenario> scenarios_;  ///< by point index
+  std::vector<std::optional<Scenario>> scenarios_;  ///< by point index; none: invalid (invalid_[i] says why)
+  std::vector<std::string> invalid_;
   TuningOptions tune_options_;
   std::string gains_dir_;
   int joints_ = 0;

@@ -72,6 +72,10 @@ struct Campaign {
   /// Scenario keys set to each point's own seed (e.g. sensor.seed for noise realisations).
   std::vector<std::string> seed_keys;
   std::vector<Axis> axes;
+  /// A point whose scenario the reader rejects (e.g. amplitude > offset: a negative delay):
+  /// false (default) = the campaign is bad input (exit 2, nothing runs); true = the point is
+  /// recorded as failed with the reader's message (a chart over a box with an invalid corner).
+  bool record_invalid_points = false;
   TaskKind task = TaskKind::kSimulate;
   /// kTune: `ofbtune tune` options (its own parser checks them); no files, -o or --delay.
   std::vector<std::string> tune_args;

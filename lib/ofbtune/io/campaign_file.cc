@@ -205,7 +205,8 @@ Campaign ParseCampaign(const std::string& text, const std::string& source) {
       c.seed = static_cast<std::uint64_t>(*s);
     }
     c.seed_keys = r.Strings("seed_keys").value_or(std::vector<std::string>{});
-    r.RejectUnknown({"name", "scenarios", "kind", "samples", "method", "seed", "seed_keys"});
+    c.record_invalid_points = r.Boolean("record_invalid_points").value_or(false);
+    r.RejectUnknown({"name", "scenarios", "kind", "samples", "method", "seed", "seed_keys", "record_invalid_points"});
   }
   ReadTask(SubTable(root, "task", source), source, c);
   if (const toml::node* axes = root.get("axis")) {

@@ -147,7 +147,23 @@ void ApplyOverride(toml::table& root, const KeyOverride& o) {
   }
   toml::table* table = &root;
   for (size_t i = 0;; ++i) {
-    const std::string& key = parts[i];
+    std::string key = parts[i];
+    // "friction[1]": one element of a number array (plant parameters, per-joint keys).
+    if (i + 1 == parts.size() && !key.empty() && key.back() == ']' && key.find('[') != std::string::npos) {
+      const size_t open = key.find('[');
+      const std::string digits = key.substr(open + 1, key.size() - open - 2);
+      Require(!digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos && digits.size() < 4,
+              o.origin + ": key path '" + o.path + "': the index in [] must be a whole number");
+      const size_t index = std::stoul(digits);
+      key = key.substr(0, open);
+      toml::node* node = table->get(key);
+      toml::array* array = node ? node->as_array() : nullptr;
+      Require(array && index < array->size() && array->get(index)->is_number(),
+              o.origin + ": key path '" + o.path + "': the scenario has no number array '" + key + "' with an element " +
+                  digits + " (set the whole array in the base scenario first)");
+      array->replace(array->cbegin() + static_cast<long>(index), value);
+      return;
+    }
     if (i + 1 == parts.size()) {
       const toml::node* old = table->get(key);
       Require(!old || old->is_number(), o.origin + ": key path '" + o.path +
