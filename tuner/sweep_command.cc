@@ -45,7 +45,7 @@ std::string EncodeRow(const std::vector<std::string>& cells) {
   std::string row;
   for (size_t i = 0; i < cells.size(); ++i) {
     if (i) row += kCellSeparator;
-    for (char ch : cells[i]) row += ch == kCellSeparator ? ' ' : ch;
+    for (char ch : cells[i]) row += (ch == kCellSeparator || ch == '\x1e') ? ' ' : ch;  // '\x1e': MPI row end
   }
   return row;
 }

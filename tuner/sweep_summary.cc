@@ -111,7 +111,10 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::ve
   for (const ResultRow& row : r.rows) {
     std::string key;
     for (size_t i = 2; i < varying.size(); ++i)  // a sampled (many-valued) coordinate makes no panels
-      if (levels[i].size() <= 12) key += (key.empty() ? "" : ", ") + r.header[varying[i]] + " = " + row[varying[i]];
+      if (levels[i].size() <= 12) {
+        const auto v = Value(row[varying[i]]);
+        key += (key.empty() ? "" : ", ") + r.header[varying[i]] + " = " + (v ? Label(*v) : row[varying[i]]);
+      }
     if (!panels.count(key)) panel_order.push_back(key);
     panels[key].push_back(&row);
   }
@@ -129,6 +132,7 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::ve
   for (const ResultRow& row : r.rows)
     if (auto v = Value(row[value]); v && std::isfinite(*v)) low = std::min(low, *v), high = std::max(high, *v);
   if (low > 0.0 && high / low > 30.0) g << "set logscale cb\n";
+  if (low < high) g << "set cbrange [" << low << ":" << high << "]\n";  // one scale for every panel
   for (const std::string& key : panel_order) {
     std::ostringstream ok, bad, failed;
     for (const ResultRow* row : panels[key]) {

@@ -182,6 +182,24 @@ values = [0.1, 200]
   CHECK(by_point["1"][f.Column("status")] == "failed");
   CHECK_THAT(by_point["1"][f.Column("message")], Catch::Contains("1/3"));
   CHECK_THAT(r.out, Catch::Contains("1 failed") && Catch::Contains("1 ok"));
+
+  // A point the scenario reader rejects (offset 1 ms, 2 sin(t) ms: a negative delay at t > pi) is exit 2,
+  // or with record_invalid_points a failed row naming why.
+  const std::string body = "[[axis]]\nname = 'offset_ms'\nshortcut = 'delay_offset_ms'\nvalues = [1, 10]\n"
+                           "[[axis]]\nname = 'frequency'\nshortcut = 'delay_frequency'\nvalues = [1]\n";
+  const auto refused = RunCommand(Sweep(Campaign("invalid", body) + " -o " + ScratchPath("invalid-out") + " --no-plot"));
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("point 0 (offset_ms = 1"));
+  const std::string kept = ScratchPath("invalid-kept");
+  const auto recorded = RunCommand(Sweep(Campaign("invalid2", "record_invalid_points = true\n" + body) + " -o " + kept + " --no-plot"));
+  INFO(recorded.err);
+  REQUIRE(recorded.status == 0);
+  const ofbtune::ResultsFile g = ofbtune::ReadResultsFile(kept + "/results.csv");
+  REQUIRE(g.rows.size() == 2);
+  for (const auto& row : g.rows) {
+    CHECK(row[g.Column("status")] == (row[0] == "0" ? "failed" : "ok"));
+    if (row[0] == "0") CHECK_THAT(row[g.Column("message")], Catch::StartsWith("invalid point: "));
+  }
 }
 
 TEST_CASE("sweep --baseline: an unchanged run passes; a changed figure and a new divergence are regressions (exit 1)",

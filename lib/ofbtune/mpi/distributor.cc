@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -14,50 +15,57 @@
 namespace ofbtune::mpi {
 namespace {
 
-// Messages: a worker thread sends kRequest (payload: the row of the point it finished, or empty)
-// and waits for kAssign (payload: the next index, or -1 = stop). A worker rank first sends kHello
-// with its thread count.
+// Messages: a worker thread sends kRequest (payload: the rows of the points it finished, each
+// ending in kRowEnd; empty at first) and waits for kAssign (payload: the next indices, none =
+// stop). A worker rank first sends kHello with its thread count. Guided hand-out: a request gets
+// remaining / (4 x all threads) points, 1 to 32, so that the round trip is paid once per chunk
+// while the end of the campaign still balances point by point.
 constexpr int kHello = 1, kRequest = 2, kAssign = 3;
-
-void SendIndex(long index, int to) { MPI_Send(&index, 1, MPI_LONG, to, kAssign, MPI_COMM_WORLD); }
+constexpr int kMaxChunk = 32;
 
 // A local dispenser of rank 0's todo list, shared by its threads and the remote requests.
 class Dispenser {
  public:
-  Dispenser(const std::vector<long>& todo, const std::function<bool()>& stop) : todo_(todo), stop_(stop) {}
-  long Next() {
+  Dispenser(const std::vector<long>& todo, const std::function<bool()>& stop, long threads)
+      : todo_(todo), stop_(stop), threads_(std::max(1L, threads)) {}
+  std::vector<long> Next(bool chunked) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (next_ >= todo_.size() || stop_()) return -1;
-    return todo_[next_++];
+    if (next_ >= todo_.size() || stop_()) return {};
+    const long remaining = static_cast<long>(todo_.size() - next_);
+    const long n = chunked ? std::clamp(remaining / (4 * threads_), 1L, static_cast<long>(kMaxChunk)) : 1;
+    std::vector<long> out(todo_.begin() + static_cast<long>(next_), todo_.begin() + static_cast<long>(next_) + n);
+    next_ += static_cast<size_t>(n);
+    return out;
   }
 
  private:
   const std::vector<long>& todo_;
   const std::function<bool()>& stop_;
+  const long threads_;
   std::mutex mutex_;
   size_t next_ = 0;
 };
 
 void Coordinate(const Session& s, const std::vector<long>& todo, const RunPoint& run, const RecordRow& record,
                 const std::function<bool()>& stop, const DistributorOptions& o) {
-  Dispenser dispenser(todo, stop);
-  std::mutex record_mutex;
-  std::vector<std::thread> local;
-  for (int t = 0; t < o.rank0_threads; ++t)
-    local.emplace_back([&, t] {
-      for (long i; (i = dispenser.Next()) >= 0;) {
-        const std::string row = run(i, t);
-        if (row.empty()) continue;
-        std::lock_guard<std::mutex> lock(record_mutex);
-        record(row);
-      }
-    });
   long remote_threads = 0;
   for (int r = 1; r < s.size(); ++r) {
     int threads = 0;
     MPI_Recv(&threads, 1, MPI_INT, r, kHello, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     remote_threads += threads;
   }
+  Dispenser dispenser(todo, stop, remote_threads + o.rank0_threads);
+  std::mutex record_mutex;
+  std::vector<std::thread> local;
+  for (int t = 0; t < o.rank0_threads; ++t)
+    local.emplace_back([&, t] {
+      for (std::vector<long> next; !(next = dispenser.Next(false)).empty();) {
+        const std::string row = run(next[0], t);
+        if (row.empty()) continue;
+        std::lock_guard<std::mutex> lock(record_mutex);
+        record(row);
+      }
+    });
   std::string buffer;
   while (remote_threads > 0) {
     int flag = 0;
@@ -71,12 +79,13 @@ void Coordinate(const Session& s, const std::vector<long>& todo, const RunPoint&
     MPI_Get_count(&status, MPI_CHAR, &bytes);
     buffer.resize(static_cast<size_t>(bytes));
     MPI_Recv(buffer.data(), bytes, MPI_CHAR, status.MPI_SOURCE, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    const long next = dispenser.Next();
-    SendIndex(next, status.MPI_SOURCE);
-    if (next < 0) --remote_threads;
-    if (!buffer.empty()) {
-      std::lock_guard<std::mutex> lock(record_mutex);
-      record(buffer);
+    const std::vector<long> next = dispenser.Next(true);
+    MPI_Send(next.data(), static_cast<int>(next.size()), MPI_LONG, status.MPI_SOURCE, kAssign, MPI_COMM_WORLD);
+    if (next.empty()) --remote_threads;
+    std::lock_guard<std::mutex> lock(record_mutex);
+    for (size_t start = 0, end; start < buffer.size(); start = end + 1) {
+      end = buffer.find(kRowEnd, start);
+      record(buffer.substr(start, end - start));
     }
   }
   for (auto& t : local) t.join();
@@ -85,17 +94,26 @@ void Coordinate(const Session& s, const std::vector<long>& todo, const RunPoint&
 void Work(const RunPoint& run, const DistributorOptions& o) {
   MPI_Send(&o.threads, 1, MPI_INT, 0, kHello, MPI_COMM_WORLD);
   std::mutex mpi_mutex;  // MPI_THREAD_SERIALIZED: one thread in MPI at a time
-  auto exchange = [&](const std::string& row) {
+  auto exchange = [&](const std::string& rows) {
     std::lock_guard<std::mutex> lock(mpi_mutex);
-    MPI_Send(row.data(), static_cast<int>(row.size()), MPI_CHAR, 0, kRequest, MPI_COMM_WORLD);
-    long index = -1;
-    MPI_Recv(&index, 1, MPI_LONG, 0, kAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    return index;
+    MPI_Send(rows.data(), static_cast<int>(rows.size()), MPI_CHAR, 0, kRequest, MPI_COMM_WORLD);
+    MPI_Status status;
+    MPI_Probe(0, kAssign, MPI_COMM_WORLD, &status);
+    int count = 0;
+    MPI_Get_count(&status, MPI_LONG, &count);
+    std::vector<long> next(static_cast<size_t>(count));
+    MPI_Recv(next.data(), count, MPI_LONG, 0, kAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    return next;
   };
   std::vector<std::thread> threads;
   for (int t = 0; t < o.threads; ++t)
     threads.emplace_back([&, t] {
-      for (long i = exchange(""); i >= 0;) i = exchange(run(i, t));
+      for (std::vector<long> next = exchange(""); !next.empty();) {
+        std::string rows;
+        for (long i : next)
+          if (std::string row = run(i, t); !row.empty()) rows += row + kRowEnd;
+        next = exchange(rows);
+      }
     });
   for (auto& t : threads) t.join();
 }

@@ -36,6 +36,9 @@ struct DistributorOptions {
   void Validate() const;
 };
 
+/// Ends each row in a message: RunPoint's rows must not contain it.
+constexpr char kRowEnd = '\x1e';
+
 /// Runs one point and returns its encoded row (empty: stopped by Ctrl-C, not recorded). Called on
 /// every rank, from its worker threads (thread 0-based within the rank).
 using RunPoint = std::function<std::string(long index, int thread)>;
