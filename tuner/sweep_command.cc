@@ -151,6 +151,10 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
   if (a.json) {
     json["results"] = CsvPath(dir);
     json["points"] = results.rows.size();
+    json["statuses"] = StatusCounts(results);
+    json["figures"] = nlohmann::json::object();
+    for (const FigureStats& f : SummaryStats(results))
+      json["figures"][f.name] = {{"points", f.points}, {"min", f.min}, {"median", f.median}, {"max", f.max}};
   } else {
     std::cout << SummaryTable(results);
   }

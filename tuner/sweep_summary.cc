@@ -41,17 +41,15 @@ std::vector<std::string> FigureColumns(const ResultsFile& r) {
   return std::vector<std::string>(r.header.begin() + static_cast<long>(from), r.header.begin() + static_cast<long>(to));
 }
 
-std::string SummaryTable(const ResultsFile& r) {
-  std::ostringstream s;
-  const size_t status = StatusColumn(r);
+std::map<std::string, long> StatusCounts(const ResultsFile& r) {
   std::map<std::string, long> counts;
+  const size_t status = StatusColumn(r);
   for (const ResultRow& row : r.rows) ++counts[row[status]];
-  s << r.rows.size() << " points:";
-  for (const auto& [name, n] : counts) s << " " << n << " " << name;
-  s << "\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "%-28s %8s %14s %14s %14s\n", "figure", "points", "min", "median", "max");
-  s << line;
+  return counts;
+}
+
+std::vector<FigureStats> SummaryStats(const ResultsFile& r) {
+  std::vector<FigureStats> out;
   for (const std::string& f : FigureColumns(r)) {
     const size_t col = r.Column(f);
     std::vector<double> v;
@@ -60,7 +58,21 @@ std::string SummaryTable(const ResultsFile& r) {
     if (v.empty()) continue;
     std::sort(v.begin(), v.end());
     const double median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-    std::snprintf(line, sizeof line, "%-28s %8zu %14.6g %14.6g %14.6g\n", f.c_str(), v.size(), v.front(), median, v.back());
+    out.push_back({f, static_cast<long>(v.size()), v.front(), median, v.back()});
+  }
+  return out;
+}
+
+std::string SummaryTable(const ResultsFile& r) {
+  std::ostringstream s;
+  s << r.rows.size() << " points:";
+  for (const auto& [name, n] : StatusCounts(r)) s << " " << n << " " << name;
+  s << "\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-28s %8s %14s %14s %14s\n", "figure", "points", "min", "median", "max");
+  s << line;
+  for (const FigureStats& f : SummaryStats(r)) {
+    std::snprintf(line, sizeof line, "%-28s %8ld %14.6g %14.6g %14.6g\n", f.name.c_str(), f.points, f.min, f.median, f.max);
     s << line;
   }
   return s.str();

@@ -2,7 +2,9 @@
 // The summary of a results folder of `ofbtune sweep` (after a run, and --summarize): a table of
 // the figures over the points and heat maps over the first two axes (gnuplot), and the
 // comparison with a baseline results folder.
+#include <map>
 #include <string>
+#include <vector>
 
 #include "ofbtune/campaign/baseline.h"
 #include "ofbtune/campaign/campaign.h"
@@ -14,6 +16,16 @@ namespace ofbtune {
 size_t CoordinateCount(const ResultsFile& results);
 /// The figure columns of a results file (between status and wall_time_s, gains included).
 std::vector<std::string> FigureColumns(const ResultsFile& results);
+
+/// Points by status ("ok" -> 12, ...).
+std::map<std::string, long> StatusCounts(const ResultsFile& results);
+/// min / median / max of a figure column over the points that have a finite value.
+struct FigureStats {
+  std::string name;
+  long points = 0;
+  double min = 0.0, median = 0.0, max = 0.0;
+};
+std::vector<FigureStats> SummaryStats(const ResultsFile& results);
 
 /// The table printed after a run: points by status, then min / median / max of each figure.
 std::string SummaryTable(const ResultsFile& results);

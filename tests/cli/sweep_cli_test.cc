@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -82,6 +83,12 @@ TEST_CASE("sweep: the smoke campaign runs 12 points; 1 and 2 threads give the sa
   const auto summary = RunCommand(Sweep("--summarize " + ScratchPath("smoke2") + " --no-plot"));
   CHECK(summary.status == 0);
   CHECK_THAT(summary.out, Catch::Contains("rms_tracking_deg_1"));
+  const auto json = RunCommand(Sweep("--summarize " + ScratchPath("smoke2") + " --json --no-plot"));
+  REQUIRE(json.status == 0);
+  const auto j = nlohmann::json::parse(json.out);
+  CHECK(j["statuses"]["ok"] == 12);
+  CHECK(j["figures"]["rms_tracking_deg_1"]["points"] == 12);
+  CHECK(j["figures"]["rms_tracking_deg_1"]["min"].get<double>() < j["figures"]["rms_tracking_deg_1"]["max"].get<double>());
 }
 
 TEST_CASE("sweep: a SIGKILL mid-campaign, then --resume, completes it; nothing lost or counted twice", "[cli][sweep][signals]") {
