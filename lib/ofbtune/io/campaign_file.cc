@@ -169,13 +169,7 @@ void ReadBaseline(const toml::table* table, const std::string& source, Campaign&
 }  // namespace
 
 Campaign ParseCampaign(const std::string& text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
+  const toml::table root = detail::ParseToml(text, source);
   for (const auto& [key, node] : root) {
     static const std::set<std::string> sections{"campaign", "task", "axis", "baseline"};
     if (!sections.count(std::string(key.str())))

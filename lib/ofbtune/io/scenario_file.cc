@@ -13,6 +13,7 @@
 namespace ofbtune {
 namespace {
 
+using detail::ParseToml;
 using detail::SubTable;
 using detail::TableReader;
 
@@ -85,15 +86,6 @@ int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& pl
 }  // namespace
 
 namespace {
-
-toml::table ParseToml(const std::string& text, const std::string& source) {
-  try {
-    return toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
-                     ": TOML syntax error: " + std::string(e.description()));
-  }
-}
 
 std::vector<std::string> SplitPath(const std::string& path, const std::string& origin) {
   std::vector<std::string> parts;

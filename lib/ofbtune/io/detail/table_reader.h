@@ -137,6 +137,16 @@ class TableReader {
   std::set<std::string> used_;
 };
 
+/// Parses TOML text; a syntax error is an InputError naming source, line and column.
+inline toml::table ParseToml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
+                     ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
 /// The sub-table `key` of `root`, nullptr if absent; InputError naming the line if it is not a table.
 inline const toml::table* SubTable(const toml::table& root, const std::string& key, const std::string& source) {
   const toml::node* node = root.get(key);
