@@ -1,11 +1,22 @@
-# The commands of `ofbtune` as a library (tests link it into a program with a test plant
-# registered), and the program.
+# The commands, shared by `ofbtune`, (with MPI) `ofbtune-mpi` and the tests' program with a test
+# plant registered (tests/cli/chain_program.cc).
 file(GLOB OFBTUNE_TUNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(REMOVE_ITEM OFBTUNE_TUNER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
-add_library(ofbtune_tuner_commands STATIC ${OFBTUNE_TUNER_SOURCES})
-target_include_directories(ofbtune_tuner_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ofbtune_tuner_commands PUBLIC ofbtune::core ofbtune::nlopt ofbtune::ipopt ofbtune_cli CLI11::CLI11)
-ofbtune_set_warnings(ofbtune_tuner_commands)
+add_library(ofbtune_commands OBJECT ${OFBTUNE_TUNER_SOURCES})
+target_include_directories(ofbtune_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ofbtune_commands PUBLIC ofbtune::core ofbtune::nlopt ofbtune::ipopt ofbtune_cli CLI11::CLI11)
+ofbtune_set_warnings(ofbtune_commands)
 add_executable(ofbtune main.cc)
-target_link_libraries(ofbtune PRIVATE ofbtune_tuner_commands)
+target_link_libraries(ofbtune PRIVATE ofbtune_commands)
 ofbtune_set_warnings(ofbtune)
+# `mpirun -n R ofbtune-mpi sweep ...`: its own executable, so that `ofbtune` never links MPI.
+if(OFBTUNE_MPI_FOUND)
+  add_executable(ofbtune-mpi mpi/main.cc)
+  target_include_directories(ofbtune-mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(ofbtune-mpi PRIVATE ofbtune_commands ofbtune::mpi)
+  # libmpi first on the link line: Ipopt pulls in MUMPS's sequential MPI stubs (libdmumps_seq and
+  # libmumps_common_seq define MPI_Comm_rank, ...), and the first library in the lookup order
+  # wins the symbol (with the stubs every rank believes it is rank 0).
+  target_link_options(ofbtune-mpi BEFORE PRIVATE "LINKER:--push-state,--no-as-needed" ${MPI_mpi_LIBRARY} "LINKER:--pop-state")
+  ofbtune_set_warnings(ofbtune-mpi)
+endif()
