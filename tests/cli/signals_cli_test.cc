@@ -17,6 +17,8 @@
 #include "../cli_util.h"
 #include "../test_util.h"
 #include "../time_scale.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune_cli/interrupt.h"
 
 using namespace ofbtune::testing;
 
@@ -193,4 +195,29 @@ TEST_CASE("tune: Ctrl-C during a long accepted candidate stops it at once (the c
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0 * ofbtune::testing::TimeScale());
   CHECK_FALSE(Exists(gains));  // no candidate was completed: nothing to report
   CHECK_THAT(Slurp(c.out), Catch::Contains("interrupted during the first evaluation"));
+}
+
+TEST_CASE("a second Ctrl-C while outputs are staged ends the process and leaves no temp file", "[cli][signals]") {
+  const std::string dir = ScratchPath("second-sigint");
+  ::mkdir(dir.c_str(), 0755);
+  const std::string a = dir + "/a.json", b = dir + "/b.csv";
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {  // as in a command: the guard, then outputs staged when the signals come
+    ofbtune::InterruptGuard guard;
+    ofbtune::OutputSet outputs;
+    outputs.Add(a, "-o");
+    outputs.Add(b, "--csv");
+    outputs.Stage(a, "a");
+    outputs.Stage(b, "b");
+    ::raise(SIGINT);  // the first asks the work to stop
+    ::raise(SIGINT);  // the second ends the process here
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  CHECK(WIFSIGNALED(status));
+  if (WIFSIGNALED(status)) CHECK(WTERMSIG(status) == SIGINT);
+  CommandResult ls = RunCommand("ls -A " + dir);
+  CHECK(ls.out.empty());  // neither the outputs nor their *.tmp.* files
 }

@@ -121,3 +121,31 @@ TEST_CASE("OutputSet: a write failure in any output leaves none of them written"
   CHECK(FilesIn(dir) == 1);
   CHECK_FALSE(Exists(b));
 }
+
+TEST_CASE("OutputSet: a rename that fails after others succeeded names what was and was not written",
+          "[io][files]") {
+  const std::string dir = Scratch() + "/renames";
+  ::mkdir(dir.c_str(), 0755);
+  const std::string a = dir + "/a.json", b = dir + "/b.csv", c = dir + "/c.toml";
+  std::string message;
+  {
+    OutputSet set;
+    set.Add(a, "-o");
+    set.Add(b, "--csv");
+    set.Add(c, "--toml");
+    set.Stage(a, "a");
+    set.Stage(b, "b");
+    set.Stage(c, "c");
+    // The fault: b's target becomes a non-empty directory between the checks and the rename.
+    REQUIRE(::mkdir(b.c_str(), 0755) == 0);
+    std::ofstream(b + "/keep") << "x";
+    message = ErrorOf([&] { set.Commit(); });
+  }
+  INFO(message);
+  CHECK_THAT(message, Catch::Contains("cannot write '" + b + "'"));
+  CHECK_THAT(message, Catch::Contains("Not written (unchanged): " + b + ";"));
+  CHECK_THAT(message, Catch::Contains("written: " + a + ", " + c));
+  CHECK(Exists(a));
+  CHECK(Exists(c));
+  CHECK(FilesIn(dir) == 3);  // a, c and the directory b: no temp file left
+}

@@ -60,3 +60,35 @@ TEST_CASE("interpolation error is fourth order in the spacing", "[history]") {
   double ratio = max_error(0.02) / max_error(0.01);
   CHECK(ratio == Approx(16.0).epsilon(0.1));
 }
+
+TEST_CASE("a windowed history keeps only its window and reads exactly as a whole one", "[history]") {
+  for (bool uniform : {true, false}) {
+    INFO("uniform " << uniform);
+    const double window = 0.01;
+    InputHistory whole(1, 16), windowed(1, 16, window);
+    double t = 0.0;
+    long most_stored = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const double v = std::sin(37.0 * t), w = std::cos(11.0 * t);
+      whole.Push(t, &v, &w);
+      windowed.Push(t, &v, &w);
+      most_stored = std::max(most_stored, windowed.stored());
+      if (i > 10) {  // reads anywhere in the window, as the integrators make them, agree bit for bit
+        for (double back : {0.0, 0.3 * window, window}) {
+          const double s = std::max(0.0, t - back);
+          double a, b, c, d;
+          whole.Read(s, &a, &b);
+          windowed.Read(s, &c, &d);
+          REQUIRE(a == c);
+          REQUIRE(b == d);
+        }
+      }
+      t += uniform ? 1e-4 : 0.7e-4 + 0.6e-4 * ((i * 7) % 5) / 4.0;
+    }
+    CHECK(windowed.size() == 20000);
+    // About window / spacing = 100 points (143 at the smallest non-uniform spacing), at most
+    // twice that before a drop: never the whole run.
+    CHECK(most_stored <= 2 * (143 + 5) + 64);
+    CHECK(windowed.stored() < 400);
+  }
+}

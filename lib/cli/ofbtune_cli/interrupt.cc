@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include "ofbtune/io/files.h"
+
 namespace ofbtune {
 namespace {
 
@@ -9,11 +11,14 @@ std::atomic<bool> g_interrupted{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal flag must be async-signal-safe");
 struct sigaction g_previous_int {}, g_previous_term {};
 
-// The first signal asks the work to stop; the default comes back so that a second one kills
-// (signal() is async-signal-safe).
+// The first signal asks the work to stop; a second one ends the process at once, after removing
+// the temp files of outputs being written (no *.tmp.* is left behind), by the default action
+// (unlink, signal and raise are async-signal-safe).
 extern "C" void OnSignal(int signal) {
-  g_interrupted.store(true);
+  if (!g_interrupted.exchange(true)) return;
+  ofbtune::RemoveStagedTempFiles();
   std::signal(signal, SIG_DFL);
+  std::raise(signal);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 #pragma once
 // Ctrl-C (SIGINT) and SIGTERM for the long-running commands: the first signal sets a flag that
 // the work polls (it stops cleanly: `tune` keeps the best so far, `simulate` writes nothing);
-// the handler then steps aside, so that a second signal ends the process at once.
+// a second signal ends the process at once (first removing the temp files of outputs being
+// written, RemoveStagedTempFiles).
 #include <atomic>
 
 namespace ofbtune {

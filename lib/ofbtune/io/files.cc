@@ -16,6 +16,34 @@ namespace {
 
 std::string MiB(std::size_t bytes) { return FormatNumber(static_cast<double>(bytes) / (1 << 20)) + " MiB"; }
 
+// The temp files that exist now, for RemoveStagedTempFiles (a signal handler): fixed slots, each
+// claimed by an atomic flag, its path copied in before it is published. A path too long for a
+// slot (or more than kSlots at once) is not listed; it is still removed by the normal paths.
+constexpr int kSlots = 64;
+constexpr std::size_t kSlotBytes = 4096;
+struct TempSlot {
+  std::atomic<int> state{0};  // 0 free, 1 being written, 2 published
+  char path[kSlotBytes];
+};
+TempSlot g_temp_slots[kSlots];
+static_assert(std::atomic<int>::is_always_lock_free, "read from a signal handler");
+
+int PublishTemp(const std::string& temp) {
+  if (temp.size() >= kSlotBytes) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (!g_temp_slots[i].state.compare_exchange_strong(expected, 1)) continue;
+    std::memcpy(g_temp_slots[i].path, temp.c_str(), temp.size() + 1);
+    g_temp_slots[i].state.store(2);
+    return i;
+  }
+  return -1;
+}
+
+void Unpublish(int slot) {
+  if (slot >= 0) g_temp_slots[slot].state.store(0);
+}
+
 std::string TempPath(const std::string& path) {
   static std::atomic<int> counter{0};
   return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
@@ -36,6 +64,11 @@ void WriteNew(const std::string& temp, const std::string& path, const std::strin
 }
 
 }  // namespace
+
+void RemoveStagedTempFiles() noexcept {
+  for (auto& slot : g_temp_slots)
+    if (slot.state.load() == 2) ::unlink(slot.path);
+}
 
 void CheckInputFileSize(const std::string& path, const std::string& flag) {
   struct stat st {};
@@ -77,8 +110,15 @@ void CheckWritable(const std::string& path) {
                                      "written whole and renamed into place");
   }
   const std::string temp = TempPath(path);
-  WriteNew(temp, path, "");
+  const int slot = PublishTemp(temp);
+  try {
+    WriteNew(temp, path, "");
+  } catch (...) {
+    Unpublish(slot);
+    throw;
+  }
   std::remove(temp.c_str());
+  Unpublish(slot);
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
@@ -111,6 +151,7 @@ void OutputSet::Stage(const std::string& path, const std::string& contents) {
 void OutputSet::StageWith(const std::string& path, const std::function<void(const std::string&)>& write) {
   Entry& e = Find(path);
   if (e.staged) std::remove(e.temp.c_str());
+  if (!e.staged) e.slot = PublishTemp(e.temp);
   e.staged = true;  // from here on the temp file is ours to remove
   try {
     write(e.temp);
@@ -123,19 +164,23 @@ void OutputSet::StageWith(const std::string& path, const std::function<void(cons
 }
 
 void OutputSet::Commit() {
-  std::string written, failed;
+  std::string written, failed, reasons;
+  const auto append = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
   for (auto& e : entries_) {
     if (!e.staged) continue;
     if (std::rename(e.temp.c_str(), e.path.c_str()) == 0) {
-      written += (written.empty() ? "" : ", ") + e.path;
+      append(written, e.path);
       e.staged = false;
+      Unpublish(e.slot);
     } else {
-      failed += (failed.empty() ? "" : ", ") + e.path + " (" + std::strerror(errno) + ")";
+      append(failed, e.path);
+      append(reasons, "'" + e.path + "': " + std::strerror(errno));
     }
   }
   if (!failed.empty()) {
     Discard();
-    throw InputError("cannot write " + failed + (written.empty() ? "" : "; written: " + written));
+    throw InputError("cannot write " + reasons + ". Not written (unchanged): " + failed + "; written: " +
+                     (written.empty() ? "none" : written));
   }
 }
 
@@ -144,6 +189,7 @@ void OutputSet::Discard() {
     if (e.staged) {
       std::remove(e.temp.c_str());
       e.staged = false;
+      Unpublish(e.slot);
     }
 }
 

@@ -29,6 +29,9 @@ void WriteFileAtomically(const std::string& path, const std::string& contents);
 /// the work starts), its contents go to a temp file beside it when staged (where a full disk or
 /// a write error shows: then every staged temp file is removed and InputError thrown), and only
 /// Commit() renames them over their targets. Uncommitted temp files are removed on destruction.
+///
+/// While a temp file exists its path is also in a fixed table that RemoveStagedTempFiles() reads,
+/// so that a signal that ends the process (a second Ctrl-C) can remove it first.
 class OutputSet {
  public:
   OutputSet() = default;
@@ -45,7 +48,8 @@ class OutputSet {
   /// must throw InputError if it fails. The temp file must exist and be non-empty afterwards.
   void StageWith(const std::string& path, const std::function<void(const std::string& temp_path)>& write);
   /// Renames every staged file over its target (in the order added). Throws InputError if one
-  /// rename fails (the others are renamed; the message names what was and was not written).
+  /// rename fails: the others are still renamed, and the message lists exactly which outputs
+  /// were written and which were not (those keep their earlier contents, if any).
   void Commit();
   /// Removes every staged temp file (nothing is written).
   void Discard();
@@ -54,9 +58,15 @@ class OutputSet {
   struct Entry {
     std::string path, flag, temp;
     bool staged = false;
+    int slot = -1;  // its entry in the table of RemoveStagedTempFiles, while staged
   };
   Entry& Find(const std::string& path);
   std::vector<Entry> entries_;
 };
+
+/// Async-signal-safe: unlinks the temp file of every output that is staged and not yet renamed
+/// or removed, in any OutputSet of the process. For a signal handler that is about to end the
+/// process (lib/cli/ofbtune_cli/interrupt.cc); a target file is never touched.
+void RemoveStagedTempFiles() noexcept;
 
 }  // namespace ofbtune

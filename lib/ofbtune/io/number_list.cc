@@ -1,6 +1,6 @@
 #include "ofbtune/io/number_list.h"
 
-#include <sstream>
+#include <string>
 
 #include "ofbtune/error.h"
 
@@ -9,9 +9,11 @@ namespace ofbtune {
 std::vector<double> ParseNumberList(const std::string& text,
                                     const std::function<std::string(const std::string& item)>& message) {
   std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
+  if (text.empty()) return out;
+  // Every comma separates two items, so "1," and ",1" hold an empty (bad) item.
+  for (size_t begin = 0, end = 0; end != std::string::npos; begin = end + 1) {
+    end = text.find(',', begin);
+    const std::string item = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
     bool ok = false;
     try {
       size_t used = 0;

@@ -7,7 +7,7 @@
 namespace ofbtune {
 
 /// Parses "A,B,C" into numbers (std::stod; every item must be a whole number, no trailing text).
-/// An empty `text` gives an empty list. On the first bad item throws InputError with the message
+/// An empty `text` gives an empty list; an empty item ("1,", ",1", "1,,2") is a bad item. On the first bad item throws InputError with the message
 /// `message(item)`, so that the caller names its flag or spec.
 std::vector<double> ParseNumberList(const std::string& text,
                                     const std::function<std::string(const std::string& item)>& message);

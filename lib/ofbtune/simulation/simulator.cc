@@ -134,8 +134,13 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
   auto start = std::chrono::steady_clock::now();
   ClosedLoop loop(scenario);
   const double T = scenario.duration_s;
-  // Room for every step up front (at most 1e7: a longer run grows the buffer as it goes).
-  InputHistory history(loop.n(), static_cast<long>(std::min(T / std::max(step, 1e-5), 1e7)) + 16);
+  // The history is read at t - tau(t) >= (last step) - max tau, and the samples of a step at
+  // t_sample - tau_c >= last time - step - max tau: a window of the largest delay and two steps
+  // (design.md §1) holds every point read, with a margin for the delays' own rounding.
+  const double max_delay = std::max(scenario.delay_controller.MaxValue(T), scenario.delay_plant.MaxValue(T));
+  const double window = 1.01 * max_delay + 2.0 * step + 1e-9;
+  const double window_points = std::min(T, 2.0 * window) / std::max(step, 1e-7);
+  InputHistory history(loop.n(), static_cast<long>(std::min(window_points, 1e7)) + 72, window);
   RunRecorder recorder(loop, scenario, options);
   RunMonitor monitor(options, T);
   IntegrationResult r =
