@@ -1,14 +1,19 @@
 // simulate / simulate_batch: the C++ simulator with the GIL released; the figures of
 // `ofbtune simulate --json` as attributes, and the recorded time series as NumPy arrays of shape
-// (samples,) or (samples, joints). The simulator records rows (TimeSeriesRow); each series is
-// copied once from them into a std::vector that the NumPy array then owns (a capsule), so the
-// array is not copied again.
+// (samples,) or (samples, joints). The simulator records columns (TimeSeries, one contiguous
+// buffer per signal); each NumPy array adopts its column (moved into a capsule): no copy.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include <algorithm>
+#include <atomic>
 #include <cassert>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "bindings.h"
 #include "ofbtune/error.h"
@@ -17,43 +22,6 @@
 
 namespace ofbtune::python {
 namespace {
-
-/// The series names, in the order of `ofbtune simulate --csv` (tau_u is the row's torque).
-constexpr const char* kJointSeries[] = {"q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u"};
-constexpr int kJointSeriesCount = 7;
-
-/// The recorded series as columns: t, tau_c, tau_p (one value per sample) and the per-joint ones
-/// (samples x joints, row-major). Built without the GIL; the rows are freed as they are copied.
-struct Columns {
-  size_t samples = 0, joints = 0;
-  std::vector<double> t, tau_c, tau_p;
-  std::vector<double> joint[kJointSeriesCount];
-};
-
-Columns TakeColumns(SimulationSummary& s) {
-  Columns c;
-  const size_t m = s.series.size(), n = s.rms_tracking_deg.size();
-  c.samples = m;
-  c.joints = n;
-  c.t.resize(m);
-  c.tau_c.resize(m);
-  c.tau_p.resize(m);
-  for (auto& v : c.joint) v.resize(m * n);
-  for (size_t i = 0; i < m; ++i) {
-    const TimeSeriesRow row = std::move(s.series[i]);  // freed right after its copy, while in cache
-    c.t[i] = row.t;
-    c.tau_c[i] = row.tau_c;
-    c.tau_p[i] = row.tau_p;
-    const std::vector<double>* values[kJointSeriesCount] = {&row.q, &row.x_d, &row.xhat, &row.xhatdot,
-                                                            &row.qdot, &row.u, &row.torque};
-    for (int k = 0; k < kJointSeriesCount; ++k) {
-      assert(values[k]->size() == n);
-      std::copy(values[k]->begin(), values[k]->end(), c.joint[k].begin() + i * n);
-    }
-  }
-  std::vector<TimeSeriesRow>().swap(s.series);
-  return c;
-}
 
 /// A read-only NumPy array that owns `values` (moved into a capsule; no copy).
 py::array Adopt(std::vector<double>&& values, const std::vector<py::ssize_t>& shape) {
@@ -64,23 +32,25 @@ py::array Adopt(std::vector<double>&& values, const std::vector<py::ssize_t>& sh
   return a;
 }
 
-struct RunOutput {
-  SimulationSummary summary;  ///< series moved out into `columns`
-  std::optional<Columns> columns;
-};
-
 /// The Python view of one run: the figures (as `ofbtune simulate --json`) and the series.
 class SimulationResult {
  public:
-  explicit SimulationResult(RunOutput run)
-      : json_(SimulationSummaryJson(run.summary)), figures_(ToPython(json_)) {
+  explicit SimulationResult(SimulationSummary run)
+      : json_(SimulationSummaryJson(run)), figures_(ToPython(json_)) {
     for (const char* key : {"rms_tracking_deg", "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"})
       if (!figures_[key].is_none()) figures_[key] = py::array_t<double>::ensure(py::object(figures_[key]));
-    if (!run.columns) return;
-    Columns& c = *run.columns;
-    const auto m = static_cast<py::ssize_t>(c.samples), n = static_cast<py::ssize_t>(c.joints);
+    TimeSeries& c = run.series;
+    if (c.empty()) return;
+    const auto m = static_cast<py::ssize_t>(c.samples()), n = static_cast<py::ssize_t>(c.joints);
     series_["t"] = Adopt(std::move(c.t), {m});
-    for (int k = 0; k < kJointSeriesCount; ++k) series_[kJointSeries[k]] = Adopt(std::move(c.joint[k]), {m, n});
+    // In the order of `ofbtune simulate --csv` (tau_u is the series' torque).
+    const std::pair<const char*, std::vector<double>*> joint_series[] = {
+        {"q", &c.q}, {"x_d", &c.x_d}, {"xhat", &c.xhat}, {"xhatdot", &c.xhatdot},
+        {"qdot", &c.qdot}, {"u", &c.u}, {"tau_u", &c.torque}};
+    for (const auto& [name, column] : joint_series) {
+      assert(column->size() == c.samples() * c.joints);
+      series_[name] = Adopt(std::move(*column), {m, n});
+    }
     series_["tau_c"] = Adopt(std::move(c.tau_c), {m});
     series_["tau_p"] = Adopt(std::move(c.tau_p), {m});
   }
@@ -120,40 +90,83 @@ std::optional<Gains> OptionalGains(const py::object& gains) {
   return GainsArgument(gains, "gains");
 }
 
-RunOutput Finish(SimulationSummary summary, bool series) {
-  RunOutput out{std::move(summary), std::nullopt};
-  if (series) out.columns = TakeColumns(out.summary);
-  return out;
+/// Runs `work` (without the GIL) on a thread of its own while the calling Python thread checks
+/// for Ctrl-C every 50 ms: a KeyboardInterrupt (any exception from a signal handler) sets the
+/// cancel flag the work polls (SimulationOptions::cancel); once the work has stopped, the
+/// exception is raised here. Exceptions of the work are rethrown here too.
+template <class Result>
+Result RunCancellable(const std::function<Result(const std::atomic<bool>* cancel)>& work) {
+  std::atomic<bool> cancel{false};
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool done = false;
+  std::optional<Result> result;
+  std::exception_ptr failure;
+  std::optional<py::error_already_set> signal_error;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result.emplace(work(&cancel));
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      done = true;
+      finished.notify_one();
+    });
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!finished.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+      if (cancel.load()) continue;  // asked to stop: waiting for the work's next poll
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) {
+          signal_error.emplace();  // fetches the exception the handler raised
+          cancel.store(true);
+        }
+      }
+      lock.lock();
+    }
+    lock.unlock();
+    worker.join();
+  }
+  if (signal_error) throw *signal_error;
+  if (failure) std::rethrow_exception(failure);
+  return std::move(*result);
+}
+
+SimulationOptions RunOptions(bool series, bool allow_long_runs) {
+  SimulationOptions options;
+  options.record_series = series;
+  options.allow_long_runs = allow_long_runs;
+  return options;
 }
 
 SimulationResult SimulateOne(const py::object& scenario, const py::object& gains, const std::optional<std::string>& integrator,
-                             std::optional<double> step_s, bool series) {
+                             std::optional<double> step_s, bool series, bool allow_long_runs) {
   const Scenario s = PrepareScenario(scenario, OptionalGains(gains), integrator, step_s, "scenario");
-  SimulationOptions options;
-  options.record_series = series;
-  RunOutput run;
-  {
-    py::gil_scoped_release release;
-    run = Finish(Simulate(s, options), series);
-  }
-  return SimulationResult(std::move(run));
+  SimulationOptions options = RunOptions(series, allow_long_runs);
+  return SimulationResult(RunCancellable<SimulationSummary>([&](const std::atomic<bool>* cancel) {
+    options.cancel = cancel;
+    return Simulate(s, options);
+  }));
 }
 
 std::vector<SimulationResult> SimulateMany(const py::sequence& scenarios, const py::object& gains,
                                            const std::optional<std::string>& integrator, std::optional<double> step_s,
-                                           int threads, bool series) {
+                                           int threads, bool series, bool allow_long_runs) {
   Require(threads >= 0, "threads = " + std::to_string(threads) + " is not allowed: it must be >= 0 (0 = all cores)");
   const std::optional<Gains> g = OptionalGains(gains);
   std::vector<Scenario> set;
   for (size_t i = 0; i < scenarios.size(); ++i)
     set.push_back(PrepareScenario(scenarios[i], g, integrator, step_s, "scenarios[" + std::to_string(i) + "]"));
-  SimulationOptions options;
-  options.record_series = series;
-  std::vector<RunOutput> runs;
-  {
-    py::gil_scoped_release release;
-    for (auto& summary : SimulateBatch(set, threads, options)) runs.push_back(Finish(std::move(summary), series));
-  }
+  SimulationOptions options = RunOptions(series, allow_long_runs);
+  std::vector<SimulationSummary> runs =
+      RunCancellable<std::vector<SimulationSummary>>([&](const std::atomic<bool>* cancel) {
+        options.cancel = cancel;
+        return SimulateBatch(set, threads, options);
+      });
   std::vector<SimulationResult> results;
   for (auto& run : runs) results.emplace_back(std::move(run));
   return results;
@@ -181,15 +194,17 @@ void RegisterSimulation(py::module_& m) {
 
   m.def("simulate", &SimulateOne, py::arg("scenario"), py::arg("gains") = py::none(), py::kw_only(),
         py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("series") = true,
+        py::arg("allow_long_runs") = false,
         "Simulates one scenario (a Scenario, a dict with the scenario file's keys, or a path). gains: a Gains, "
         "a dict or a gains file path, replacing the scenario's [gains]; integrator: 'rk4' or 'cvode'; step_s: "
-        "the RK4 step (CVODE max step), default chosen from the scenario; series: record the time series. "
-        "Runs without the GIL.");
+        "the RK4 step (CVODE max step), default chosen from the scenario; series: record the time series; "
+        "allow_long_runs: lift the run-size limits (README 'Limits'), like --allow-long-runs. Runs without the "
+        "GIL; Ctrl-C stops the run within a fraction of a second and raises KeyboardInterrupt.");
   m.def("simulate_batch", &SimulateMany, py::arg("scenarios"), py::arg("gains") = py::none(), py::kw_only(),
         py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("threads") = 0,
-        py::arg("series") = true,
+        py::arg("series") = true, py::arg("allow_long_runs") = false,
         "Simulates several scenarios on `threads` threads (0 = all cores); results in input order, independent "
-        "of the thread count. Same arguments as simulate.");
+        "of the thread count. Same arguments as simulate; Ctrl-C stops every run and raises KeyboardInterrupt.");
 }
 
 }  // namespace ofbtune::python

@@ -74,11 +74,13 @@ std::string SeriesCsv(const SimulationSummary& r) {
   for (const char* name : {"q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u"})
     for (size_t j = 1; j <= n; ++j) s << "," << name << j;
   s << ",tau_c_s,tau_p_s\n";
-  for (const auto& row : r.series) {
-    s << row.t;
-    for (const auto* v : {&row.q, &row.x_d, &row.xhat, &row.xhatdot, &row.qdot, &row.u, &row.torque})
-      for (double x : *v) s << "," << x;
-    s << "," << row.tau_c << "," << row.tau_p << "\n";
+  const TimeSeries& series = r.series;
+  for (size_t i = 0; i < series.samples(); ++i) {
+    s << series.t[i];
+    for (const auto* column : {&series.q, &series.x_d, &series.xhat, &series.xhatdot, &series.qdot, &series.u,
+                               &series.torque})
+      for (int j = 0; j < series.joints; ++j) s << "," << series.Value(*column, i, j);
+    s << "," << series.tau_c[i] << "," << series.tau_p[i] << "\n";
   }
   return s.str();
 }

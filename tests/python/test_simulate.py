@@ -1,6 +1,9 @@
 """simulate / simulate_batch and scenarios: the same figures as `ofbtune simulate --json`, the
 series as NumPy arrays, errors as ValueError with the CLI's message."""
 import math
+import signal
+import threading
+import time
 import tomllib
 
 import numpy as np
@@ -128,3 +131,35 @@ def test_batch_is_the_single_runs_in_order_on_any_thread_count(row2):
         ofbtune.simulate_batch([row2, 42])
     with pytest.raises(ValueError, match="threads"):
         ofbtune.simulate_batch([row2], threads=-1)
+
+
+def long_row2():
+    """Table I row 2 for 1e6 s (1.6e8 RK4 steps, beyond the 1e8-step limit), sampled at 1 Hz."""
+    s = ofbtune.load_scenario(ROW2)
+    s.duration_s = 1e6
+    s.sample_rate_hz = 1.0
+    return s
+
+
+def test_run_size_limit_and_allow_long_runs_like_the_cli():
+    with pytest.raises(ValueError, match="integration steps.*--allow-long-runs"):
+        ofbtune.simulate(long_row2(), series=False)
+    with pytest.raises(ValueError, match="allow-long-runs"):
+        ofbtune.simulate_batch([long_row2()], series=False)
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_ctrl_c_stops_a_long_run_and_raises_keyboard_interrupt(batch):
+    s = long_row2()
+    timer = threading.Timer(0.5, signal.raise_signal, args=(signal.SIGINT,))
+    timer.start()
+    start = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            if batch:
+                ofbtune.simulate_batch([s, s], threads=2, series=False, allow_long_runs=True)
+            else:
+                ofbtune.simulate(s, series=False, allow_long_runs=True)  # minutes of work if not stopped
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 5

@@ -93,14 +93,18 @@ TEST_CASE("filter identities hold along a run: eta = nu' + alpha nu (Remark 1), 
   options.record_state = true;
   auto r = Simulate(s, options);
   REQUIRE(r.status == SimulationStatus::kCompleted);
-  const auto& rows = r.series;
+  const TimeSeries& series = r.series;
   const int n = 2;
+  REQUIRE(series.joints == n);
+  REQUIRE(series.state.size() == series.samples() * 7 * n);
+  REQUIRE(series.u.size() == series.samples() * n);
   const double alpha = s.gains.alpha, ka = s.gains.k() + alpha, dt = 1.0 / s.sample_rate_hz;
-  auto at = [&](size_t i, int block, int j) { return rows[i].state[block * n + j]; };  // q0 qd1 xh2 xhd3 p4 nu5 U6
+  auto at = [&](size_t i, int block, int j) { return series.state[i * 7 * n + block * n + j]; };  // q0 qd1 xh2 xhd3 p4 nu5 U6
+  auto u = [&](size_t i, int j) { return series.Value(series.u, i, j); };
   double worst_eta = 0.0, scale_eta = 0.0, worst_ez = 0.0, scale_ez = 0.0;
   // U(s) at an arbitrary time from the recorded rows (cubic through 4 samples).
   auto U_at = [&](double time, int j) {
-    double x = time / dt - 1.0;  // rows[i].t = (i + 1) dt
+    double x = time / dt - 1.0;  // series.t[i] = (i + 1) dt
     long i = static_cast<long>(std::floor(x));
     double v = 0.0;
     for (long a = i - 1; a <= i + 2; ++a) {
@@ -111,7 +115,7 @@ TEST_CASE("filter identities hold along a run: eta = nu' + alpha nu (Remark 1), 
     }
     return v;
   };
-  for (size_t i = 100; i + 100 < rows.size(); ++i) {
+  for (size_t i = 100; i + 100 < series.samples(); ++i) {
     for (int j = 0; j < n; ++j) {
       double xtilde = at(i, 0, j) - at(i, 2, j);
       double eta = at(i, 4, j) - ka * xtilde;                          // (6)
@@ -119,14 +123,14 @@ TEST_CASE("filter identities hold along a run: eta = nu' + alpha nu (Remark 1), 
       worst_eta = std::max(worst_eta, std::abs(eta - (nu_dot + alpha * at(i, 5, j))));
       scale_eta = std::max(scale_eta, std::abs(eta));
       // e_z = U(t) - U(t - tau(t)) (5); its derivative against u(t) - u(t - tau)(1 - tau')
-      auto e_z = [&](size_t k) { return at(k, 6, j) - U_at(rows[k].t - rows[k].tau_c, j); };
+      auto e_z = [&](size_t k) { return at(k, 6, j) - U_at(series.t[k] - series.tau_c[k], j); };
       double ez_dot = (e_z(i + 1) - e_z(i - 1)) / (2 * dt);
-      double t = rows[i].t, tau = rows[i].tau_c, tau_dot = s.delay_controller.Rate(t);
+      double t = series.t[i], tau = series.tau_c[i], tau_dot = s.delay_controller.Rate(t);
       double lag = (t - tau) / dt - 1.0;  // u(t - tau) by linear interpolation of the rows
       long k = static_cast<long>(std::floor(lag));
-      double u_lag = rows[k].u[j] + (lag - k) * (rows[k + 1].u[j] - rows[k].u[j]);
-      worst_ez = std::max(worst_ez, std::abs(ez_dot - (rows[i].u[j] - u_lag * (1 - tau_dot))));
-      scale_ez = std::max(scale_ez, std::abs(rows[i].u[j]));
+      double u_lag = u(k, j) + (lag - k) * (u(k + 1, j) - u(k, j));
+      worst_ez = std::max(worst_ez, std::abs(ez_dot - (u(i, j) - u_lag * (1 - tau_dot))));
+      scale_ez = std::max(scale_ez, std::abs(u(i, j)));
     }
   }
   CHECK(worst_eta < 1e-4 * scale_eta);

@@ -12,13 +12,24 @@
 
 namespace ofbtune {
 
-/// One row of the recorded time series (SI units; per joint vectors of length n).
-struct TimeSeriesRow {
-  double t = 0.0;
+/// The recorded time series, one contiguous column per signal (SI units), sampled at the RMS
+/// sample times t = 1/rate, 2/rate, ... (design.md §2). t, tau_c and tau_p hold one value per
+/// sample; the per-joint signals hold samples() x joints values, row-major: sample i of joint j
+/// is at [i * joints + j] (Value()). Columns can be handed over whole (the Python module gives
+/// each to NumPy without a copy).
+struct TimeSeries {
+  int joints = 0;
+  std::vector<double> t;
   std::vector<double> q, x_d, xhat, xhatdot, qdot, u, torque;  ///< torque = tau_u = M(q) u
-  double tau_c = 0.0, tau_p = 0.0;  ///< controller and plant delay at t, s
-  /// With SimulationOptions::record_state: q, qd, xhat, xhatdot, p, nu, U (7n entries).
+  std::vector<double> tau_c, tau_p;  ///< controller and plant delay at t, s
+  /// With SimulationOptions::record_state: samples() x 7n, per sample q, qd, xhat, xhatdot, p,
+  /// nu, U (n entries each).
   std::vector<double> state;
+
+  std::size_t samples() const { return t.size(); }
+  bool empty() const { return t.empty(); }
+  /// Sample i of joint j of a per-joint column (q, x_d, ..., torque).
+  double Value(const std::vector<double>& column, std::size_t i, int j) const { return column[i * joints + j]; }
 };
 
 enum class SimulationStatus {
@@ -48,15 +59,15 @@ struct SimulationSummary {
   IntegratorMethod method = IntegratorMethod::kRk4;
   double step_s = 0.0;        ///< rk4 step, or cvode max step
   double wall_time_s = 0.0;   ///< the simulation itself, not parsing
-  std::vector<TimeSeriesRow> series;  ///< only when recorded
+  TimeSeries series;  ///< only when recorded (SimulationOptions::record_series)
 
   std::string BriefReport() const;  ///< one line
   std::string FullReport() const;   ///< several lines with every figure
 };
 
 struct SimulationOptions {
-  bool record_series = false;  ///< keep every RMS sample as a TimeSeriesRow
-  bool record_state = false;   ///< also keep the plant, observer, filter and U state in each row
+  bool record_series = false;  ///< keep every RMS sample in SimulationSummary::series
+  bool record_state = false;   ///< also keep the plant, observer, filter and U state (TimeSeries::state)
   /// Lift Limits::kMaxIntegrationSteps, kMaxSamples and kMaxSeriesRows (limits.h). Default
   /// false: a run beyond them is refused before it starts (CheckRunSize).
   bool allow_long_runs = false;

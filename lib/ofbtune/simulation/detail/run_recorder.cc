@@ -8,7 +8,14 @@ namespace ofbtune {
 RunRecorder::RunRecorder(const ClosedLoop& loop, const Scenario& s, const SimulationOptions& options)
     : loop_(loop), rate_(s.sample_rate_hz), count_(static_cast<long>(std::floor(s.duration_s * s.sample_rate_hz + 1e-9))),
       record_(options.record_series || options.record_state), record_state_(options.record_state), n_(loop.n()), sum_e2_(n_), sum_est2_(n_), sum_torque2_(n_), peak_torque_(n_) {
-  if (record_) series_.reserve(std::min(count_, 1000000L));  // a longer series grows as it goes
+  if (!record_) return;
+  series_.joints = n_;
+  const std::size_t rows = static_cast<std::size_t>(std::min(count_, 1000000L));  // a longer series grows as it goes
+  for (auto* column : {&series_.t, &series_.tau_c, &series_.tau_p}) column->reserve(rows);
+  for (auto* column : {&series_.q, &series_.x_d, &series_.xhat, &series_.xhatdot, &series_.qdot, &series_.u,
+                       &series_.torque})
+    column->reserve(rows * n_);
+  if (record_state_) series_.state.reserve(rows * (loop_.U_at() + n_));
 }
 
 void RunRecorder::Record(const double* y, const InputHistory& history) {
@@ -30,21 +37,18 @@ void RunRecorder::Record(const double* y, const InputHistory& history) {
   }
   ++taken_;
   if (record_) {
-    TimeSeriesRow row;
-    row.t = t;
-    row.tau_c = tt.tau_c;
-    row.tau_p = tt.tau_p;
-    for (int j = 0; j < n_; ++j) {
-      row.q.push_back(q[j]);
-      row.x_d.push_back(tt.x_d[j]);
-      row.xhat.push_back(y[loop_.xhat_at() + j]);
-      row.xhatdot.push_back(xhatdot[j]);
-      row.qdot.push_back(qd[j]);
-      row.u.push_back(out.u[j]);
-      row.torque.push_back(out.torque[j]);
-    }
-    if (record_state_) row.state.assign(y, y + loop_.U_at() + n_);
-    series_.push_back(std::move(row));
+    series_.t.push_back(t);
+    series_.tau_c.push_back(tt.tau_c);
+    series_.tau_p.push_back(tt.tau_p);
+    const double* xhat = y + loop_.xhat_at();
+    series_.q.insert(series_.q.end(), q, q + n_);
+    series_.x_d.insert(series_.x_d.end(), tt.x_d.data(), tt.x_d.data() + n_);
+    series_.xhat.insert(series_.xhat.end(), xhat, xhat + n_);
+    series_.xhatdot.insert(series_.xhatdot.end(), xhatdot, xhatdot + n_);
+    series_.qdot.insert(series_.qdot.end(), qd, qd + n_);
+    series_.u.insert(series_.u.end(), out.u.data(), out.u.data() + n_);
+    series_.torque.insert(series_.torque.end(), out.torque.data(), out.torque.data() + n_);
+    if (record_state_) series_.state.insert(series_.state.end(), y, y + loop_.U_at() + n_);
   }
   ++next_;
 }

@@ -34,7 +34,7 @@ class RunRecorder {
   int n_;
   std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_;
   long taken_ = 0;
-  std::vector<TimeSeriesRow> series_;
+  TimeSeries series_;
   TimeTerms tt_;     // work space of Record() (not re-initialised per sample)
   LoopOutputs out_;
 };
