@@ -74,7 +74,9 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
     p["gravity"] = {Uniform(in, 0.0, 20.0)};
     s.trajectory.amplitude_rad = {Uniform(in, 0.0, 1.0)};
   } else {
-    p["p"] = {Uniform(in, 0.5, 6.0), Uniform(in, 0.05, 0.5), Uniform(in, 0.05, 0.5)};
+    // A physical arm: M(q) positive definite for every q, p2 (p1 - p2) > p3^2 (two_link_arm.cc).
+    const double p1 = Uniform(in, 0.5, 6.0), p2 = Uniform(in, 0.05, 0.5);
+    p["p"] = {p1, p2, Uniform(in, 0.05, 0.95) * std::sqrt(p2 * (p1 - p2))};
     s.trajectory.amplitude_rad = Vector(in, n, 0.0, 1.0);
   }
   p["friction"] = Vector(in, n, 0.0, 10.0);

@@ -4,6 +4,7 @@
 
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
+#include "../test_plants.h"
 #include "../test_util.h"
 
 using namespace ofbtune;
@@ -104,6 +105,9 @@ TEST_CASE("non-positive durations, steps, rates, gains and bounds are errors (ea
            {"weight_bound = [100.0, 100.0, 100.0]", "weight_bound = [100.0, 100.0]", "weight_bound"},
            {"hidden_neurons = 5", "hidden_neurons = 0", "hidden_neurons"},
            {"p = [3.473, 0.196, 0.242]", "p = [3.473, -0.196, 0.242]", "plant.p"},
+           // M(q) indefinite near q2 = 0 (p2 (p1 - p2) = 0.185 < p3^2 = 0.230; found by fuzz_simulate_property)
+           {"p = [3.473, 0.196, 0.242]", "p = [1.31291, 0.160718, 0.479464]", "not positive definite"},
+           {"p = [3.473, 0.196, 0.242]", "p = [0.196, 0.196, 0.01]", "p2 (p1 - p2) > p3^2"},
            {"friction = [5.3, 1.1]", "friction = [5.3, -1.1]", "friction"},
        }) {
     INFO(c.to);
@@ -145,32 +149,9 @@ TEST_CASE("a scenario without a delay section is the delay-free loop, and says s
   CHECK(s.delay_controller.MaxValue(1.0) == 0.0);
 }
 
-namespace {
-// x'' = (tau - stiffness x) / mass: one joint, for the registry cases below.
-class FileSpring final : public Plant {
- public:
-  explicit FileSpring(const PlantParameters& p) : m_(p.at("mass")[0]), s_(p.at("stiffness")[0]) {}
-  int dof() const override { return 1; }
-  void InertiaMatrix(const double*, double* M) const override { M[0] = m_; }
-  void SolveInertia(const double*, const double* v, double* out) const override { out[0] = v[0] / m_; }
-  void Acceleration(const double* q, const double*, const double* tau, double* qdd) const override {
-    qdd[0] = (tau[0] - s_ * q[0]) / m_;
-  }
-  void Disturbance(double, double* tau_d) const override { tau_d[0] = 0.0; }
-  double Energy(const double* q, const double* qd) const override { return 0.5 * (m_ * qd[0] * qd[0] + s_ * q[0] * q[0]); }
-
- private:
-  double m_, s_;
-};
-}  // namespace
 
 TEST_CASE("a plant registered at run time is read from [plant] with its own keys", "[scenario][registry]") {
-  PlantModel m;
-  m.name = "file_spring";
-  m.dof = 1;
-  m.parameters = {{"mass", {1.0}, true}, {"stiffness", {4.0}, true}};
-  m.make = [](const PlantParameters& p) { return std::make_unique<FileSpring>(p); };
-  RegisterPlant(m);
+  RegisterPlant(ofbtune::testing::SpringModel("file_spring"));
   const std::string text = "[plant]\nmodel = \"file_spring\"\nstiffness = 9.0\n[delay.controller]\nkind = \"constant\"\noffset_ms = 5.0\n";
   Scenario s = ParseScenario(text, "spring.toml");
   CHECK(s.dof() == 1);

@@ -17,6 +17,13 @@ PlantModel TwoLinkArmModel() {
   m.validate = [](const PlantParameters& r, const std::string& where) {
     Require(r.at("p").size() == 3, where + "plant.p must have 3 entries (p1, p2, p3)");
     RequirePlantValues(r, "p", 0, 0.0, true, where);
+    // M(q) of (1) is positive definite for every q2 iff p2 > 0 and
+    // det M = p1 p2 - p2^2 - p3^2 cos^2 q2 > 0 at cos^2 q2 = 1: p2 (p1 - p2) > p3^2.
+    const std::vector<double>& p = r.at("p");
+    Require(p[1] * (p[0] - p[1]) > p[2] * p[2],
+            where + "plant.p = [" + FormatNumber(p[0]) + ", " + FormatNumber(p[1]) + ", " + FormatNumber(p[2]) +
+                "] gives an inertia matrix M(q) that is not positive definite for every q2 (det M = p1 p2 - p2^2 - "
+                "p3^2 cos^2 q2): it must hold that p2 (p1 - p2) > p3^2");
     RequirePlantValues(r, "friction", 2, 0.0, false, where);
     RequirePlantValues(r, "disturbance_amplitude", 2, -INFINITY, false, where);
   };
