@@ -1,10 +1,14 @@
 #pragma once
 // Shared pieces of the Python module `ofbtune` (one registration function per domain, and the
 // conversions between Python objects and the library's JSON, TOML and gains).
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <nlohmann/json.hpp>
+#include <cstddef>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "ofbtune/model/gains.h"
 #include "ofbtune/model/scenario.h"
@@ -34,5 +38,23 @@ Scenario ScenarioArgument(const py::handle& object, const std::string& where);
 
 /// str or os.PathLike -> path text; throws InputError naming `where` otherwise.
 std::string PathArgument(const py::handle& object, const std::string& where);
+
+/// A NumPy array of `shape` (C order) whose element i is get(items[i]); items.size() must be
+/// the product of the shape.
+template <class T, class Items, class Get>
+py::array_t<T> ArrayOf(const Items& items, const std::vector<py::ssize_t>& shape, Get get) {
+  py::array_t<T> a(shape);
+  T* out = a.mutable_data();
+  for (std::size_t i = 0; i < items.size(); ++i) out[i] = static_cast<T>(get(items[i]));
+  return a;
+}
+
+/// A dict with `fields` set by name from the struct `item` (pointers to its members).
+template <class Struct, class... Members>
+py::dict FieldsOf(const Struct& item, const std::pair<const char*, Members Struct::*>&... fields) {
+  py::dict d;
+  ((d[fields.first] = item.*(fields.second)), ...);
+  return d;
+}
 
 }  // namespace ofbtune::python

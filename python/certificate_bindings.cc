@@ -1,6 +1,7 @@
 // certify (the Ipopt certificate of condition (21), the fields of `ofbverify check --json`),
-// delay_margin (bisection on phi1 with the fast evaluator) and region (the certified (alpha, k)
-// map, as 2-D NumPy arrays for contour plots). Solvers run without the GIL.
+// delay_margin (bisection on phi1 with the fast evaluator, confirmed by Ipopt: the fields of
+// `ofbverify margin --json`) and region (the certified (alpha, k) map, as 2-D NumPy arrays for
+// contour plots). Solvers run without the GIL.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
@@ -13,7 +14,9 @@
 #include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/error.h"
 #include "ofbtune/ipopt/certificate_json.h"
+#include "ofbtune/io/bounds_file.h"
 #include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/ipopt/confirmed_margin.h"
 
 namespace ofbtune::python {
 namespace {
@@ -33,11 +36,30 @@ DelaySet CertifyDelaySet(std::optional<double> delay_max_s, std::optional<double
   return DelaySet::Box(*delay_max_s, *delay_rate_max);
 }
 
+bool IsPath(const py::handle& object) { return py::isinstance<py::str>(object) || py::hasattr(object, "__fspath__"); }
+
+/// The gains_file field of the CLI's JSON: the path when the gains came from a file, else null.
+nlohmann::json GainsFile(const py::handle& gains, const std::string& where) {
+  return IsPath(gains) ? nlohmann::json(PathArgument(gains, where)) : nlohmann::json(nullptr);
+}
+
+/// The bounds of the ultimate bound (32): a bounds file path (`ofbverify check --bounds`) or a
+/// dict with its keys, read by the same reader (io/bounds_file.h).
+std::optional<UltimateBoundInputs> BoundsArgument(const py::object& bounds) {
+  if (bounds.is_none()) return std::nullopt;
+  if (IsPath(bounds)) return ReadBoundsFile(PathArgument(bounds, "certify(bounds)"));
+  Require(py::isinstance<py::dict>(bounds),
+          "certify(bounds): give a bounds file path or a dict with its keys (W_bar, epsilon_bar, d_bar, xdd_bar, "
+          "hidden_neurons), not " + py::repr(bounds).cast<std::string>());
+  return ParseBoundsFile(FromPython(bounds, "certify(bounds)").dump(), "certify(bounds)");
+}
+
 py::object Certificate(const py::object& gains_argument, std::optional<double> delay_max_s,
                        std::optional<double> delay_rate_max, const py::object& scenario, bool profile,
-                       bool run_window_only, bool omega_fixed) {
+                       bool run_window_only, bool omega_fixed, const py::object& bounds_argument) {
   const Gains gains = GainsArgument(gains_argument, "certify(gains)");
   const DelaySet set = CertifyDelaySet(delay_max_s, delay_rate_max, scenario, profile, run_window_only);
+  const std::optional<UltimateBoundInputs> bounds = BoundsArgument(bounds_argument);
   CertificateOptions options;
   options.omega_start = gains.omega;  // as `ofbverify check`: the gains' omega, psi are the start
   options.psi_start = gains.psi;
@@ -45,37 +67,27 @@ py::object Certificate(const py::object& gains_argument, std::optional<double> d
   nlohmann::json j;
   {
     py::gil_scoped_release release;
-    j = CertificateJson(Certify(gains, set, options), set);
+    j = CertificateJson(Certify(gains, set, options, bounds), set);
   }
-  j["gains_file"] = py::isinstance<py::str>(gains_argument) || py::hasattr(gains_argument, "__fspath__")
-                        ? nlohmann::json(PathArgument(gains_argument, "certify(gains)"))
-                        : nlohmann::json(nullptr);
+  j["gains_file"] = GainsFile(gains_argument, "certify(gains)");
   return ToPython(j);
 }
 
-py::dict DelayMargin(const py::object& gains_argument, double delay_rate_max, double phi1_max_s) {
+py::object DelayMargin(const py::object& gains_argument, double delay_rate_max, double phi1_max_s) {
   DelayMarginOptions options;
   options.phi2 = delay_rate_max;
   options.phi1_max_s = phi1_max_s;
   options.Validate();
   const Gains gains = GainsArgument(gains_argument, "delay_margin(gains)");
-  DelayMarginResult r;
+  nlohmann::json j;
   {
     py::gil_scoped_release release;
-    r = ComputeDelayMargin(gains, options);
+    j = DelayMarginJson(ComputeConfirmedDelayMargin(gains, options));
   }
-  py::dict d;
-  d["status"] = StatusName(r.status);
-  d["certifiable"] = r.status != DelayMarginResult::Status::kNoneAtZeroDelay;
-  d["phi1_star_s"] = r.phi1_star_s;
-  d["phi1_rejected_s"] = r.phi1_rejected_s;
-  d["delay_rate_max"] = delay_rate_max;
-  d["margin_at_zero_delay"] = r.margin_at_zero;
-  d["evaluations"] = r.evaluations;
-  d["reason"] = r.reason;
-  d["method"] = "bisection on phi1 with the fast evaluator (not confirmed by Ipopt here: certify() just below "
-                "phi1_star_s confirms it, as `ofbverify margin` does)";
-  return d;
+  j["delay_rate_source"] = SourceName(DelaySet::Source::kGiven);
+  j["window_s"] = nullptr;
+  j["gains_file"] = GainsFile(gains_argument, "delay_margin(gains)");
+  return ToPython(j);
 }
 
 std::tuple<double, double, int> AxisTuple(const GridAxis& a) { return {a.lo, a.hi, a.n}; }
@@ -100,46 +112,22 @@ py::dict Region(double delay_max_s, double delay_rate_max, const std::tuple<doub
     py::gil_scoped_release release;
     r = ComputeRegion(options);
   }
-  const py::ssize_t nk = r.k_n, na = r.alpha_n;
-  py::array_t<double> margin({nk, na}), k1({nk, na}), k2({nk, na}), k3({nk, na}), omega({nk, na}), psi({nk, na});
-  py::array_t<bool> certified({nk, na});
-  py::array_t<int> binding({nk, na});
-  for (py::ssize_t i = 0; i < nk; ++i) {
-    for (py::ssize_t j = 0; j < na; ++j) {
-      const RegionPoint& p = r.points[i * na + j];  // alpha varies fastest (region.h)
-      margin.mutable_at(i, j) = p.margin;
-      k1.mutable_at(i, j) = p.k1;
-      k2.mutable_at(i, j) = p.k2;
-      k3.mutable_at(i, j) = p.k3;
-      omega.mutable_at(i, j) = p.omega;
-      psi.mutable_at(i, j) = p.psi;
-      certified.mutable_at(i, j) = p.certified;
-      binding.mutable_at(i, j) = p.binding_term;
-    }
-  }
+  const std::vector<py::ssize_t> shape{r.k_n, r.alpha_n};  // points: alpha varies fastest (region.h)
   py::dict d;
   d["alpha"] = py::array(py::cast(options.alpha.Values()));
   d["k"] = py::array(py::cast(options.k.Values()));
-  d["margin"] = margin;
-  d["certified"] = certified;
-  d["k1"] = k1;
-  d["k2"] = k2;
-  d["k3"] = k3;
-  d["omega"] = omega;
-  d["psi"] = psi;
-  d["binding_term"] = binding;
+  for (const auto& [name, member] : {std::pair{"margin", &RegionPoint::margin}, {"k1", &RegionPoint::k1},
+                                     {"k2", &RegionPoint::k2}, {"k3", &RegionPoint::k3},
+                                     {"omega", &RegionPoint::omega}, {"psi", &RegionPoint::psi}})
+    d[name] = ArrayOf<double>(r.points, shape, [member = member](const RegionPoint& p) { return p.*member; });
+  d["certified"] = ArrayOf<bool>(r.points, shape, [](const RegionPoint& p) { return p.certified; });
+  d["binding_term"] = ArrayOf<int>(r.points, shape, [](const RegionPoint& p) { return p.binding_term; });
   d["certified_count"] = r.certified_count;
-  py::dict best;
-  best["alpha"] = r.best.alpha;
-  best["k"] = r.best.k;
-  best["k1"] = r.best.k1;
-  best["k2"] = r.best.k2;
-  best["k3"] = r.best.k3;
-  best["margin"] = r.best.margin;
-  best["omega"] = r.best.omega;
-  best["psi"] = r.best.psi;
+  using P = RegionPoint;
+  py::dict best = FieldsOf(r.best, std::pair{"alpha", &P::alpha}, std::pair{"k", &P::k}, std::pair{"k1", &P::k1},
+                           std::pair{"k2", &P::k2}, std::pair{"k3", &P::k3}, std::pair{"margin", &P::margin},
+                           std::pair{"omega", &P::omega}, std::pair{"psi", &P::psi}, std::pair{"certified", &P::certified});
   best["binding_term"] = TermName(r.best.binding_term);
-  best["certified"] = r.best.certified;
   d["best"] = best;
   d["delay_max_s"] = delay_max_s;
   d["delay_rate_max"] = delay_rate_max;
@@ -153,14 +141,18 @@ void RegisterCertificate(py::module_& m) {
   m.def("certify", &Certificate, py::arg("gains"), py::arg("delay_max_s") = py::none(),
         py::arg("delay_rate_max") = py::none(), py::kw_only(), py::arg("scenario") = py::none(),
         py::arg("profile") = false, py::arg("run_window_only") = false, py::arg("omega_fixed") = false,
+        py::arg("bounds") = py::none(),
         "Certifies condition (21) of Theorem 1 with Ipopt over the box {0 <= tau <= delay_max_s, |tau_dot| <= "
         "delay_rate_max}, or over a scenario's controller delay (its box, or its curve with profile=True; the "
         "profile's whole range, or [0, duration_s] with run_window_only=True). "
-        "gains: a Gains, a dict or a gains file path. Returns the dict of `ofbverify check --json`.");
+        "gains: a Gains, a dict or a gains file path; bounds: a bounds file path (`ofbverify check --bounds`) or "
+        "a dict with its keys, for lambda and the ultimate bound (32). Returns the dict of `ofbverify check --json`.");
   m.def("delay_margin", &DelayMargin, py::arg("gains"), py::arg("delay_rate_max") = 0.0, py::kw_only(),
         py::arg("phi1_max_s") = 10.0,
-        "The delay margin phi1* (s): the largest max delay for which (21) holds over {0 <= tau <= phi1, "
-        "|tau_dot| <= delay_rate_max}, by bisection with the fast evaluator.");
+        "The delay margin phi1* (ms in the result, as `ofbverify margin --json`): the largest max delay for which "
+        "(21) holds over {0 <= tau <= phi1, |tau_dot| <= delay_rate_max}, by bisection with the fast evaluator, "
+        "then confirmed by the Ipopt certifier just below phi1* and just above the bracket (status "
+        "'solver_failed' if Ipopt disagrees or fails).");
   m.def("region", &Region, py::arg("delay_max_s"), py::arg("delay_rate_max"), py::kw_only(),
         py::arg("alpha") = AxisTuple(RegionOptions{}.alpha), py::arg("k") = AxisTuple(RegionOptions{}.k),
         py::arg("k3_fraction") = RegionOptions{}.k3_fraction,

@@ -4,16 +4,13 @@
 // buffer per signal); each NumPy array adopts its column (moved into a capsule): no copy.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <signal.h>
 
 #include <atomic>
 #include <cassert>
-#include <chrono>
-#include <condition_variable>
 #include <exception>
 #include <functional>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include "bindings.h"
 #include "ofbtune/error.h"
@@ -90,48 +87,43 @@ std::optional<Gains> OptionalGains(const py::object& gains) {
   return GainsArgument(gains, "gains");
 }
 
-/// Runs `work` (without the GIL) on a thread of its own while the calling Python thread checks
-/// for Ctrl-C every 50 ms: a KeyboardInterrupt (any exception from a signal handler) sets the
-/// cancel flag the work polls (SimulationOptions::cancel); once the work has stopped, the
-/// exception is raised here. Exceptions of the work are rethrown here too.
+std::atomic<bool> g_sigint{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+extern "C" void OnSigint(int) { g_sigint.store(true); }
+
+/// Runs `work` without the GIL. Called on Python's main thread, it holds SIGINT for the run: a
+/// Ctrl-C sets the cancel flag that the simulator polls every 1024 steps (SimulationOptions::
+/// cancel), the run stops (status interrupted), Python's handler comes back and
+/// KeyboardInterrupt is raised. On another thread (where Python delivers no signal) or with
+/// SIGINT ignored, the run has no cancel flag. No thread and no polling: the run costs the same.
 template <class Result>
 Result RunCancellable(const std::function<Result(const std::atomic<bool>* cancel)>& work) {
-  std::atomic<bool> cancel{false};
-  std::mutex mutex;
-  std::condition_variable finished;
-  bool done = false;
+  const bool main_thread =
+      py::module_::import("threading").attr("current_thread")().is(py::module_::import("threading").attr("main_thread")());
+  struct sigaction previous {};
+  bool held = false;
+  if (main_thread && ::sigaction(SIGINT, nullptr, &previous) == 0 && previous.sa_handler != SIG_IGN) {
+    struct sigaction action {};
+    action.sa_handler = OnSigint;
+    sigemptyset(&action.sa_mask);
+    g_sigint.store(false);
+    held = ::sigaction(SIGINT, &action, nullptr) == 0;
+  }
   std::optional<Result> result;
   std::exception_ptr failure;
-  std::optional<py::error_already_set> signal_error;
   {
     py::gil_scoped_release release;
-    std::thread worker([&] {
-      try {
-        result.emplace(work(&cancel));
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      done = true;
-      finished.notify_one();
-    });
-    std::unique_lock<std::mutex> lock(mutex);
-    while (!finished.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
-      if (cancel.load()) continue;  // asked to stop: waiting for the work's next poll
-      lock.unlock();
-      {
-        py::gil_scoped_acquire gil;
-        if (PyErr_CheckSignals() != 0) {
-          signal_error.emplace();  // fetches the exception the handler raised
-          cancel.store(true);
-        }
-      }
-      lock.lock();
+    try {
+      result.emplace(work(held ? &g_sigint : nullptr));
+    } catch (...) {
+      failure = std::current_exception();
     }
-    lock.unlock();
-    worker.join();
   }
-  if (signal_error) throw *signal_error;
+  if (held) ::sigaction(SIGINT, &previous, nullptr);
+  if (held && g_sigint.load()) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
   if (failure) std::rethrow_exception(failure);
   return std::move(*result);
 }

@@ -156,31 +156,19 @@ class TuneResult {
     WriteFileAtomically(PathArgument(path, "TuneResult.save(path)"), summary_.GainsFileJson().dump(2) + "\n");
   }
   py::dict History() const {
-    const auto m = static_cast<py::ssize_t>(summary_.history.size());
-    py::array_t<double> cost(m), best(m), margin(m), elapsed(m), alpha(m), k(m);
-    py::array_t<bool> certifiable(m), diverged(m);
-    for (py::ssize_t i = 0; i < m; ++i) {
-      const EvaluationRecord& r = summary_.history[i];
-      cost.mutable_at(i) = r.cost;
-      best.mutable_at(i) = r.best_cost;
-      margin.mutable_at(i) = r.margin;
-      elapsed.mutable_at(i) = r.elapsed_s;
-      alpha.mutable_at(i) = r.gains.alpha;
-      k.mutable_at(i) = r.gains.k();
-      certifiable.mutable_at(i) = r.certifiable;
-      diverged.mutable_at(i) = r.diverged;
-    }
-    py::list stage;
-    for (const auto& r : summary_.history) stage.append(r.stage);
+    const auto& h = summary_.history;
+    const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(h.size())};
+    using R = EvaluationRecord;
     py::dict d;
-    d["cost"] = cost;
-    d["best_cost"] = best;
-    d["margin"] = margin;
-    d["elapsed_s"] = elapsed;
-    d["alpha"] = alpha;
-    d["k"] = k;
-    d["certifiable"] = certifiable;
-    d["diverged"] = diverged;
+    for (const auto& [name, member] : {std::pair{"cost", &R::cost}, {"best_cost", &R::best_cost},
+                                       {"margin", &R::margin}, {"elapsed_s", &R::elapsed_s}})
+      d[name] = ArrayOf<double>(h, shape, [member = member](const R& r) { return r.*member; });
+    d["alpha"] = ArrayOf<double>(h, shape, [](const R& r) { return r.gains.alpha; });
+    d["k"] = ArrayOf<double>(h, shape, [](const R& r) { return r.gains.k(); });
+    d["certifiable"] = ArrayOf<bool>(h, shape, [](const R& r) { return r.certifiable; });
+    d["diverged"] = ArrayOf<bool>(h, shape, [](const R& r) { return r.diverged; });
+    py::list stage;
+    for (const auto& r : h) stage.append(r.stage);
     d["stage"] = stage;
     return d;
   }

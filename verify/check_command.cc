@@ -2,13 +2,13 @@
 #include <cmath>
 #include <iostream>
 
-#include "bounds_file.h"
 #include "commands.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/gains.h"
 #include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/ipopt/certificate_json.h"
 #include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/io/bounds_file.h"
 #include "ofbtune/io/scenario_file.h"
 
 namespace ofbverify {
@@ -49,7 +49,7 @@ int RunCheck(const CheckArgs& a) {
   const ofbtune::Gains gains = ofbtune::ReadGainsFile(a.gains_file);
   const ofbtune::DelaySet set = DelaySetFromArgs(a);
   std::optional<ofbtune::UltimateBoundInputs> bounds;
-  if (!a.bounds_file.empty()) bounds = ReadBoundsFile(a.bounds_file);
+  if (!a.bounds_file.empty()) bounds = ofbtune::ReadBoundsFile(a.bounds_file);
   ofbtune::CertificateOptions options;
   options.omega_start = gains.omega;  // the gains file's omega, psi are the start (issue 3)
   options.psi_start = gains.psi;

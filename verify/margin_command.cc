@@ -6,31 +6,12 @@
 #include "ofbtune/certificate/delay_margin.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/gains.h"
-#include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/ipopt/confirmed_margin.h"
 
 namespace ofbverify {
 
 using ofbtune::FormatNumber;
 using ofbtune::Require;
-
-namespace {
-
-// How far beyond the bisection bracket the Ipopt certifier confirms it (relative).
-constexpr double kConfirmOffset = 1e-6;
-
-struct Confirmation {
-  double phi1_s = 0.0;
-  ofbtune::CertificateSummary summary;
-};
-
-nlohmann::json ConfirmationJson(const Confirmation& c) {
-  return {{"phi1_ms", c.phi1_s * 1e3},
-          {"status", ofbtune::StatusName(c.summary.status)},
-          {"margin", JsonNumber(c.summary.margin)},
-          {"solver_status", c.summary.solver_status}};
-}
-
-}  // namespace
 
 int RunMargin(const MarginArgs& a) {
   const ofbtune::Gains gains = ofbtune::ReadGainsFile(a.gains_file);
@@ -53,45 +34,17 @@ int RunMargin(const MarginArgs& a) {
   }
   ofbtune::DelayMarginOptions options;
   options.phi2 = phi2;
-  options.Validate();
-  const ofbtune::DelayMarginResult r = ofbtune::ComputeDelayMargin(gains, options);
+  const ofbtune::ConfirmedDelayMargin m = ofbtune::ComputeConfirmedDelayMargin(gains, options);
+  const ofbtune::DelayMarginResult& r = m.bisection;
+  const std::string& failure = m.failure;
+  const std::optional<ofbtune::MarginConfirmation>& below = m.below;
+  const std::optional<ofbtune::MarginConfirmation>& above = m.above;
 
-  // Confirm the bracket with the Ipopt certifier: certified just below phi1*, not just above.
-  auto certify = [&](double phi1) {
-    return Confirmation{phi1, ofbtune::Certify(gains, ofbtune::DelaySet::Box(phi1, phi2))};
-  };
-  std::optional<Confirmation> below, above;
-  if (r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) below = certify(r.phi1_certified_s * (1.0 - kConfirmOffset));
-  if (r.status == ofbtune::DelayMarginResult::Status::kFound) above = certify(r.phi1_rejected_s * (1.0 + kConfirmOffset));
-  if (r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay) above = certify(0.0);
-  // kOnlyZeroDelay claims nothing beyond phi1 = 0: the certificate there (below) is all it needs.
-  std::string failure;
-  for (const auto* c : {below ? &*below : nullptr, above ? &*above : nullptr}) {
-    if (c && c->summary.status == ofbtune::CertificateSummary::Status::kSolverFailed)
-      failure = "Ipopt failed at phi1 = " + FormatNumber(c->phi1_s * 1e3) + " ms (" + c->summary.solver_status + ")";
-  }
-  if (failure.empty() && below && !below->summary.certified())
-    failure = "the Ipopt certifier does not certify just below phi1* (" + FormatNumber(below->phi1_s * 1e3) + " ms)";
-  if (failure.empty() && above && above->summary.certified())
-    failure = "the Ipopt certifier certifies just above the bracket (" + FormatNumber(above->phi1_s * 1e3) + " ms)";
-
-  const char* status = ofbtune::StatusName(r.status);
   if (a.json) {
-    nlohmann::json j = {{"status", failure.empty() ? status : "solver_failed"},
-                        {"certifiable", r.status != ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay},
-                        {"phi1_star_ms", r.phi1_star_s * 1e3},
-                        {"phi1_rejected_ms", r.phi1_rejected_s * 1e3},
-                        {"delay_rate_max", phi2},
-                        {"delay_rate_source", ofbtune::SourceName(source)},
-                        {"window_s", source == ofbtune::DelaySet::Source::kRunWindow ? nlohmann::json(window_s)
-                                                                                    : nlohmann::json()},
-                        {"margin_at_zero_delay", JsonNumber(r.margin_at_zero)},
-                        {"evaluations", r.evaluations},
-                        {"method", "bisection on phi1 with the fast evaluator; Ipopt certifier confirms the bracket"},
-                        {"reason", failure.empty() ? r.reason : failure},
-                        {"gains_file", a.gains_file}};
-    j["confirm_below"] = below ? ConfirmationJson(*below) : nlohmann::json();
-    j["confirm_above"] = above ? ConfirmationJson(*above) : nlohmann::json();
+    nlohmann::json j = ofbtune::DelayMarginJson(m);
+    j["delay_rate_source"] = ofbtune::SourceName(source);
+    j["window_s"] = source == ofbtune::DelaySet::Source::kRunWindow ? nlohmann::json(window_s) : nlohmann::json();
+    j["gains_file"] = a.gains_file;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << r.BriefReport() << "\n";
@@ -105,7 +58,7 @@ int RunMargin(const MarginArgs& a) {
     if (r.status == ofbtune::DelayMarginResult::Status::kFound)
       std::cout << "  bracket            certified at " << FormatNumber(r.phi1_certified_s * 1e3) << " ms, not at "
                 << FormatNumber(r.phi1_rejected_s * 1e3) << " ms\n";
-    for (const auto& [name, c] : {std::pair<const char*, const std::optional<Confirmation>*>{"Ipopt below", &below},
+    for (const auto& [name, c] : {std::pair<const char*, const std::optional<ofbtune::MarginConfirmation>*>{"Ipopt below", &below},
                                   {"Ipopt above", &above}})
       if (*c)
         std::cout << "  " << name << "        " << ofbtune::StatusName((*c)->summary.status) << " at "
@@ -117,9 +70,7 @@ int RunMargin(const MarginArgs& a) {
     std::cerr << "ofbverify margin: " << failure << "\n";
     return kExitError;
   }
-  const bool positive = r.status == ofbtune::DelayMarginResult::Status::kFound ||
-                        r.status == ofbtune::DelayMarginResult::Status::kAboveCap;
-  return positive ? kExitCertified : kExitNotCertified;
+  return m.positive() ? kExitCertified : kExitNotCertified;
 }
 
 }  // namespace ofbverify

@@ -1,5 +1,7 @@
 """certify / delay_margin / region: the fields and numbers of `ofbverify check|margin|region --json`;
 gains files shared with the CLI."""
+import json
+
 import numpy as np
 import pytest
 
@@ -66,18 +68,38 @@ def test_gains_round_trip_and_errors(certifiable_gains, tmp_path):
     assert str(bad) in str(e.value)
 
 
-def test_delay_margin_is_ofbverify_margin(certifiable_gains, tmp_path):
+def test_delay_margin_is_ofbverify_margin_confirmed_by_ipopt(certifiable_gains, tmp_path):
     path = tmp_path / "gains.json"
     ofbtune.write_gains(certifiable_gains, path)
-    py = ofbtune.delay_margin(path, 2e-4)
+    py = ofbtune.delay_margin(str(path), 2e-4)
     cli = cli_json("ofbverify", "margin", path, "--delay-rate-max", 2e-4, "--json")
-    assert py["status"] == cli["status"] == "found"
-    assert py["phi1_star_s"] == pytest.approx(cli["phi1_star_ms"] * 1e-3, rel=1e-12)
-    # just below phi1* the Ipopt certificate holds, just above it does not
-    assert ofbtune.certify(path, py["phi1_star_s"] * (1 - 1e-4), 2e-4)["certified"]
-    assert not ofbtune.certify(path, py["phi1_rejected_s"] * (1 + 1e-4), 2e-4)["certified"]
+    assert py == cli  # the same fields and numbers, the Ipopt confirmations included
+    assert py["status"] == "found"
+    assert py["confirm_below"]["status"] == "certified" and py["confirm_above"]["status"] == "not_certified"
+    assert py["confirm_below"]["phi1_ms"] < py["phi1_star_ms"] <= py["phi1_rejected_ms"] < py["confirm_above"]["phi1_ms"]
+    assert ofbtune.delay_margin(certifiable_gains, 2e-4)["gains_file"] is None
     with pytest.raises(ValueError):
         ofbtune.delay_margin(path, 0.5)
+
+
+def test_certify_with_bounds_is_ofbverify_check_bounds(certifiable_gains, tmp_path):
+    path = tmp_path / "gains.json"
+    ofbtune.write_gains(certifiable_gains, path)
+    bounds = {"W_bar": 2.0, "epsilon_bar": 0.1, "d_bar": 0.25, "xdd_bar": 3.5, "hidden_neurons": 5}
+    bounds_path = tmp_path / "bounds.json"
+    bounds_path.write_text(json.dumps(bounds))
+    py = ofbtune.certify(str(path), 12e-3, 2e-4, bounds=str(bounds_path))
+    cli = cli_json("ofbverify", "check", path, "--delay-max-ms", 12, "--delay-rate-max", 2e-4, "--bounds",
+                   bounds_path, "--json")
+    assert py == cli and py["lambda"] is not None and py["ultimate_bound"] is not None
+    assert ofbtune.certify(str(path), 12e-3, 2e-4, bounds=bounds) == py  # a dict: the same reader
+    assert ofbtune.certify(str(path), 12e-3, 2e-4)["lambda"] is None
+    with pytest.raises(ValueError, match="unknown key 'w_bar'"):
+        ofbtune.certify(path, 12e-3, 2e-4, bounds={**bounds, "w_bar": 1.0})
+    with pytest.raises(ValueError, match="missing key 'd_bar'"):
+        ofbtune.certify(path, 12e-3, 2e-4, bounds={"W_bar": 1.0, "epsilon_bar": 0.1, "xdd_bar": 1.0})
+    with pytest.raises(ValueError, match="cannot read"):
+        ofbtune.certify(path, 12e-3, 2e-4, bounds="/nonexistent/bounds.json")
 
 
 def test_region_arrays_are_ofbverify_region():

@@ -6,23 +6,10 @@
 #include <string>
 
 #include "ofbtune/certificate/certificate.h"
+#include "ofbtune/certificate/ultimate_bound.h"
 #include "ofbtune/ipopt/detail/ipopt_solve.h"
 
 namespace ofbtune {
-
-/// Bounds for the ultimate-bound part of design.md §3 (all must be given to get lambda).
-struct UltimateBoundInputs {
-  double W_bar = 0.0, epsilon_bar = 0.0, d_bar = 0.0, xdd_bar = 0.0;
-  int hidden_neurons = 5;  ///< sigma_bar = sqrt(N + 1)
-
-  /// Throws InputError naming the field unless every bound is finite and >= 0 and
-  /// hidden_neurons >= 1.
-  void Validate() const;
-  double sigma_bar() const;  ///< sqrt(N + 1): tanh with a bias entry (design.md §3)
-  double zeta2() const;      ///< 2 W_bar sigma_bar + epsilon_bar + d_bar   (12)
-  double zeta4() const;      ///< W_bar sigma_bar + epsilon_bar + d_bar + xdd_bar   (17)
-  double Lambda(double k3) const;  ///< (zeta2^2 + zeta4^2) / (4 k3), after (31)
-};
 
 struct CertificateSummary {
   enum class Status { kCertified, kNotCertified, kSolverFailed };

@@ -1,4 +1,4 @@
-#include "bounds_file.h"
+#include "ofbtune/io/bounds_file.h"
 
 #include <limits>
 
@@ -7,16 +7,13 @@
 #include "ofbtune/io/files.h"
 #include "ofbtune/error.h"
 
-namespace ofbverify {
+namespace ofbtune {
 
-using ofbtune::InputError;
-using ofbtune::Require;
-
-ofbtune::UltimateBoundInputs ReadBoundsFile(const std::string& path) {
-  return ParseBoundsFile(ofbtune::ReadFile(path), path);
+UltimateBoundInputs ReadBoundsFile(const std::string& path) {
+  return ParseBoundsFile(ReadFile(path), path);
 }
 
-ofbtune::UltimateBoundInputs ParseBoundsFile(const std::string& text, const std::string& path) {
+UltimateBoundInputs ParseBoundsFile(const std::string& text, const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -28,7 +25,7 @@ ofbtune::UltimateBoundInputs ParseBoundsFile(const std::string& text, const std:
     Require(item.key() == "W_bar" || item.key() == "epsilon_bar" || item.key() == "d_bar" ||
                 item.key() == "xdd_bar" || item.key() == "hidden_neurons",
             path + ": unknown key '" + item.key() + "' (allowed: W_bar, epsilon_bar, d_bar, xdd_bar, hidden_neurons)");
-  ofbtune::UltimateBoundInputs b;
+  UltimateBoundInputs b;
   auto number = [&](const char* key) {
     Require(j.contains(key), path + ": missing key '" + std::string(key) + "'");
     Require(j.at(key).is_number(), path + ": '" + std::string(key) + "' must be a number");
@@ -54,4 +51,4 @@ ofbtune::UltimateBoundInputs ParseBoundsFile(const std::string& text, const std:
   return b;
 }
 
-}  // namespace ofbverify
+}  // namespace ofbtune
