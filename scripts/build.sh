@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
 # Configures and builds ofbtune (Release) into ./build. Executables land in build/bin/.
+# With ccache installed (./scripts/install-deps.sh installs it) compilations go through it, so
+# that a rebuild (or a fresh clone anywhere: paths are relative to the clone) is mostly cache
+# hits; without it the build is the same, only slower.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > build.log 2>&1 || { cat build.log; exit 1; }
+launcher=()
+if command -v ccache > /dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
+fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" > build.log 2>&1 || { cat build.log; exit 1; }
 cmake --build build -j2 >> build.log 2>&1 || { tail -60 build.log; exit 1; }
-echo "build: ok (build/bin: $(ls build/bin | tr '\n' ' '))"
+echo "build: ok (build/bin: $(ls build/bin | tr '\n' ' '))${launcher:+, through ccache}"

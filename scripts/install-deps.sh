@@ -3,7 +3,8 @@
 set -euo pipefail
 # Sanitizers and fuzzing (scripts/sanitize.sh, scripts/fuzz.sh): gcc's runtimes libasan8, libubsan1,
 # libtsan2 come with build-essential (libgcc-12-dev); clang-14 + libclang-rt-14-dev hold libFuzzer
-# (libclang_rt.fuzzer-x86_64.a) and clang's sanitizer runtimes; ccache keeps their rebuilds cheap.
+# (libclang_rt.fuzzer-x86_64.a) and clang's sanitizer runtimes; ccache keeps every rebuild cheap (build.sh,
+# sanitize.sh and fuzz.sh compile through it when it is installed).
 packages=(build-essential cmake pkg-config libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev
           libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
           pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib

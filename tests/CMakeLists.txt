@@ -47,8 +47,10 @@ if(TARGET ofbtune_python)
 endif()
 # Install into a temporary prefix and use it: find_package(ofbtune 0.2) builds and runs
 # examples/custom_plant; pkg-config's flags build and link a program (tests/install/).
-add_test(NAME "install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
+# With the Python module built, the installed module is imported from the prefix and simulates.
+set(install_test_name "install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config, Python module")
+add_test(NAME ${install_test_name}
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 "${CMAKE_CXX_COMPILER_LAUNCHER}")
-set_tests_properties("install: cmake --install, find_package(ofbtune 0.2) + examples/custom_plant, pkg-config"
-                     PROPERTIES TIMEOUT 300)
+                 "${CMAKE_CXX_COMPILER_LAUNCHER}" "$<$<TARGET_EXISTS:ofbtune_python>:${OFBTUNE_PYTHON_EXECUTABLE}>"
+                 "${OFBTUNE_PYTHON_INSTALL_DIR}")
+set_tests_properties(${install_test_name} PROPERTIES TIMEOUT 300)

@@ -3,12 +3,15 @@
 #  - the installed files (executables, headers, scenarios, CMake package, pkg-config file);
 #  - examples/custom_plant built against it with find_package(ofbtune 0.2) and run (it must
 #    simulate, certify and tune a plant of its own);
-#  - a program compiled and linked with `pkg-config --cflags --libs ofbtune` only.
-# Usage: install_test.sh BUILD_DIR SOURCE_DIR [CXX_COMPILER_LAUNCHER]
+#  - a program compiled and linked with `pkg-config --cflags --libs ofbtune` only;
+#  - the Python module (when the build has one) imported from PREFIX/PYTHON_DIR alone, one simulate.
+# Usage: install_test.sh BUILD_DIR SOURCE_DIR [CXX_COMPILER_LAUNCHER [PYTHON PYTHON_DIR]]
 set -eu
 build=$1
 source=$2
 launcher=${3:-}
+python=${4:-}
+python_dir=${5:-}
 work=$(mktemp -d "${TMPDIR:-/tmp}/ofbtune-install-test.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 prefix=$work/prefix
@@ -65,4 +68,18 @@ CC
 # example's CMake configure above reads them too).
 ${launcher:+$launcher} c++ -O1 ${CXXFLAGS:-} -o "$work/pc" "$work/pc.cc" $flags ${LDFLAGS:-} >"$work/pc.log" 2>&1 || { cat "$work/pc.log"; fail "compiling and linking with pkg-config's flags"; }
 "$work/pc" | grep -q "^0.2.0 completed " || fail "the pkg-config program did not run"
+# The Python module: installed under the prefix, importable from there alone (not from the build).
+if [ -n "$python" ]; then
+  ls "$prefix/$python_dir"/ofbtune*.so >/dev/null 2>&1 || fail "the Python module is not installed in $python_dir"
+  (cd "$work" && PYTHONPATH="$prefix/$python_dir" "$python" -c '
+import sys, ofbtune
+prefix = sys.argv[1]
+assert ofbtune.__file__.startswith(prefix), ofbtune.__file__
+r = ofbtune.simulate(prefix + "/share/ofbtune/scenarios/examples/pendulum.toml", series=False)
+assert r.status == "completed", r.status
+print("python: ofbtune", ofbtune.__version__, "from", ofbtune.__file__, "simulate:", r.status)
+' "$prefix") || fail "the installed Python module does not import or simulate"
+else
+  echo "install test: no Python module in this build (skipped)"
+fi
 echo "install test: ok"
