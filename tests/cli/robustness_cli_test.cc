@@ -26,8 +26,10 @@ using namespace ofbtune::testing;
 
 namespace {
 
-// Generous for a loaded 2-core machine: the tools answer these in ~10-100 ms when it is idle.
-constexpr double kAnswerWithin_s = 2.0;
+// The standard: every command answers bad or absurd input within a second. Measured: ~10-100 ms
+// per case when the machine is idle; the slowest of 81 cases 0.56-0.71 s at load average 8-10 on
+// 2 cores (shared with other builds).
+constexpr double kAnswerWithin_s = 1.0;
 
 std::string Ofbtune() { return BinaryPath("ofbtune"); }
 std::string Ofbverify() { return BinaryPath("ofbverify"); }
