@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 
 #include "ofbtune/simulation/detail/input_history.h"
+#include "../time_scale.h"
 
 using namespace ofbtune;
 
@@ -91,4 +93,29 @@ TEST_CASE("a windowed history keeps only its window and reads exactly as a whole
     CHECK(most_stored <= 2 * (143 + 5) + 64);
     CHECK(windowed.stored() < 400);
   }
+}
+
+TEST_CASE("reads that alternate between two delays cost a search, not a walk", "[history]") {
+  // CVODE with tau_p != tau_c reads at t - tau_c and t - tau_p in turn, far apart in a window of
+  // tiny non-uniform steps; walking from one place to the other made each read O(window)
+  // (found by fuzz_simulate_property: 0.84 s of CPU for 0.07 s simulated).
+  InputHistory h(1, 200000);
+  double t = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const double v = t, w = -t;
+    h.Push(t, &v, &w);
+    t += 1e-7 * (1.0 + 0.5 * (i % 3));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  double sum = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    double a, b;
+    h.Read(0.001 + 1e-9 * k, &a, &b);        // near the start of the history
+    sum += a;
+    h.Read(h.last_time() - 1e-9 * k, &a, &b);  // near its end
+    sum += a;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(std::isfinite(sum));
+  CHECK(wall < 0.5 * ofbtune::testing::TimeScale());  // ~1 ms; walking the window took seconds
 }

@@ -70,14 +70,21 @@ void InputHistory::Read(double s, double* torque, double* U) const {
     }
     return;
   }
-  // Interval i (index into the kept points) with times_[i] <= s < times_[i+1], from the hint.
+  // Interval i (index into the kept points) with times_[i] <= s < times_[i+1], from the hint:
+  // a few steps forward (successive reads at one delay), else a binary search (reads at tau_c
+  // and tau_p alternate between two places of the window).
   const long kept = stored();
   long i = std::min(std::max(hint_ - dropped_, 0L), kept - 1);
   if (times_[i] > s) {
     i = std::upper_bound(times_.begin(), times_.begin() + i, s) - times_.begin() - 1;
     if (i < 0) i = 0;
   } else {
-    while (i + 1 < kept && times_[i + 1] <= s) ++i;
+    for (int walked = 0; i + 1 < kept && times_[i + 1] <= s; ++walked, ++i) {
+      if (walked == 8) {
+        i = std::upper_bound(times_.begin() + i + 1, times_.end(), s) - times_.begin() - 1;
+        break;
+      }
+    }
   }
   hint_ = i + dropped_;
   // Four nodes around the interval, clamped to the stored range.
