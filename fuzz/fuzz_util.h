@@ -14,34 +14,42 @@
 
 namespace ofbtune_fuzz {
 
-/// Holds one input to `seconds` of CPU time (ITIMER_PROF, SIGPROF): over it, the target aborts
-/// and libFuzzer saves the input. libFuzzer's own -timeout counts wall time, which a shared
-/// machine stretches for a fuzzer under nice -n 19; the CPU time is what the input itself costs.
-class CpuTimeLimit {
+/// Calls `handler` (on `signal`) once `seconds` of CPU time have passed, unless destroyed first:
+/// `timer` is ITIMER_PROF (user + system time, SIGPROF) or ITIMER_VIRTUAL (user time, SIGVTALRM).
+class CpuTimer {
  public:
-  explicit CpuTimeLimit(double seconds = 1.0) {
-    static const bool installed = [] {
-      struct sigaction action {};
-      action.sa_handler = [](int) {
-        static const char message[] = "fuzz: the input took more than its CPU-time limit (1 s)\n";
-        (void)!::write(2, message, sizeof message - 1);
-        std::abort();
-      };
-      return ::sigaction(SIGPROF, &action, nullptr) == 0;
-    }();
-    (void)installed;
+  CpuTimer(int timer, int signal, void (*handler)(int), double seconds) : timer_(timer) {
+    struct sigaction action {};
+    action.sa_handler = handler;
+    ::sigaction(signal, &action, nullptr);
     Arm(seconds);
   }
-  ~CpuTimeLimit() { Arm(0.0); }
-  CpuTimeLimit(const CpuTimeLimit&) = delete;
-  CpuTimeLimit& operator=(const CpuTimeLimit&) = delete;
+  ~CpuTimer() { Arm(0.0); }
+  CpuTimer(const CpuTimer&) = delete;
+  CpuTimer& operator=(const CpuTimer&) = delete;
 
  private:
-  static void Arm(double seconds) {
+  void Arm(double seconds) const {
     itimerval t{};
     t.it_value.tv_sec = static_cast<long>(seconds);
     t.it_value.tv_usec = static_cast<long>((seconds - static_cast<long>(seconds)) * 1e6);
-    ::setitimer(ITIMER_PROF, &t, nullptr);
+    ::setitimer(timer_, &t, nullptr);
+  }
+  int timer_;
+};
+
+/// Holds one input to `seconds` of CPU time (ITIMER_PROF, SIGPROF): over it, the target aborts
+/// and libFuzzer saves the input. libFuzzer's own -timeout counts wall time, which a shared
+/// machine stretches for a fuzzer under nice -n 19; the CPU time is what the input itself costs.
+class CpuTimeLimit : public CpuTimer {
+ public:
+  explicit CpuTimeLimit(double seconds = 1.0) : CpuTimer(ITIMER_PROF, SIGPROF, &OverLimit, seconds) {}
+
+ private:
+  static void OverLimit(int) {
+    static const char message[] = "fuzz: the input took more than its CPU-time limit (1 s)\n";
+    (void)!::write(2, message, sizeof message - 1);
+    std::abort();
   }
 };
 

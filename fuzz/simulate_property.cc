@@ -173,28 +173,8 @@ void CheckFigures(const ofbtune::Scenario& s, const ofbtune::SimulationSummary& 
 std::atomic<bool> g_cvode_budget_spent{false};
 extern "C" void OnCvodeBudgetSpent(int) { g_cvode_budget_spent.store(true); }
 
-class CvodeBudget {
- public:
-  CvodeBudget() {
-    static const bool installed = [] {
-      struct sigaction action {};
-      action.sa_handler = OnCvodeBudgetSpent;
-      return ::sigaction(SIGVTALRM, &action, nullptr) == 0;
-    }();
-    (void)installed;
-    g_cvode_budget_spent.store(false);
-    Arm(500000);
-  }
-  ~CvodeBudget() { Arm(0); }
-  CvodeBudget(const CvodeBudget&) = delete;
-  CvodeBudget& operator=(const CvodeBudget&) = delete;
-
- private:
-  static void Arm(long microseconds) {
-    itimerval t{};
-    t.it_value.tv_usec = microseconds;
-    ::setitimer(ITIMER_VIRTUAL, &t, nullptr);
-  }
+struct CvodeBudget : ofbtune_fuzz::CpuTimer {
+  CvodeBudget() : CpuTimer(ITIMER_VIRTUAL, SIGVTALRM, &OnCvodeBudgetSpent, 0.5) {}
 };
 
 }  // namespace
@@ -212,6 +192,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     ofbtune::SimulationOptions options;
     std::optional<CvodeBudget> budget;
     if (s.integrator.method == ofbtune::IntegratorMethod::kCvode) {
+      g_cvode_budget_spent.store(false);
       budget.emplace();
       options.cancel = &g_cvode_budget_spent;
     }
