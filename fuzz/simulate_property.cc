@@ -130,16 +130,15 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
     // difference-quotient Jacobian (one right-hand side per state entry, 7n + (N+1)n + 2nN)
     // again and again. Measured in Release: 0.6 s CPU for 0.2 s of a quantized pendulum, 1.0 s
     // for 0.94 s of a diverging arm at k = 1182; a 600 s run stopped on a 0.2 s stiff input over
-    // 1 s under ASan. No quantization, a slower sensor, 0.1 s, N <= 4 and rtol = 1e-5 bound one
-    // input's work (README "Reliability" has the run).
+    // 1 s under ASan. No quantization, a slower sensor, 0.1 s and N <= 4 bound one input's work,
+    // and CvodeBudget below stops what is left (a looser rtol, 1e-5, let the weights overshoot
+    // their bound by 0.4 %, beyond the integration-error slack of CheckFigures).
     s.integrator.method = ofbtune::IntegratorMethod::kCvode;
     s.sensor.quantization_rad = 0.0;
     s.sensor.rate_hz = std::min(s.sensor.rate_hz, 200.0);
     s.duration_s = std::min(s.duration_s, 0.1);
     s.observer.hidden_neurons = std::min(s.observer.hidden_neurons, 4);
     if (s.gains.gamma_w.size() > 1) s.gains.gamma_w.resize(s.observer.hidden_neurons + 1, s.gains.gamma_w[0]);
-    s.integrator.rtol = 1e-5;
-    s.integrator.atol = 1e-8;
   }
   return s;
 }
