@@ -155,8 +155,10 @@ void CheckFigures(const ofbtune::Scenario& s, const ofbtune::SimulationSummary& 
   for (size_t j = 0; j < s.plant.torque_limit.size(); ++j)
     if (r.peak_torque_Nm[j] > s.plant.torque_limit[j] * (1 + 1e-12)) ofbtune_fuzz::Fail("peak torque above the limit");
   // RK4 clamps onto the ball at every stage; CVODE's smooth projection holds the bound up to its
-  // integration error (rtol 1e-6 by default).
-  const double slack = s.integrator.method == ofbtune::IntegratorMethod::kRk4 ? 1e-9 : 100 * s.integrator.rtol;
+  // global integration error, which rtol (1e-6 by default) does not bound: measured up to
+  // 2.1e-4 relative (weight bound 0.1, Gamma 1e4-1e5, regression-weight-overshoot-rtol), hence
+  // 1000 rtol.
+  const double slack = s.integrator.method == ofbtune::IntegratorMethod::kRk4 ? 1e-9 : 1000 * s.integrator.rtol;
   for (size_t i = 0; i < r.max_weight_norms.size(); ++i)
     if (!std::isfinite(r.max_weight_norms[i]) || r.max_weight_norms[i] > s.observer.weight_bound[i] * (1 + slack))
       ofbtune_fuzz::Fail("weight norm " + ofbtune::FormatNumber(r.max_weight_norms[i]) + " beyond its bound " +
