@@ -1,6 +1,6 @@
 include(Catch)
 # One Catch2 executable per test directory; tests/ mirrors lib/ofbtune/ by domain (model, io,
-# simulation, certificate, tuning, ipopt, nlopt) plus cli/ for the end-to-end runs of the
+# simulation, certificate, tuning, falsification, ipopt, nlopt) plus cli/ for the end-to-end runs of the
 # programs. Every *_test.cc in a directory belongs to its executable.
 add_library(ofbtune_catch_main OBJECT catch_main.cc)
 target_link_libraries(ofbtune_catch_main PRIVATE Catch2::Catch2)
@@ -24,9 +24,11 @@ ofbtune_add_test(io ofbtune::core)
 ofbtune_add_test(simulation ofbtune::core)
 ofbtune_add_test(certificate ofbtune::core ofbtune::ipopt)  # cross-checked against the Ipopt certifier
 ofbtune_add_test(tuning ofbtune::core)
+ofbtune_add_test(campaign ofbtune::core)
 ofbtune_add_test(ipopt ofbtune::core ofbtune::ipopt)
 ofbtune_add_test(nlopt ofbtune::core ofbtune::nlopt ofbtune::ipopt)
 add_dependencies(nlopt_tests ofbtune)   # the golden-cost regression runs build/bin/ofbtune
+ofbtune_add_test(falsification ofbtune::core ofbtune::nlopt)  # the problem and its NLopt search
 ofbtune_add_test(cli ofbtune::core ofbtune::ipopt ofbtune_cli)
 add_dependencies(cli_tests ofbtune ofbverify)  # end-to-end runs of the two programs
 
@@ -54,3 +56,10 @@ add_test(NAME ${install_test_name}
                  "${CMAKE_CXX_COMPILER_LAUNCHER}" "$<$<TARGET_EXISTS:ofbtune_python>:${OFBTUNE_PYTHON_EXECUTABLE}>"
                  "${OFBTUNE_PYTHON_INSTALL_DIR}")
 set_tests_properties(${install_test_name} PROPERTIES TIMEOUT 300)
+# ofbtune-mpi on loopback (built when MPI is found): 1 vs 3 ranks, a killed rank then --resume.
+if(TARGET ofbtune-mpi)
+  add_test(NAME "mpi: 1 and 3 ranks agree; a rank killed, then --resume completes the campaign"
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties("mpi: 1 and 3 ranks agree; a rank killed, then --resume completes the campaign"
+                       PROPERTIES TIMEOUT 600)
+endif()
