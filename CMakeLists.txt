@@ -50,6 +50,11 @@ find_package(nlohmann_json 3 QUIET CONFIG)
 ofbtune_require(nlohmann_json_FOUND nlohmann-json3-dev)
 find_package(CLI11 QUIET CONFIG)
 ofbtune_require(CLI11_FOUND libcli11-dev)
+# URDF plants (model/urdf_plant.h): Orocos KDL for the dynamics, urdfdom for the URDF text.
+find_package(orocos_kdl QUIET CONFIG)
+ofbtune_require(orocos_kdl_FOUND liborocos-kdl-dev)
+find_package(urdfdom QUIET CONFIG)
+ofbtune_require(urdfdom_FOUND liburdfdom-dev)
 find_package(Threads REQUIRED)
 
 function(ofbtune_set_warnings target)

@@ -21,7 +21,7 @@ target_include_directories(ofbtune_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ofbtune_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE tomlplusplus::tomlplusplus SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE tomlplusplus::tomlplusplus orocos-kdl urdfdom::urdfdom_model SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
 ofbtune_set_warnings(ofbtune_core)
 

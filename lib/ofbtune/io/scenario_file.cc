@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <toml++/toml.h>
 
@@ -149,6 +150,13 @@ DelayProfile ReadDelay(TableReader& r) {
   return DelayProfile::Constant(0.0);
 }
 
+// A file named in a scenario: relative to the scenario file's folder unless absolute.
+std::string ResolvedPath(const std::string& path, const std::string& source) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || source.empty()) return path;
+  return (std::filesystem::path(source).parent_path() / p).lexically_normal().string();
+}
+
 // The [plant] table: the model, the parameters its registry entry declares (plant.h), and the
 // common keys. Returns the model's dof.
 int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& plant) {
@@ -163,6 +171,21 @@ int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& pl
     throw InputError(r.where("model") + " = '" + plant.model + "' is unknown (allowed: " + list + ")");
   }
   std::vector<std::string> allowed{"model"};
+  if (model->bind) {
+    // A generic model (e.g. "urdf"): its text keys, file names relative to the scenario file.
+    std::string where = r.where("model");
+    for (const PlantTextParameter& p : model->text_parameters) {
+      allowed.push_back(p.name);
+      std::optional<std::string> text = r.String(p.name);
+      if (!text) continue;
+      if (p.path) *text = ResolvedPath(*text, source);
+      plant.text_parameters[p.name] = *text;
+      if (where == r.where("model")) where = r.where(p.name);
+    }
+    plant.custom = nullptr;
+    BindPlantSpec(plant, where + ": ");
+    model = plant.custom;
+  }
   for (const PlantParameter& p : model->parameters) {
     allowed.push_back(p.name);
     std::optional<std::vector<double>> v;

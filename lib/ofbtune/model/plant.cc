@@ -7,6 +7,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune/model/pendulum.h"
 #include "ofbtune/model/two_link_arm.h"
+#include "ofbtune/model/urdf_plant.h"
 
 namespace ofbtune {
 namespace {
@@ -21,6 +22,7 @@ class PlantRegistry {
       auto* r = new PlantRegistry;
       r->Add(TwoLinkArmModel());
       r->Add(PendulumModel());
+      r->Add(UrdfPlantModel());
       return r;
     }();
     return *registry;
@@ -28,10 +30,16 @@ class PlantRegistry {
 
   void Add(PlantModel model) {
     Require(!model.name.empty(), "RegisterPlant: the model name is empty");
-    Require(model.dof >= 1, "RegisterPlant: model '" + model.name + "' has dof = " + std::to_string(model.dof) +
-                                "; it must be >= 1");
-    Require(static_cast<bool>(model.make), "RegisterPlant: model '" + model.name + "' has no factory (make)");
+    const bool generic = !model.text_parameters.empty();
+    Require(generic == static_cast<bool>(model.bind),
+            "RegisterPlant: model '" + model.name + "' needs both text parameters and `bind`, or neither");
+    Require(generic || model.dof >= 1, "RegisterPlant: model '" + model.name + "' has dof = " +
+                                           std::to_string(model.dof) + "; it must be >= 1");
+    Require(generic || static_cast<bool>(model.make), "RegisterPlant: model '" + model.name + "' has no factory (make)");
     std::set<std::string> keys{"model", "initial_position", "initial_velocity", "torque_limit_Nm"};
+    for (const auto& p : model.text_parameters)
+      Require(keys.insert(p.name).second, "RegisterPlant: model '" + model.name + "' declares parameter '" + p.name +
+                                              "' twice or uses a common [plant] key");
     for (const auto& p : model.parameters) {
       Require(keys.insert(p.name).second, "RegisterPlant: model '" + model.name + "' declares parameter '" + p.name +
                                               "' twice or uses a common [plant] key");
@@ -80,7 +88,30 @@ std::vector<std::string> PlantModelNames() { return PlantRegistry::Instance().Na
 std::string PlantSpec::ModelName() const { return custom ? custom->name : model; }
 
 std::shared_ptr<const PlantModel> PlantModelOf(const PlantSpec& spec) {
-  return spec.custom ? spec.custom : FindPlantModel(spec.model);
+  if (spec.custom) return spec.custom;
+  auto model = FindPlantModel(spec.model);
+  Require(!model->bind, "plant model '" + spec.model + "' is generic: bind it to its text parameters first (BindPlantSpec)");
+  return model;
+}
+
+void BindPlantSpec(PlantSpec& spec, const std::string& where) {
+  if (spec.custom) return;
+  auto model = FindPlantModel(spec.model);
+  if (!model->bind) return;
+  std::map<std::string, std::string> texts;
+  std::string list;
+  for (const auto& p : model->text_parameters) {
+    list += (list.empty() ? "" : ", ") + p.name;
+    auto it = spec.text_parameters.find(p.name);
+    texts[p.name] = it != spec.text_parameters.end() ? it->second : p.default_value;
+    Require(!texts[p.name].empty(), where + "plant." + p.name + " is required by plant model '" + model->name + "'");
+  }
+  for (const auto& [key, value] : spec.text_parameters)
+    Require(texts.count(key) > 0, where + "plant." + key + " is not a text parameter of plant model '" + model->name +
+                                      "' (its text parameters: " + list + ")");
+  spec.custom = model->bind(texts, where);
+  Require(spec.custom != nullptr && spec.custom->dof >= 1 && spec.custom->make,
+          "plant model '" + model->name + "': bind made no model, or one without joints or factory");
 }
 
 PlantParameters ResolvedPlantParameters(const PlantSpec& spec, const std::string& where) {

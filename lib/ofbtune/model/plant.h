@@ -10,6 +10,7 @@
 // with `[plant] model = "its_name"` work without any edit of the parser or the tuner. A scenario
 // built in code may also hold its model directly (PlantSpec::custom).
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,10 +43,17 @@ struct PlantParameter {
   bool scalar = false;                ///< one number (`mass = 1.0`), else an array of numbers
 };
 
+/// One text key of a generic model's [plant] table (e.g. a file or a link name).
+struct PlantTextParameter {
+  std::string name;           ///< the key, e.g. "file"
+  std::string default_value;  ///< used when the scenario does not give it; empty = required
+  bool path = false;          ///< a file name: relative to the scenario file's folder unless absolute
+};
+
 /// A plant model of the registry.
 struct PlantModel {
   std::string name;  ///< the [plant] model name, e.g. "two_link_arm"
-  int dof = 0;       ///< n, the number of joints (>= 1)
+  int dof = 0;       ///< n, the number of joints (>= 1; 0 for a generic model, see `bind`)
   /// Every [plant] key of the model besides the common ones (model, initial_position,
   /// initial_velocity, torque_limit_Nm); a key the model does not declare is an error.
   std::vector<PlantParameter> parameters;
@@ -64,6 +72,23 @@ struct PlantModel {
   std::function<PlantParameters(const PlantParameters& resolved, const PlantPerturbation& perturbation,
                                 const std::string& where)>
       perturb;
+
+  /// A generic model (e.g. "urdf") has text parameters, and no dof, numeric parameters or
+  /// factory of its own: `bind` makes the concrete model from the texts (every declared key
+  /// present, paths resolved), with its dof, parameters (defaults may come from the file) and
+  /// factory. Throws InputError whose message starts with `where`. Same threading rule as `make`.
+  std::vector<PlantTextParameter> text_parameters;
+  std::function<std::shared_ptr<const PlantModel>(const std::map<std::string, std::string>& texts,
+                                                  const std::string& where)>
+      bind;
+
+  /// Optional, per joint (dof entries each, or empty): names for messages; position limits in
+  /// rad (+-inf = none for that joint) that a run must stay within (leaving them ends the run
+  /// like divergence, naming the joint); the torque saturation in N m (inf = none) used when the
+  /// scenario sets no torque_limit_Nm.
+  std::vector<std::string> joint_names;
+  std::vector<double> position_lower_rad, position_upper_rad;
+  std::vector<double> default_torque_limit_Nm;
 };
 
 /// Adds a model to the registry (thread-safe). Throws InputError if the name is empty or taken,
@@ -74,8 +99,13 @@ std::shared_ptr<const PlantModel> FindPlantModel(const std::string& name);
 /// The registered names: the built-ins first, then in registration order.
 std::vector<std::string> PlantModelNames();
 
-/// The model of a spec: spec.custom if set, else the registry's spec.model.
+/// The model of a spec: spec.custom if set, else the registry's spec.model. Throws InputError
+/// for a generic model that BindPlantSpec has not bound.
 std::shared_ptr<const PlantModel> PlantModelOf(const PlantSpec& spec);
+/// For a generic registry model (one with text parameters): sets spec.custom to the model bound
+/// to spec.text_parameters (defaults added; a missing required key or one the model does not
+/// declare is an error naming `where`). Does nothing for other models.
+void BindPlantSpec(PlantSpec& spec, const std::string& where);
 /// The model's defaults overridden by spec.parameters. Throws InputError (prefixed by `where`)
 /// for a key the model does not declare.
 PlantParameters ResolvedPlantParameters(const PlantSpec& spec, const std::string& where = "");

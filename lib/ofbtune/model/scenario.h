@@ -30,6 +30,10 @@ struct PlantSpec {
   /// The model's parameters that differ from its defaults, e.g. {"friction", {5.3, 1.1}}; a key
   /// the model does not declare is an error. ResolvedPlantParameters (plant.h) adds the rest.
   PlantParameters parameters;
+  /// The text keys of a generic model (plant.h PlantTextParameter, e.g. "urdf": file,
+  /// root_link, tip_link), paths as given or resolved by the scenario reader. BindPlantSpec
+  /// turns them into `custom`.
+  std::map<std::string, std::string> text_parameters;
   /// A model held directly, for a scenario built in code; when set it replaces `model`.
   std::shared_ptr<const PlantModel> custom;
   std::vector<double> initial_position;  ///< q(0), rad (keys without a unit suffix are SI); empty = 0

@@ -18,6 +18,14 @@ ClosedLoop::ClosedLoop(const Scenario& s)
       divergence_bound_(s.divergence_bound), same_delay_(delay_c_.SameAs(delay_p_)), sigma_(N_ + 1),
       sigma_prime_(N_), a_(N_) {
   Require(n_ <= kMaxDof, "plant has " + std::to_string(n_) + " joints; at most " + std::to_string(kMaxDof) + " are supported");
+  const std::shared_ptr<const PlantModel> model = PlantModelOf(s.plant);
+  // The model's torque saturation (e.g. URDF effort limits) unless the scenario sets one.
+  if (torque_limit_.empty()) torque_limit_ = model->default_torque_limit_Nm;
+  if (!model->position_lower_rad.empty()) {
+    position_lower_ = model->position_lower_rad;
+    position_upper_ = model->position_upper_rad;
+    joint_names_ = model->joint_names;
+  }
   initial_state_.assign(state_size_, 0.0);
   double* y = initial_state_.data();
   for (int j = 0; j < n_; ++j) {
@@ -42,6 +50,19 @@ ClosedLoop::ClosedLoop(const Scenario& s)
   // §1): initial weights outside a bound start on it, for both integrators (RK4 clamped its first
   // stage, CVODE integrated from outside and stayed there).
   ClampWeights(y);
+}
+
+std::string ClosedLoop::JointLimitViolation(const double* y, double t) const {
+  if (position_lower_.empty()) return {};
+  const double* q = y + q_at();
+  for (int j = 0; j < n_; ++j) {
+    if (q[j] >= position_lower_[j] && q[j] <= position_upper_[j]) continue;
+    const std::string name = j < static_cast<int>(joint_names_.size()) ? " '" + joint_names_[j] + "'" : "";
+    return "joint " + std::to_string(j + 1) + name + " left its position limits [" + FormatNumber(position_lower_[j]) +
+           ", " + FormatNumber(position_upper_[j]) + "] rad at t = " + FormatNumber(t) + " s (q = " + FormatNumber(q[j]) +
+           " rad)";
+  }
+  return {};
 }
 
 void ClosedLoop::InitialState(double* y) const { std::copy(initial_state_.begin(), initial_state_.end(), y); }

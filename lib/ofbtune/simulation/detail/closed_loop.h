@@ -5,6 +5,7 @@
 // V1, V2 (n x N row-major). No heap allocation in Derivative().
 #include <array>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "ofbtune/simulation/detail/input_history.h"
@@ -86,6 +87,11 @@ class ClosedLoop {
   /// The same, given norms = WeightNorms of y (finite norms mean finite weights).
   bool WithinBounds(const double* y, const WeightNorms& norms) const;
 
+  /// Empty while every joint is within the plant model's position limits (PlantModel::
+  /// position_lower_rad / _upper_rad), else why not at time t: the joint, its limits and q. The
+  /// integrators end such a run like divergence.
+  std::string JointLimitViolation(const double* y, double t) const;
+
   const Plant& plant() const { return *plant_; }
   const Trajectory& trajectory() const { return trajectory_; }
   const DelayProfile& delay_c() const { return delay_c_; }
@@ -104,6 +110,8 @@ class ClosedLoop {
   std::vector<double> gamma_w_, gamma_v1_, gamma_v2_;
   double W_bar_, V1_bar_, V2_bar_;
   std::vector<double> torque_limit_;
+  std::vector<double> position_lower_, position_upper_;  ///< empty = no position limits
+  std::vector<std::string> joint_names_;
   bool sigmoid_;
   double divergence_bound_;
   bool same_delay_;  ///< tau_p == tau_c (the default): one delay value and one history read

@@ -164,6 +164,13 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
       result.rhs_evaluations = data.evaluations;
       return result;
     }
+    if (std::string why = loop.JointLimitViolation(y, t); !why.empty()) {
+      result.status = SimulationStatus::kDiverged;
+      result.diverged_at_s = t;
+      result.message = why;
+      result.rhs_evaluations = data.evaluations;
+      return result;
+    }
     {
       TimeTerms tt;
       loop.ComputeTimeTerms(t, history, &tt);

@@ -48,6 +48,12 @@ IntegrationResult IntegrateRk4(ClosedLoop& loop, double duration_s, double step_
       result.message = "state left the divergence bound or became non-finite at t = " + std::to_string(t_end) + " s";
       return result;
     }
+    if (std::string why = loop.JointLimitViolation(y_new.data(), t_end); !why.empty()) {
+      result.status = SimulationStatus::kDiverged;
+      result.diverged_at_s = t_end;
+      result.message = why;
+      return result;
+    }
     // f(y_new) is k1 of the next step and the end slope of the dense output.
     loop.Derivative(y_new.data(), t1, norms, k4.data(), &out);
     ++result.rhs_evaluations;

@@ -1,0 +1,241 @@
+#include "ofbtune/model/urdf_plant.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
+
+#include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/model/detail/urdf_robot.h"
+#include "ofbtune/simulation/detail/closed_loop.h"
+
+namespace ofbtune {
+namespace {
+
+using MatrixMax = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
+using VectorMax = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDof, 1>;
+
+// A factor list of the model: one value for every link/joint, or one per link/joint.
+std::vector<double> PerJoint(const std::vector<double>& v, size_t n) {
+  return v.size() == 1 ? std::vector<double>(n, v[0]) : v;
+}
+
+// One plant object per simulation: the KDL solvers and all work space live here, sized once, so
+// that the right-hand side allocates nothing.
+class UrdfPlant final : public Plant {
+ public:
+  UrdfPlant(std::shared_ptr<const UrdfRobot> robot, const PlantParameters& r)
+      : robot_(std::move(robot)), n_(static_cast<int>(robot_->links.size())),
+        chain_(MakeKdlChain(*robot_, PerJoint(r.at("mass_scale"), n_), PerJoint(r.at("inertia_scale"), n_),
+                            r.at("payload_mass_kg")[0],
+                            {r.at("payload_offset_m")[0], r.at("payload_offset_m")[1], r.at("payload_offset_m")[2]})),
+        gravity_(r.at("gravity")[0], r.at("gravity")[1], r.at("gravity")[2]), dynamics_(chain_, gravity_),
+        rne_(chain_, gravity_), q_(n_), qd_(n_), zero_(n_), bias_(n_), H_(n_), wrenches_(chain_.getNrOfSegments()),
+        M_(n_, n_), rhs_(n_), viscous_(r.at("viscous")), coulomb_(r.at("coulomb")),
+        eps_(r.at("coulomb_smoothing_rad_s")[0]), armature_(r.at("armature")),
+        friction_scale_(PerJoint(r.at("friction_scale"), n_)), amplitude_(r.at("disturbance_amplitude")),
+        frequency_(r.at("disturbance_frequency")[0]) {
+    for (int j = 0; j < n_; ++j) last_q_[j] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+  int dof() const override { return n_; }
+
+  void InertiaMatrix(const double* q, double* M) const override {
+    Update(q);
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < n_; ++j) M[i * n_ + j] = M_(i, j);
+  }
+
+  void SolveInertia(const double* q, const double* v, double* out) const override {
+    Update(q);
+    for (int j = 0; j < n_; ++j) rhs_(j) = v[j];
+    llt_.solveInPlace(rhs_);
+    for (int j = 0; j < n_; ++j) out[j] = rhs_(j);
+  }
+
+  void Acceleration(const double* q, const double* qd, const double* tau, double* qdd) const override {
+    Update(q);
+    for (int j = 0; j < n_; ++j) qd_(j) = qd[j];
+    // C(q, qd) qd + G(q): inverse dynamics at qdd = 0 with no external wrench.
+    rne_.CartToJnt(q_, qd_, zero_, wrenches_, bias_);
+    for (int j = 0; j < n_; ++j) {
+      // The project's friction (urdf_plant.h): viscous + smoothed Coulomb, scaled.
+      const double f = friction_scale_[j] * (viscous_[j] * qd[j] + coulomb_[j] * std::tanh(qd[j] / eps_));
+      rhs_(j) = tau[j] - bias_(j) - f;
+    }
+    llt_.solveInPlace(rhs_);
+    for (int j = 0; j < n_; ++j) qdd[j] = rhs_(j);
+  }
+
+  void Disturbance(double t, double* tau_d) const override {
+    const double s = std::sin(frequency_ * t);
+    for (int j = 0; j < n_; ++j) tau_d[j] = amplitude_[j] * s;
+  }
+
+  double Energy(const double* q, const double* qd) const override {
+    Update(q);
+    double kinetic = 0.0;
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < n_; ++j) kinetic += 0.5 * qd[i] * M_(i, j) * qd[j];
+    // Potential: -sum m_i g . c_i(q), the centres of mass in the root frame.
+    double potential = 0.0;
+    KDL::Frame frame = KDL::Frame::Identity();
+    for (int i = 0; i < n_; ++i) {
+      const KDL::Segment& segment = chain_.getSegment(i);
+      frame = frame * segment.pose(q[i]);
+      const KDL::RigidBodyInertia inertia = segment.getInertia();
+      potential -= inertia.getMass() * KDL::dot(gravity_, frame * inertia.getCOG());
+    }
+    return kinetic + potential;
+  }
+
+ private:
+  // M(q) + diag(armature) and its Cholesky factor at q (cached: the right-hand side asks for them
+  // several times at the same q).
+  void Update(const double* q) const {
+    if (std::memcmp(q, last_q_, sizeof(double) * n_) == 0) return;
+    std::memcpy(last_q_, q, sizeof(double) * n_);
+    for (int j = 0; j < n_; ++j) q_(j) = q[j];
+    dynamics_.JntToMass(q_, H_);
+    M_ = H_.data;
+    for (int j = 0; j < n_; ++j) M_(j, j) += armature_[j];
+    llt_.compute(M_);
+  }
+
+  std::shared_ptr<const UrdfRobot> robot_;
+  int n_;
+  KDL::Chain chain_;  // before the solvers, which keep a reference to it
+  KDL::Vector gravity_;
+  mutable KDL::ChainDynParam dynamics_;
+  mutable KDL::ChainIdSolver_RNE rne_;
+  mutable KDL::JntArray q_, qd_, zero_, bias_;
+  mutable KDL::JntSpaceInertiaMatrix H_;
+  mutable KDL::Wrenches wrenches_;
+  mutable MatrixMax M_;
+  mutable Eigen::LLT<MatrixMax> llt_;
+  mutable VectorMax rhs_;
+  mutable double last_q_[kMaxDof];
+  std::vector<double> viscous_, coulomb_;
+  double eps_;
+  std::vector<double> armature_, friction_scale_, amplitude_;
+  double frequency_;
+};
+
+// Scale lists: one value for all, or one per link/joint; each > 0.
+void RequireScales(const PlantParameters& r, const std::string& key, size_t n, const std::string& where) {
+  const size_t count = r.at(key).size();
+  Require(count == 1 || count == n, where + "plant." + key + " has " + std::to_string(count) +
+                                        " entries; it must have 1 (for all) or " + std::to_string(n));
+  RequirePlantValues(r, key, 0, 0.0, true, where);
+}
+
+PlantParameters Perturbed(const PlantParameters& nominal, const PlantPerturbation& p, size_t n,
+                          const std::string& where) {
+  PlantParameters r = nominal;
+  Require(std::isfinite(p.payload_mass_kg) && p.payload_mass_kg >= 0.0,
+          where + "payload mass = " + FormatNumber(p.payload_mass_kg) + " kg must be >= 0");
+  if (p.payload_mass_kg > 0.0) {
+    const std::vector<double> offset(p.payload_offset_m.begin(), p.payload_offset_m.end());
+    Require(r.at("payload_mass_kg")[0] == 0.0 || r.at("payload_offset_m") == offset,
+            where + "a payload at another offset than the nominal plant's payload: one point mass is supported");
+    r["payload_mass_kg"][0] += p.payload_mass_kg;
+    r["payload_offset_m"] = offset;
+  }
+  // Factors multiply the nominal ones (PlantPerturbation: empty = 1, one = all, else one each).
+  auto scale = [&](const std::string& key, const std::vector<double>& factors) {
+    if (factors.empty()) return;
+    Require(factors.size() == 1 || factors.size() == n, where + key + " has " + std::to_string(factors.size()) +
+                                                            " entries; it must have 1 (for all) or " + std::to_string(n));
+    std::vector<double> v = PerJoint(r.at(key), n);
+    for (size_t j = 0; j < n; ++j) {
+      const double f = factors.size() == 1 ? factors[0] : factors[j];
+      Require(std::isfinite(f) && f > 0.0, where + key + " entry = " + FormatNumber(f) + " must be > 0");
+      v[j] *= f;
+    }
+    r[key] = v;
+  };
+  scale("mass_scale", p.mass_scale);
+  scale("inertia_scale", p.inertia_scale);
+  scale("friction_scale", p.friction_scale);
+  return r;
+}
+
+std::shared_ptr<const PlantModel> BindUrdf(const std::map<std::string, std::string>& texts, const std::string& where) {
+  const std::string& file = texts.at("file");
+  std::shared_ptr<const UrdfRobot> robot;
+  try {
+    robot = std::make_shared<const UrdfRobot>(
+        ReadUrdfRobot(ReadFile(file), file, texts.at("root_link"), texts.at("tip_link"), kMaxDof));
+  } catch (const InputError& e) {
+    throw InputError(where + e.what());
+  }
+  const size_t n = robot->links.size();
+  auto m = std::make_shared<PlantModel>();
+  m->name = "urdf";
+  m->dof = static_cast<int>(n);
+  std::vector<double> damping, friction;
+  for (const UrdfLink& link : robot->links) {
+    damping.push_back(link.damping);
+    friction.push_back(link.friction);
+    m->joint_names.push_back(link.joint_name);
+    const double inf = std::numeric_limits<double>::infinity();
+    m->position_lower_rad.push_back(link.limited ? link.lower_rad : -inf);
+    m->position_upper_rad.push_back(link.limited ? link.upper_rad : inf);
+    m->default_torque_limit_Nm.push_back(link.effort_Nm > 0.0 ? link.effort_Nm : inf);
+  }
+  m->parameters = {{"gravity", {0.0, 0.0, 0.0}, false},
+                   {"viscous", damping, false},
+                   {"coulomb", friction, false},
+                   {"coulomb_smoothing_rad_s", {0.01}, true},
+                   {"armature", std::vector<double>(n, 0.0), false},
+                   {"disturbance_amplitude", std::vector<double>(n, 0.0), false},
+                   {"disturbance_frequency", {0.25}, true},
+                   {"payload_mass_kg", {0.0}, true},
+                   {"payload_offset_m", {0.0, 0.0, 0.0}, false},
+                   {"mass_scale", {1.0}, false},
+                   {"inertia_scale", {1.0}, false},
+                   {"friction_scale", {1.0}, false}};
+  m->validate = [n](const PlantParameters& r, const std::string& where) {
+    RequirePlantValues(r, "gravity", 3, -INFINITY, false, where);
+    RequirePlantValues(r, "viscous", n, 0.0, false, where);
+    RequirePlantValues(r, "coulomb", n, 0.0, false, where);
+    RequirePlantValues(r, "coulomb_smoothing_rad_s", 1, 0.0, true, where);
+    RequirePlantValues(r, "armature", n, 0.0, false, where);
+    RequirePlantValues(r, "disturbance_amplitude", n, -INFINITY, false, where);
+    RequirePlantValues(r, "payload_mass_kg", 1, 0.0, false, where);
+    RequirePlantValues(r, "payload_offset_m", 3, -INFINITY, false, where);
+    for (const char* key : {"mass_scale", "inertia_scale", "friction_scale"}) RequireScales(r, key, n, where);
+  };
+  m->make = [robot](const PlantParameters& r) { return std::make_unique<UrdfPlant>(robot, r); };
+  m->perturb = [n](const PlantParameters& r, const PlantPerturbation& p, const std::string& where) {
+    return Perturbed(r, p, n, where);
+  };
+  // M(q) must be positive definite: a joint that moves no inertia (e.g. a last link whose mass
+  // sits on its axis with a zero tensor) makes it singular. Checked at q = 0.
+  PlantParameters defaults;
+  for (const PlantParameter& p : m->parameters) defaults[p.name] = p.default_value;
+  UrdfPlant plant(robot, defaults);
+  double q0[kMaxDof] = {}, M[kMaxDof * kMaxDof];
+  plant.InertiaMatrix(q0, M);
+  Eigen::Map<Eigen::MatrixXd> Mq(M, n, n);
+  Eigen::LLT<Eigen::MatrixXd> llt(Mq);
+  Require(llt.info() == Eigen::Success && llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 1e-12 * Mq.norm(),
+          where + file + ": M(q) at q = 0 is not positive definite: some joint moves no inertia");
+  return m;
+}
+
+}  // namespace
+
+PlantModel UrdfPlantModel() {
+  PlantModel m;
+  m.name = "urdf";
+  m.text_parameters = {{"file", "", true}, {"root_link", "", false}, {"tip_link", "", false}};
+  m.bind = BindUrdf;
+  return m;
+}
+
+}  // namespace ofbtune
