@@ -6,7 +6,9 @@
      (the link masses, centres of mass and inertias of Armstrong, Khatib & Burdick 1986).
      Link 1 has mass 20 kg on the joint-1 axis and Iyy = 0.35 about it; its Ixx = Izz are 0 in
      the toolbox and 0.175 here (a physical tensor): link 1 only ever turns about its y axis, a
-     principal axis, so they enter neither M nor C.
+     principal axis, so they enter neither M nor C. Link 3's published tensor (0.066, 0.086,
+     0.0125) violates the triangle inequality Ixx + Izz >= Iyy that every rigid body satisfies
+     (0.0785 < 0.086): its Izz is raised to 0.02, the smallest value that is physical.
      DH -> URDF: joint i turns about z of DH frame i-1; the constant part of DH row i-1
      (Tz(d) Tx(a) Rx(alpha)) is joint i's <origin>, and link i's <inertial> sits at
      Tz(d_i) Tx(a_i) Rx(alpha_i) (centre of mass r_i, tensor about it in DH frame i).
@@ -37,7 +39,7 @@
     <inertial>
       <origin xyz="0 0.07 0.16415" rpy="-1.57079632679 0 0"/>
       <mass value="4.8"/>
-      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.0125"/>
+      <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.02"/>
     </inertial>
   </link>
   <link name="link4">

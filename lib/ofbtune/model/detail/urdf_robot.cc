@@ -79,8 +79,10 @@ Body Combined(const Body& a, const Body& b) {
   return r;
 }
 
-// The link's <inertial> in its own frame, checked: mass >= 0, and a positive-definite tensor
-// whose principal moments satisfy the triangle inequality (any rigid body's do).
+void CheckTensor(const Eigen::Matrix3d& I, const std::string& where);
+
+// The link's <inertial> in its own frame, checked: mass >= 0, and a zero tensor (a point mass)
+// or a positive-definite one whose principal moments satisfy the triangle inequality.
 Body InertialOf(const urdf::Link& link, const std::string& file) {
   Body b;
   if (!link.inertial) return b;
@@ -94,6 +96,18 @@ Body InertialOf(const urdf::Link& link, const std::string& file) {
     Require(I.isZero(0.0), where + "mass 0 with a nonzero inertia tensor: give the link a mass or drop the tensor");
     return b;
   }
+  if (!I.isZero(0.0)) CheckTensor(I, where);  // a zero tensor is a point mass
+  const KDL::Frame frame = ToKdl(in.origin);
+  const Eigen::Matrix3d R = Rotation(frame);
+  b.m = in.mass;
+  b.c = Apply(frame, Eigen::Vector3d::Zero());
+  b.Ic = R * I * R.transpose();
+  return b;
+}
+
+// A rigid body's inertia tensor: positive definite, principal moments within the triangle
+// inequality.
+void CheckTensor(const Eigen::Matrix3d& I, const std::string& where) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
   Eigen::Vector3d l = eig.eigenvalues();  // ascending
   Require(l(0) > 0.0, where + "the inertia tensor is not positive definite (principal moments " + FormatNumber(l(0)) +
@@ -101,12 +115,6 @@ Body InertialOf(const urdf::Link& link, const std::string& file) {
   Require(l(0) + l(1) >= l(2) * (1.0 - 1e-9),
           where + "the principal moments " + FormatNumber(l(0)) + ", " + FormatNumber(l(1)) + ", " + FormatNumber(l(2)) +
               " violate the triangle inequality (I1 + I2 >= I3) that every rigid body satisfies");
-  const KDL::Frame frame = ToKdl(in.origin);
-  const Eigen::Matrix3d R = Rotation(frame);
-  b.m = in.mass;
-  b.c = Apply(frame, Eigen::Vector3d::Zero());
-  b.Ic = R * I * R.transpose();
-  return b;
 }
 
 const char* TypeName(int type) {

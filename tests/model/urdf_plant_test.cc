@@ -1,0 +1,339 @@
+// URDF plants (model/urdf_plant.h): the KDL dynamics against closed forms and the built-in arm,
+// payload and fixed-joint folding, joint limits, effort limits, and every bad input.
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <new>
+#include <random>
+#include <unistd.h>
+
+#include "ofbtune/error.h"
+#include "ofbtune/model/plant.h"
+#include "ofbtune/model/urdf_plant.h"
+#include "ofbtune/simulation/simulator.h"
+#include "../test_util.h"
+
+// Counts heap allocations (for the allocation-free right-hand side).
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace ofbtune {
+namespace {
+
+using testing::SourcePath;
+
+PlantSpec UrdfSpec(const std::string& file, const std::string& root, const std::string& tip,
+                   PlantParameters parameters = {}) {
+  PlantSpec spec;
+  spec.model = "urdf";
+  spec.text_parameters = {{"file", file}, {"root_link", root}, {"tip_link", tip}};
+  spec.parameters = std::move(parameters);
+  BindPlantSpec(spec, "");
+  return spec;
+}
+
+// A URDF text written to a fresh file of the test's temporary folder.
+std::string WriteUrdf(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / ("ofbtune-urdf-test-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string ThreeLinkText() { return ReadFile(SourcePath("robots/three_link_vertical.urdf")); }
+
+void RequireClose(const double* a, const double* b, int count, double tolerance) {
+  for (int i = 0; i < count; ++i) {
+    Catch::StringMaker<double>::precision = 17;
+    CAPTURE(i, a[i] - b[i]);
+    REQUIRE(std::abs(a[i] - b[i]) <= tolerance);
+  }
+}
+
+TEST_CASE("urdf two-link arm: M(q), C(q, qd) qd and qdd equal the built-in arm's at random states") {
+  PlantSpec builtin_spec;
+  builtin_spec.model = "two_link_arm";
+  builtin_spec.parameters["disturbance_amplitude"] = {0.2, 0.1};
+  auto builtin = MakePlant(builtin_spec);
+  auto urdf = MakePlant(UrdfSpec(SourcePath("robots/two_link_arm.urdf"), "base_link", "tip",
+                                 {{"disturbance_amplitude", {0.2, 0.1}}}));
+  REQUIRE(urdf->dof() == 2);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), rate(-5.0, 5.0), torque(-20.0, 20.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    double q[2] = {angle(rng), angle(rng)}, qd[2] = {rate(rng), rate(rng)}, tau[2] = {torque(rng), torque(rng)};
+    double M1[4], M2[4], a1[2], a2[2], zero[2] = {0, 0}, c1[2], c2[2];
+    builtin->InertiaMatrix(q, M1);
+    urdf->InertiaMatrix(q, M2);
+    RequireClose(M1, M2, 4, 1e-12);
+    builtin->Acceleration(q, qd, tau, a1);
+    urdf->Acceleration(q, qd, tau, a2);
+    RequireClose(a1, a2, 2, 1e-11);
+    // C qd + F qd = -M qdd at tau = 0; F is the same diagonal, so C qd agrees too.
+    builtin->Acceleration(q, qd, zero, c1);
+    urdf->Acceleration(q, qd, zero, c2);
+    for (int i = 0; i < 2; ++i) {
+      double b1 = -(M1[2 * i] * c1[0] + M1[2 * i + 1] * c1[1]), b2 = -(M2[2 * i] * c2[0] + M2[2 * i + 1] * c2[1]);
+      REQUIRE(std::abs(b1 - b2) <= 1e-12 * std::max(1.0, std::abs(b1)));
+    }
+    double d1[2], d2[2];
+    builtin->Disturbance(trial * 0.37, d1);
+    urdf->Disturbance(trial * 0.37, d2);
+    RequireClose(d1, d2, 2, 1e-15);
+  }
+}
+
+TEST_CASE("urdf two-link arm: the Table I row 2 closed loop equals the built-in arm's to 1e-9") {
+  const SimulationSummary builtin = Simulate(testing::PaperScenario("paper/table1-row2"));
+  const SimulationSummary urdf = Simulate(testing::PaperScenario("robots/two_link_arm"));
+  REQUIRE(urdf.status == SimulationStatus::kCompleted);
+  REQUIRE(urdf.steps == builtin.steps);
+  using Figure = std::vector<double> SimulationSummary::*;
+  for (Figure field : {&SimulationSummary::rms_tracking_deg, &SimulationSummary::rms_estimation_deg_per_s,
+                       &SimulationSummary::rms_torque_Nm, &SimulationSummary::peak_torque_Nm})
+    for (int j = 0; j < 2; ++j)
+      REQUIRE(std::abs((urdf.*field)[j] - (builtin.*field)[j]) <= 1e-9 * std::abs((builtin.*field)[j]));
+}
+
+// Closed form of the vertical three-link arm's gravity torque (robots/three_link_vertical.urdf).
+void GravityClosedForm(const double* q, double* G) {
+  const double g = 9.81, m[3] = {4, 3, 2}, l[3] = {0.5, 0.4, 0.3}, lc[3] = {0.25, 0.2, 0.15};
+  const double c1 = std::cos(q[0]), c12 = std::cos(q[0] + q[1]), c123 = std::cos(q[0] + q[1] + q[2]);
+  G[2] = g * m[2] * lc[2] * c123;
+  G[1] = g * (m[1] * lc[1] * c12 + m[2] * (l[1] * c12 + lc[2] * c123));
+  G[0] = g * (m[0] * lc[0] * c1 + m[1] * (l[0] * c1 + lc[1] * c12) + m[2] * (l[0] * c1 + l[1] * c12 + lc[2] * c123));
+}
+
+TEST_CASE("urdf three-link vertical arm: G(q) equals the closed form; energy is conserved without friction") {
+  const PlantParameters no_friction{{"gravity", {0.0, -9.81, 0.0}}, {"viscous", {0, 0, 0}}, {"coulomb", {0, 0, 0}}};
+  auto plant = MakePlant(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3", no_friction));
+  REQUIRE(plant->dof() == 3);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-2.5, 2.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    double q[3] = {angle(rng), angle(rng), angle(rng)}, zero[3] = {0, 0, 0}, qdd[3], M[9], G[3], expected[3];
+    plant->Acceleration(q, zero, zero, qdd);  // M qdd = -G at rest with tau = 0
+    plant->InertiaMatrix(q, M);
+    for (int i = 0; i < 3; ++i) G[i] = -(M[3 * i] * qdd[0] + M[3 * i + 1] * qdd[1] + M[3 * i + 2] * qdd[2]);
+    GravityClosedForm(q, expected);
+    RequireClose(G, expected, 3, 1e-10);
+  }
+  // Free motion from rest at q = 0 (RK4, 1e-4 s, 2 s): the energy stays put.
+  double y[6] = {0.0, 0.3, -0.2, 0.0, 0.0, 0.0};
+  const double e0 = plant->Energy(y, y + 3);
+  const double h = 1e-4;
+  auto f = [&](const double* s, double* ds) {
+    double zero[3] = {0, 0, 0};
+    for (int j = 0; j < 3; ++j) ds[j] = s[3 + j];
+    plant->Acceleration(s, s + 3, zero, ds + 3);
+  };
+  for (int step = 0; step < 20000; ++step) {
+    double k1[6], k2[6], k3[6], k4[6], s[6];
+    f(y, k1);
+    for (int j = 0; j < 6; ++j) s[j] = y[j] + 0.5 * h * k1[j];
+    f(s, k2);
+    for (int j = 0; j < 6; ++j) s[j] = y[j] + 0.5 * h * k2[j];
+    f(s, k3);
+    for (int j = 0; j < 6; ++j) s[j] = y[j] + h * k3[j];
+    f(s, k4);
+    for (int j = 0; j < 6; ++j) y[j] += h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+  }
+  double speed = std::abs(y[3]) + std::abs(y[4]) + std::abs(y[5]);
+  REQUIRE(speed > 1.0);  // it did fall
+  REQUIRE(std::abs(plant->Energy(y, y + 3) - e0) <= 1e-8 * std::max(1.0, std::abs(e0)));
+}
+
+TEST_CASE("urdf plant: the right-hand side allocates nothing") {
+  auto plant = MakePlant(UrdfSpec(SourcePath("robots/puma560.urdf"), "base_link", "tool0",
+                                  {{"gravity", {0.0, 0.0, -9.81}}}));
+  double q[6] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6}, qd[6] = {1, -1, 0.5, 2, -2, 1}, tau[6] = {1, 2, 3, 4, 5, 6}, out[6],
+         M[36];
+  const long before = g_allocations.load();
+  for (int i = 0; i < 10; ++i) {
+    q[0] += 0.01;
+    plant->InertiaMatrix(q, M);
+    plant->SolveInertia(q, tau, out);
+    plant->Acceleration(q, qd, tau, out);
+  }
+  REQUIRE(g_allocations.load() == before);
+}
+
+TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial; fixed joints fold in") {
+  const std::string text = ThreeLinkText();
+  // link3's inertial: mass 2 at (0.15, 0, 0); a payload of 0.5 kg there makes it 2.5 kg.
+  const std::string heavier = testing::Replace(text, "<mass value=\"2.0\"/>", "<mass value=\"2.5\"/>");
+  // The same 0.5 kg on a link fixed to link3 (its frame at x = 0.1, turned 0.3 rad about z), at
+  // the point of it that is (0.15, 0, 0) in link3's frame.
+  const std::string folded = testing::Replace(
+      text, "</robot>",
+      "  <link name=\"tool\"><inertial><origin xyz=\"0.0477668244562803 -0.0147760103330670 0\"/><mass value=\"0.5\"/>"
+      "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>\n"
+      "  <joint name=\"tool_joint\" type=\"fixed\"><parent link=\"link3\"/><child link=\"tool\"/>"
+      "<origin xyz=\"0.1 0 0\" rpy=\"0 0 0.3\"/></joint>\n</robot>");
+  const PlantParameters gravity{{"gravity", {0.0, -9.81, 0.0}}};
+  PlantSpec nominal = UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3", gravity);
+  PlantPerturbation payload;
+  payload.payload_mass_kg = 0.5;
+  payload.payload_offset_m = {0.15, 0.0, 0.0};
+  PlantSpec perturbed = nominal;
+  perturbed.parameters = PlantModelOf(nominal)->perturb(ResolvedPlantParameters(nominal), payload, "");
+  auto with_payload = MakePlant(perturbed);
+  auto reference = MakePlant(UrdfSpec(WriteUrdf("heavier.urdf", heavier), "base_link", "link3", gravity));
+  auto with_tool = MakePlant(UrdfSpec(WriteUrdf("folded.urdf", folded), "base_link", "tool", gravity));
+  auto plain = MakePlant(nominal);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-2.5, 2.5);
+  for (int trial = 0; trial < 10; ++trial) {
+    double q[3] = {angle(rng), angle(rng), angle(rng)}, qd[3] = {1, -2, 0.5}, tau[3] = {0, 0, 0};
+    double Ma[9], Mb[9], Mc[9], Md[9], aa[3], ab[3], ac[3];
+    with_payload->InertiaMatrix(q, Ma);
+    reference->InertiaMatrix(q, Mb);
+    with_tool->InertiaMatrix(q, Mc);
+    plain->InertiaMatrix(q, Md);
+    INFO("payload");
+    RequireClose(Ma, Mb, 9, 1e-12);
+    INFO("fixed link");
+    RequireClose(Mc, Mb, 9, 1e-12);
+    REQUIRE(std::abs(Ma[8] - Md[8]) > 1e-3);  // the payload is there
+    with_payload->Acceleration(q, qd, tau, aa);
+    reference->Acceleration(q, qd, tau, ab);
+    with_tool->Acceleration(q, qd, tau, ac);
+    RequireClose(aa, ab, 3, 1e-10);
+    RequireClose(ac, ab, 3, 1e-10);
+  }
+  // Mass scales multiply: 1.25 on link 3 is the same 2.5 kg (its tensor scaled by inertia_scale).
+  PlantPerturbation scales;
+  scales.mass_scale = {1.0, 1.0, 1.25};
+  perturbed.parameters = PlantModelOf(nominal)->perturb(ResolvedPlantParameters(nominal), scales, "");
+  double q[3] = {0.3, -0.4, 0.5}, Ma[9], Mb[9];
+  MakePlant(perturbed)->InertiaMatrix(q, Ma);
+  reference->InertiaMatrix(q, Mb);
+  RequireClose(Ma, Mb, 9, 1e-12);
+}
+
+TEST_CASE("urdf plant: leaving a joint's position limits ends the run like divergence, naming the joint") {
+  std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
+  text = testing::Replace(text, "lower=\"-3.14159265\" upper=\"3.14159265\"", "lower=\"-0.5\" upper=\"0.5\"");
+  const std::string file = WriteUrdf("tight.urdf", text);
+  const std::string scenario =
+      testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
+  const SimulationSummary s = Simulate(ParseScenario(scenario, "tight.toml"));
+  REQUIRE(s.status == SimulationStatus::kDiverged);
+  REQUIRE(s.diverged_at_s.has_value());
+  REQUIRE(*s.diverged_at_s > 0.1);
+  REQUIRE(s.message.find("joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ") != std::string::npos);
+}
+
+TEST_CASE("urdf plant: effort limits saturate the torque unless torque_limit_Nm is set") {
+  auto model = PlantModelOf(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3"));
+  REQUIRE(model->default_torque_limit_Nm == std::vector<double>{80, 40, 15});
+  REQUIRE(model->joint_names == std::vector<std::string>{"joint1", "joint2", "joint3"});
+  Scenario s = testing::PaperScenario("robots/three_link_vertical");
+  s.duration_s = 2.0;
+  s.plant.torque_limit.clear();
+  SimulationSummary r = Simulate(s);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  for (int j = 0; j < 3; ++j) REQUIRE(r.peak_torque_Nm[j] <= model->default_torque_limit_Nm[j] + 1e-9);
+  s.plant.torque_limit = {5.0, 5.0, 5.0};
+  r = Simulate(s);
+  for (int j = 0; j < 3; ++j) REQUIRE(r.peak_torque_Nm[j] <= 5.0 + 1e-9);
+  REQUIRE(r.peak_torque_Nm[0] == Approx(5.0));  // gravity alone needs more: the limit is reached
+}
+
+// The message of the InputError that binding this URDF text (or file) throws.
+std::string BindError(const std::string& file, const std::string& root = "base_link", const std::string& tip = "link3") {
+  try {
+    UrdfSpec(file, root, tip);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_CASE("urdf plant: bad files, links, joints and inertias are InputErrors naming them") {
+  using Catch::Matchers::Contains;
+  const std::string three = ThreeLinkText();
+  const std::string good = SourcePath("robots/three_link_vertical.urdf");
+  CHECK_THAT(BindError("/nonexistent/robot.urdf"), Contains("/nonexistent/robot.urdf"));
+  CHECK_THAT(BindError(WriteUrdf("syntax.urdf", "<robot name=\"x\"><link name=\"a\"></robot>")),
+             Contains("syntax.urdf: not a valid URDF"));
+  CHECK_THAT(BindError(good, "base_link", "nolink"), Contains("no link 'nolink'"));
+  CHECK_THAT(BindError(good, "link3", "link1"), Contains("'link3' is not an ancestor of link 'link1'"));
+  CHECK_THAT(BindError(good, "link2", "link2"), Contains("the chain has no joint"));
+  CHECK_THAT(BindError(WriteUrdf("prismatic.urdf", testing::Replace(three, "name=\"joint2\" type=\"revolute\"",
+                                                                    "name=\"joint2\" type=\"prismatic\""))),
+             Contains("joint 'joint2' is prismatic: the urdf plant model supports revolute and continuous joints only"));
+  CHECK_THAT(BindError(WriteUrdf("floating.urdf", testing::Replace(three, "name=\"joint2\" type=\"revolute\"",
+                                                                   "name=\"joint2\" type=\"floating\""))),
+             Contains("joint 'joint2' is floating"));
+  CHECK_THAT(BindError(WriteUrdf("negative.urdf", testing::Replace(three, "<mass value=\"3.0\"/>", "<mass value=\"-3\"/>"))),
+             Contains("link 'link2' <inertial>: mass = -3 must be >= 0"));
+  CHECK_THAT(BindError(WriteUrdf("massless.urdf", testing::Replace(three, "<mass value=\"3.0\"/>", "<mass value=\"0\"/>"))),
+             Contains("link 'link2' <inertial>: mass 0 with a nonzero inertia tensor"));
+  CHECK_THAT(BindError(WriteUrdf("not_spd.urdf", testing::Replace(three, "ixx=\"0.003\"", "ixx=\"-0.003\""))),
+             Contains("link 'link2' <inertial>: the inertia tensor is not positive definite"));
+  CHECK_THAT(BindError(WriteUrdf("triangle.urdf", testing::Replace(three, "ixx=\"0.003\"", "ixx=\"1.0\""))),
+             Contains("violate the triangle inequality"));
+  // A continuous joint is supported (no limit check).
+  auto continuous = PlantModelOf(UrdfSpec(WriteUrdf("continuous.urdf", testing::Replace(three, "name=\"joint2\" type=\"revolute\"",
+                                                                                       "name=\"joint2\" type=\"continuous\"")),
+                                          "base_link", "link3"));
+  REQUIRE(std::isinf(continuous->position_upper_rad[1]));
+  // Nine moving joints: more than the simulator supports.
+  std::string many = "<robot name=\"many\"><link name=\"l0\"/>";
+  for (int i = 1; i <= 9; ++i)
+    many += "<link name=\"l" + std::to_string(i) +
+            "\"><inertial><origin xyz=\"0.1 0 0\"/><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" "
+            "iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link><joint name=\"j" + std::to_string(i) +
+            "\" type=\"continuous\"><parent link=\"l" + std::to_string(i - 1) + "\"/><child link=\"l" +
+            std::to_string(i) + "\"/><origin xyz=\"0.2 0 0\"/><axis xyz=\"0 0 1\"/></joint>";
+  many += "</robot>";
+  CHECK_THAT(BindError(WriteUrdf("many.urdf", many), "l0", "l9"), Contains("more than 8 moving joints"));
+  // A last link whose mass sits on its own axis with no tensor: M is singular.
+  std::string point = "<robot name=\"p\"><link name=\"a\"/><link name=\"b\"><inertial><mass value=\"1\"/>"
+                      "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>"
+                      "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>"
+                      "<axis xyz=\"0 0 1\"/></joint></robot>";
+  CHECK_THAT(BindError(WriteUrdf("point.urdf", point), "a", "b"), Contains("not positive definite"));
+}
+
+TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {
+  using Catch::Matchers::Contains;
+  const std::string text = testing::ScenarioText("robots/two_link_arm");
+  const std::string source = SourcePath("scenarios/robots/x.toml");
+  auto error = [&](const std::string& scenario) {
+    try {
+      ParseScenario(scenario, source);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  CHECK_THAT(error(testing::Replace(text, "tip_link = \"tip\"", "tip_link = \"tip\"\nlinks = 3")),
+             Contains("x.toml:13: unknown key 'links' in [plant]"));
+  CHECK_THAT(error(testing::Replace(text, "tip_link = \"tip\"\n", "")), Contains("plant.tip_link is required"));
+  CHECK_THAT(error(testing::Replace(text, "tip_link = \"tip\"", "tip_link = \"hand\"")),
+             Contains("x.toml:10: plant.file: ") && Contains("two_link_arm.urdf: no link 'hand'"));
+  CHECK_THAT(error(testing::Replace(text, "\"../../robots/two_link_arm.urdf\"", "\"missing.urdf\"")),
+             Contains("scenarios/robots/missing.urdf"));
+  CHECK_THAT(error(testing::Replace(text, "disturbance_amplitude = [0.2, 0.1]", "disturbance_amplitude = [0.2]")),
+             Contains("plant.disturbance_amplitude has 1 entries; it must have 2"));
+  const Scenario s = ParseScenario(text, source);
+  REQUIRE(s.dof() == 2);
+  REQUIRE(s.plant.ModelName() == "urdf");
+}
+
+}  // namespace
+}  // namespace ofbtune
