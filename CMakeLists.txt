@@ -77,6 +77,8 @@ endif()
 # pkg-config file. `cmake --install build --prefix P`; README "Install and use as a library". ---
 install(TARGETS ofbtune ofbverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/scenarios)
+# The URDF robots; scenarios/robots/*.toml name them as ../../robots/*.urdf, in both trees.
+install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/robots)
 include(CMakePackageConfigHelpers)
 set(OFBTUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ofbtune)
 install(EXPORT ofbtuneTargets NAMESPACE ofbtune:: DESTINATION ${OFBTUNE_CMAKE_DIR})
@@ -89,6 +91,12 @@ install(FILES ${CMAKE_BINARY_DIR}/ofbtuneConfig.cmake ${CMAKE_BINARY_DIR}/ofbtun
 set(OFBTUNE_PC_PRIVATE_LIBS "")
 foreach(t SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared tomlplusplus::tomlplusplus NLopt::nlopt_cxx)
+  get_target_property(location ${t} LOCATION)
+  string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${location}")
+endforeach()
+# Orocos KDL (a plain library name) and urdfdom (imported targets, console_bridge and tinyxml under them).
+string(APPEND OFBTUNE_PC_PRIVATE_LIBS " -lorocos-kdl")
+foreach(t urdfdom::urdfdom_model console_bridge::console_bridge)
   get_target_property(location ${t} LOCATION)
   string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${location}")
 endforeach()

@@ -5,7 +5,7 @@ set -euo pipefail
 # libtsan2 come with build-essential (libgcc-12-dev); clang-14 + libclang-rt-14-dev hold libFuzzer
 # (libclang_rt.fuzzer-x86_64.a) and clang's sanitizer runtimes; ccache keeps their rebuilds cheap.
 packages=(build-essential cmake pkg-config libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev
-          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
+          libsundials-dev liborocos-kdl-dev liburdfdom-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
           pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
           clang clang-14 libclang-rt-14-dev ccache)
 missing=()

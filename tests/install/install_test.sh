@@ -17,7 +17,8 @@ fail() { echo "install test: FAIL: $*" >&2; exit 1; }
 
 cmake --install "$build" --prefix "$prefix" >"$work/install.log" || { cat "$work/install.log"; fail "cmake --install"; }
 for f in bin/ofbtune bin/ofbverify include/ofbtune/version.h include/ofbtune/model/plant.h \
-         include/ofbtune/simulation/detail/closed_loop.h share/ofbtune/scenarios/paper/table1-row2.toml; do
+         include/ofbtune/simulation/detail/closed_loop.h share/ofbtune/scenarios/paper/table1-row2.toml \
+         share/ofbtune/robots/puma560.urdf include/ofbtune/model/urdf_plant.h; do
   [ -e "$prefix/$f" ] || fail "$f is not installed"
 done
 config=$(find "$prefix" -name ofbtuneConfig.cmake)
@@ -28,6 +29,8 @@ pc_dir=$(dirname "$(find "$prefix" -name ofbtune.pc)")
 "$prefix/bin/ofbtune" version | grep -q "ofbtune 0.2.0" || fail "installed ofbtune does not report version 0.2.0"
 "$prefix/bin/ofbtune" simulate "$prefix/share/ofbtune/scenarios/examples/pendulum.toml" >/dev/null ||
   fail "installed ofbtune cannot simulate an installed scenario"
+"$prefix/bin/ofbtune" simulate "$prefix/share/ofbtune/scenarios/robots/puma560.toml" >/dev/null ||
+  fail "installed ofbtune cannot simulate the installed PUMA 560 scenario (robots/ beside scenarios/)"
 
 # The example, as a standalone project against the installed package.
 set -- -S "$source/examples/custom_plant" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release

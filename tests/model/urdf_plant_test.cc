@@ -4,16 +4,14 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <new>
 #include <random>
-#include <unistd.h>
 
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
 #include "ofbtune/model/urdf_plant.h"
 #include "ofbtune/simulation/simulator.h"
+#include "../cli_util.h"
 #include "../test_util.h"
 
 // Counts heap allocations (for the allocation-free right-hand side).
@@ -43,14 +41,8 @@ PlantSpec UrdfSpec(const std::string& file, const std::string& root, const std::
   return spec;
 }
 
-// A URDF text written to a fresh file of the test's temporary folder.
-std::string WriteUrdf(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ofbtune-urdf-test-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
-  std::ofstream(path) << text;
-  return path;
-}
+// A URDF text written to the test process's scratch folder (removed at exit).
+std::string WriteUrdf(const std::string& name, const std::string& text) { return testing::WriteScratch(name, text); }
 
 std::string ThreeLinkText() { return ReadFile(SourcePath("robots/three_link_vertical.urdf")); }
 
