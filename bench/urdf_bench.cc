@@ -1,12 +1,15 @@
 // URDF plant benchmark (issue 9 §4): median wall time of one 20 s run of the PUMA 560 scenario
 // (6 joints, N = 5, the default step) on one core; the URDF two-link arm against the built-in
 // arm (the same Table I row 2 run, interleaved, one benchmark run); and the cost of the 6-joint
-// plant's right-hand side pieces (M(q) with its Cholesky factor, C qd + G by RNE).
+// plant's right-hand side pieces (M(q) with its Cholesky factor, C qd + G by RNE). Times are the
+// calling thread's CPU time (Simulate runs in it), less disturbed than wall time on a shared
+// machine; the wall-time medians are printed beside them.
 //   build/bin/urdf-bench [--repeats 21]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/scenario_file.h"
@@ -19,6 +22,20 @@ namespace {
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+double ThreadSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+// One run: its thread CPU time, s; its wall time in *wall.
+double Run(const Scenario& s, double* wall, long* steps = nullptr) {
+  const double start = ThreadSeconds();
+  SimulationSummary r = Simulate(s);
+  const double cpu = ThreadSeconds() - start;
+  *wall = r.wall_time_s;
+  if (steps) *steps = r.steps;
+  return cpu;
 }
 std::string Source(const std::string& relative) { return std::string(OFBTUNE_SOURCE_DIR) + "/" + relative; }
 
@@ -49,19 +66,24 @@ int main(int argc, char** argv) {
     const Scenario puma = LoadScenarioFile(Source("scenarios/robots/puma560.toml"));
     const Scenario urdf_arm = LoadScenarioFile(Source("scenarios/robots/two_link_arm.toml"));
     const Scenario arm = LoadScenarioFile(Source("scenarios/paper/table1-row2.toml"));
-    std::vector<double> t_puma, t_urdf, t_arm;
+    std::vector<double> t_puma, t_urdf, t_arm, w_puma, w_urdf, w_arm;
     long steps = 0;
+    double wall = 0.0;
     for (int i = 0; i < repeats; ++i) {
-      SimulationSummary r = Simulate(puma);
-      t_puma.push_back(r.wall_time_s);
-      steps = r.steps;
-      t_urdf.push_back(Simulate(urdf_arm).wall_time_s);
-      t_arm.push_back(Simulate(arm).wall_time_s);
+      t_puma.push_back(Run(puma, &wall, &steps));
+      w_puma.push_back(wall);
+      t_urdf.push_back(Run(urdf_arm, &wall));
+      w_urdf.push_back(wall);
+      t_arm.push_back(Run(arm, &wall));
+      w_arm.push_back(wall);
     }
-    std::printf("PUMA 560, 6 joints, N = %d, 20 s, RK4 %.2f ms step (%ld steps): median %.1f ms (target <= 60 ms)\n",
-                puma.observer.hidden_neurons, StepFor(puma) * 1e3, steps, Median(t_puma) * 1e3);
-    std::printf("two-link arm, Table I row 2: URDF %.1f ms, built-in %.1f ms: ratio %.2f (target <= 3)\n",
-                Median(t_urdf) * 1e3, Median(t_arm) * 1e3, Median(t_urdf) / Median(t_arm));
+    std::printf("PUMA 560, 6 joints, N = %d, 20 s, RK4 %.2f ms step (%ld steps): median %.1f ms CPU, %.1f ms wall "
+                "(target <= 60 ms)\n",
+                puma.observer.hidden_neurons, StepFor(puma) * 1e3, steps, Median(t_puma) * 1e3, Median(w_puma) * 1e3);
+    std::printf("two-link arm, Table I row 2: URDF %.1f ms, built-in %.1f ms CPU: ratio %.2f (wall %.1f / %.1f ms; "
+                "target <= 3)\n",
+                Median(t_urdf) * 1e3, Median(t_arm) * 1e3, Median(t_urdf) / Median(t_arm), Median(w_urdf) * 1e3,
+                Median(w_arm) * 1e3);
     const auto plant = MakePlant(puma.plant);
     std::printf("PUMA 560 plant Acceleration (M(q) + Cholesky + RNE, new q each call): %.2f us\n",
                 AccelerationMicroseconds(*plant, 20000));
