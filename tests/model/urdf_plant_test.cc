@@ -7,6 +7,8 @@
 #include <new>
 #include <random>
 
+#include <Eigen/Dense>
+
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
 #include "ofbtune/model/urdf_plant.h"
@@ -325,6 +327,107 @@ TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {
   const Scenario s = ParseScenario(text, source);
   REQUIRE(s.dof() == 2);
   REQUIRE(s.plant.ModelName() == "urdf");
+}
+
+}  // namespace
+}  // namespace ofbtune
+
+namespace ofbtune {
+namespace {
+
+// The PUMA 560 in standard DH (Corke's mdl_puma560, with robots/puma560.urdf's two tensor
+// changes), computed here independently of the URDF: frame i = frame i-1 Rz(q_i) Tz(d_i)
+// Tx(a_i) Rx(alpha_i); link i's centre of mass r_i and tensor I_i (diagonal) in frame i.
+struct DhPuma {
+  const double d[6] = {0, 0, 0.15005, 0.4318, 0, 0}, a[6] = {0, 0.4318, 0.0203, 0, 0, 0};
+  const double alpha[6] = {M_PI / 2, 0, -M_PI / 2, M_PI / 2, -M_PI / 2, 0};
+  const double m[6] = {20, 17.4, 4.8, 0.82, 0.34, 0.09};
+  const double r[6][3] = {{0, 0, 0}, {-0.3638, 0.006, 0.2275}, {-0.0203, -0.0141, 0.070}, {0, 0.019, 0}, {0, 0, 0}, {0, 0, 0.032}};
+  const double I[6][3] = {{0.175, 0.35, 0.175}, {0.13, 0.524, 0.539}, {0.066, 0.086, 0.02},
+                          {1.8e-3, 1.3e-3, 1.8e-3}, {0.3e-3, 0.4e-3, 0.3e-3}, {0.15e-3, 0.15e-3, 0.04e-3}};
+
+  // Frames 0..6 (rotation R and origin p) at q.
+  void Frames(const double* q, Eigen::Matrix3d* R, Eigen::Vector3d* p) const {
+    R[0].setIdentity();
+    p[0].setZero();
+    for (int i = 0; i < 6; ++i) {
+      const double c = std::cos(q[i]), s = std::sin(q[i]), ca = std::cos(alpha[i]), sa = std::sin(alpha[i]);
+      Eigen::Matrix3d A;
+      A << c, -s * ca, s * sa, s, c * ca, -c * sa, 0, sa, ca;
+      R[i + 1] = R[i] * A;
+      p[i + 1] = p[i] + R[i] * Eigen::Vector3d(a[i] * c, a[i] * s, d[i]);
+    }
+  }
+  Eigen::Vector3d Com(const double* q, int link) const {
+    Eigen::Matrix3d R[7];
+    Eigen::Vector3d p[7];
+    Frames(q, R, p);
+    return p[link + 1] + R[link + 1] * Eigen::Vector3d(r[link][0], r[link][1], r[link][2]);
+  }
+  // M(q) = sum m Jv^T Jv + Jw^T R I R^T Jw; Jv by central differences of the centre of mass,
+  // Jw analytic (column j = z axis of frame j for j <= link).
+  Eigen::MatrixXd Inertia(const double* q) const {
+    Eigen::Matrix3d R[7];
+    Eigen::Vector3d p[7];
+    Frames(q, R, p);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(6, 6);
+    for (int link = 0; link < 6; ++link) {
+      Eigen::MatrixXd Jv(3, 6), Jw = Eigen::MatrixXd::Zero(3, 6);
+      for (int j = 0; j < 6; ++j) {
+        double qp[6], qm[6];
+        std::copy(q, q + 6, qp);
+        std::copy(q, q + 6, qm);
+        qp[j] += 1e-6;
+        qm[j] -= 1e-6;
+        Jv.col(j) = (Com(qp, link) - Com(qm, link)) / 2e-6;
+        if (j <= link) Jw.col(j) = R[j].col(2);
+      }
+      const Eigen::Matrix3d Iw = R[link + 1] * Eigen::Vector3d(I[link][0], I[link][1], I[link][2]).asDiagonal() *
+                                 R[link + 1].transpose();
+      M += m[link] * Jv.transpose() * Jv + Jw.transpose() * Iw * Jw;
+    }
+    return M;
+  }
+  // G(q) = dV/dq, V = sum m g_z z_c (gravity -9.81 along z), by central differences.
+  Eigen::VectorXd Gravity(const double* q) const {
+    Eigen::VectorXd G(6);
+    auto V = [&](const double* x) {
+      double v = 0.0;
+      for (int link = 0; link < 6; ++link) v += m[link] * 9.81 * Com(x, link).z();
+      return v;
+    };
+    for (int j = 0; j < 6; ++j) {
+      double qp[6], qm[6];
+      std::copy(q, q + 6, qp);
+      std::copy(q, q + 6, qm);
+      qp[j] += 1e-6;
+      qm[j] -= 1e-6;
+      G(j) = (V(qp) - V(qm)) / 2e-6;
+    }
+    return G;
+  }
+};
+
+TEST_CASE("urdf PUMA 560: M(q) and G(q) equal an independent standard-DH computation") {
+  auto plant = MakePlant(UrdfSpec(SourcePath("robots/puma560.urdf"), "base_link", "tool0",
+                                  {{"gravity", {0.0, 0.0, -9.81}}}));
+  const DhPuma dh;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  for (int trial = 0; trial < 10; ++trial) {
+    double q[6], zero[6] = {}, qdd[6], M[36];
+    for (double& x : q) x = angle(rng);
+    plant->InertiaMatrix(q, M);
+    const Eigen::MatrixXd expected = dh.Inertia(q);
+    for (int i = 0; i < 36; ++i) REQUIRE(std::abs(M[i] - expected(i / 6, i % 6)) <= 1e-6);
+    plant->Acceleration(q, zero, zero, qdd);  // M qdd = -G at rest
+    const Eigen::VectorXd G_expected = dh.Gravity(q);
+    for (int i = 0; i < 6; ++i) {
+      double G = 0.0;
+      for (int j = 0; j < 6; ++j) G -= M[i * 6 + j] * qdd[j];
+      REQUIRE(std::abs(G - G_expected(i)) <= 1e-5);
+    }
+  }
 }
 
 }  // namespace
