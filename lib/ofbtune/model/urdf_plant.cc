@@ -52,6 +52,7 @@ class UrdfPlant final : public Plant {
 
   void SolveInertia(const double* q, const double* v, double* out) const override {
     Update(q);
+    Factor();
     for (int j = 0; j < n_; ++j) rhs_(j) = v[j];
     llt_.solveInPlace(rhs_);
     for (int j = 0; j < n_; ++j) out[j] = rhs_(j);
@@ -67,6 +68,7 @@ class UrdfPlant final : public Plant {
       const double f = friction_scale_[j] * (viscous_[j] * qd[j] + coulomb_[j] * std::tanh(qd[j] / eps_));
       rhs_(j) = tau[j] - bias_(j) - f;
     }
+    Factor();
     llt_.solveInPlace(rhs_);
     for (int j = 0; j < n_; ++j) qdd[j] = rhs_(j);
   }
@@ -94,8 +96,13 @@ class UrdfPlant final : public Plant {
   }
 
  private:
-  // M(q) + diag(armature) and its Cholesky factor at q (cached: the right-hand side asks for them
-  // several times at the same q).
+  // M(q) + diag(armature) at q (cached: the right-hand side asks for it several times at the
+  // same q); its Cholesky factor only when a solve needs it (the samples need M alone).
+  void Factor() const {
+    if (factored_) return;
+    llt_.compute(M_);
+    factored_ = true;
+  }
   void Update(const double* q) const {
     if (std::memcmp(q, last_q_, sizeof(double) * n_) == 0) return;
     std::memcpy(last_q_, q, sizeof(double) * n_);
@@ -103,7 +110,7 @@ class UrdfPlant final : public Plant {
     dynamics_.JntToMass(q_, H_);
     M_ = H_.data;
     for (int j = 0; j < n_; ++j) M_(j, j) += armature_[j];
-    llt_.compute(M_);
+    factored_ = false;
   }
 
   std::shared_ptr<const UrdfRobot> robot_;
@@ -119,6 +126,7 @@ class UrdfPlant final : public Plant {
   mutable Eigen::LLT<MatrixMax> llt_;
   mutable VectorMax rhs_;
   mutable double last_q_[kMaxDof];
+  mutable bool factored_ = false;
   std::vector<double> viscous_, coulomb_;
   double eps_;
   std::vector<double> armature_, friction_scale_, amplitude_;
