@@ -12,7 +12,7 @@
 # machine stretches wall time; libFuzzer's wall-clock -timeout=120 is only a backstop.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property)
+targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property urdf_robot)
 mode=fuzz time_s=600 jobs=2 selected=() seed_arg=
 # CI fuzzes from a fixed libFuzzer seed: the same mutations in every CI run (a fresh clone starts
 # from the seed corpus alone), so a CI result is reproducible; by hand each run explores anew.
@@ -41,6 +41,7 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 nice -n 10 cmake --build build-fuzz -j2 --target "${selected[@]/#/fuzz_}" >> build-fuzz.log 2>&1 || { tail -60 build-fuzz.log; exit 1; }
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp  # third-party leaks (see the file)
 log_dir=build-fuzz/logs
 mkdir -p "$log_dir"
 

@@ -280,6 +280,9 @@ TEST_CASE("urdf plant: bad files, links, joints and inertias are InputErrors nam
              Contains("link 'link2' <inertial>: the inertia tensor is not positive definite"));
   CHECK_THAT(BindError(WriteUrdf("triangle.urdf", testing::Replace(three, "ixx=\"0.003\"", "ixx=\"1.0\""))),
              Contains("violate the triangle inequality"));
+  // A joint whose parent is its child (urdfdom accepts it; found by fuzz_urdf_robot): a loop.
+  CHECK_THAT(BindError(WriteUrdf("loop.urdf", testing::Replace(three, "<parent link=\"link1\"/>", "<parent link=\"link2\"/>"))),
+             Contains("the links above 'link3' form a loop (joint 'joint2')"));
   // A continuous joint is supported (no limit check).
   auto continuous = PlantModelOf(UrdfSpec(WriteUrdf("continuous.urdf", testing::Replace(three, "name=\"joint2\" type=\"revolute\"",
                                                                                        "name=\"joint2\" type=\"continuous\"")),

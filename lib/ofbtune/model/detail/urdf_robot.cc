@@ -35,6 +35,14 @@ urdf::ModelInterfaceSharedPtr ParseUrdfText(const std::string& xml, const std::s
     handler.messages += (handler.messages.empty() ? "" : "; ") + std::string(e.what());
   }
   console_bridge::restorePreviousOutputHandler();
+  // The chain is walked upwards (parent_joint, getLink) only. Dropping the downward pointers
+  // also frees a model whose links form a loop (urdfdom accepts a joint that is its own parent:
+  // the link then owns itself through child_links, and would leak).
+  if (model)
+    for (auto& [name, link] : model->links_) {
+      link->child_links.clear();
+      link->child_joints.clear();
+    }
   Require(model != nullptr, file + ": not a valid URDF (" +
                                 (handler.messages.empty() ? std::string("urdfdom gave no reason") : handler.messages) + ")");
   return model;
@@ -139,6 +147,9 @@ std::vector<urdf::JointConstSharedPtr> JointPath(const urdf::ModelInterface& mod
   while (link->name != root_link) {
     Require(link->parent_joint != nullptr, file + ": link '" + root_link + "' is not an ancestor of link '" + tip_link +
                                                "': there is no serial chain from root_link to tip_link");
+    // urdfdom accepts a joint whose parent is its child (a loop): the walk would never end.
+    Require(path.size() < model.links_.size(),
+            file + ": the links above '" + tip_link + "' form a loop (joint '" + link->parent_joint->name + "')");
     path.insert(path.begin(), link->parent_joint);
     link = model.getLink(link->parent_joint->parent_link_name);
   }
