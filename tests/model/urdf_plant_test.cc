@@ -13,6 +13,7 @@
 #include "ofbtune/model/plant.h"
 #include "ofbtune/model/urdf_plant.h"
 #include "ofbtune/simulation/simulator.h"
+#include "ofbtune/tuning/problem.h"
 #include "../cli_util.h"
 #include "../test_util.h"
 
@@ -330,6 +331,18 @@ TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {
   const Scenario s = ParseScenario(text, source);
   REQUIRE(s.dof() == 2);
   REQUIRE(s.plant.ModelName() == "urdf");
+  // The tuner tunes scenarios together only on the same robot (file and links) unless allowed.
+  Scenario other = s;
+  other.plant.text_parameters["tip_link"] = "link2";
+  CHECK_THAT([&] {
+    try {
+      CheckScenariosAgree({s, other}, false);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  }(), Contains("scenario files disagree on plant.tip_link"));
+  CheckScenariosAgree({s, other}, true);
 }
 
 }  // namespace

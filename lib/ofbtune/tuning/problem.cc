@@ -104,6 +104,10 @@ void CheckScenariosAgree(const std::vector<Scenario>& base, bool allow_plant_var
     RequireSame(a.trajectory.frequency, b.trajectory.frequency, a, b, "trajectory.frequency");
     RequireSame(a.trajectory.ramp, b.trajectory.ramp, a, b, "trajectory.ramp");
     if (allow_plant_variants) continue;
+    for (const auto& [key, text] : a.plant.text_parameters) {  // e.g. a URDF's file and links
+      auto it = b.plant.text_parameters.find(key);
+      RequireSame(text, it == b.plant.text_parameters.end() ? std::string() : it->second, a, b, "plant." + key);
+    }
     const PlantParameters pa = ResolvedPlantParameters(a.plant), pb = ResolvedPlantParameters(b.plant);
     for (const auto& [key, value] : pa) {
       auto it = pb.find(key);
