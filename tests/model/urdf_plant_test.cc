@@ -380,6 +380,16 @@ struct DhPuma {
     Frames(q, R, p);
     return p[link + 1] + R[link + 1] * Eigen::Vector3d(r[link][0], r[link][1], r[link][2]);
   }
+  // d f / d q_j by central differences (step 1e-6).
+  template <typename F>
+  static auto CentralDifference(const double* q, int j, const F& f) {
+    double qp[6], qm[6];
+    std::copy(q, q + 6, qp);
+    std::copy(q, q + 6, qm);
+    qp[j] += 1e-6;
+    qm[j] -= 1e-6;
+    return (f(qp) - f(qm)) / 2e-6;
+  }
   // M(q) = sum m Jv^T Jv + Jw^T R I R^T Jw; Jv by central differences of the centre of mass,
   // Jw analytic (column j = z axis of frame j for j <= link).
   Eigen::MatrixXd Inertia(const double* q) const {
@@ -390,12 +400,7 @@ struct DhPuma {
     for (int link = 0; link < 6; ++link) {
       Eigen::MatrixXd Jv(3, 6), Jw = Eigen::MatrixXd::Zero(3, 6);
       for (int j = 0; j < 6; ++j) {
-        double qp[6], qm[6];
-        std::copy(q, q + 6, qp);
-        std::copy(q, q + 6, qm);
-        qp[j] += 1e-6;
-        qm[j] -= 1e-6;
-        Jv.col(j) = (Com(qp, link) - Com(qm, link)) / 2e-6;
+        Jv.col(j) = CentralDifference(q, j, [&](const double* x) { return Com(x, link); });
         if (j <= link) Jw.col(j) = R[j].col(2);
       }
       const Eigen::Matrix3d Iw = R[link + 1] * Eigen::Vector3d(I[link][0], I[link][1], I[link][2]).asDiagonal() *
@@ -412,14 +417,7 @@ struct DhPuma {
       for (int link = 0; link < 6; ++link) v += m[link] * 9.81 * Com(x, link).z();
       return v;
     };
-    for (int j = 0; j < 6; ++j) {
-      double qp[6], qm[6];
-      std::copy(q, q + 6, qp);
-      std::copy(q, q + 6, qm);
-      qp[j] += 1e-6;
-      qm[j] -= 1e-6;
-      G(j) = (V(qp) - V(qm)) / 2e-6;
-    }
+    for (int j = 0; j < 6; ++j) G(j) = CentralDifference(q, j, V);
     return G;
   }
 };
