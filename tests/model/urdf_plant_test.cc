@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
@@ -380,9 +381,10 @@ struct DhPuma {
     Frames(q, R, p);
     return p[link + 1] + R[link + 1] * Eigen::Vector3d(r[link][0], r[link][1], r[link][2]);
   }
-  // d f / d q_j by central differences (step 1e-6).
+  // d f / d q_j by central differences (step 1e-6); evaluated into f's own type (an Eigen
+  // expression of the two temporaries must not outlive them).
   template <typename F>
-  static auto CentralDifference(const double* q, int j, const F& f) {
+  static std::decay_t<std::invoke_result_t<F, const double*>> CentralDifference(const double* q, int j, const F& f) {
     double qp[6], qm[6];
     std::copy(q, q + 6, qp);
     std::copy(q, q + 6, qm);
