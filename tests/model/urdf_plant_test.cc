@@ -225,11 +225,15 @@ TEST_CASE("urdf plant: leaving a joint's position limits ends the run like diver
   const std::string file = WriteUrdf("tight.urdf", text);
   const std::string scenario =
       testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
-  const SimulationSummary s = Simulate(ParseScenario(scenario, "tight.toml"));
-  REQUIRE(s.status == SimulationStatus::kDiverged);
-  REQUIRE(s.diverged_at_s.has_value());
-  REQUIRE(*s.diverged_at_s > 0.1);
-  REQUIRE(s.message.find("joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ") != std::string::npos);
+  Scenario tight = ParseScenario(scenario, "tight.toml");
+  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
+    tight.integrator.method = method;
+    const SimulationSummary s = Simulate(tight);
+    REQUIRE(s.status == SimulationStatus::kDiverged);
+    REQUIRE(s.diverged_at_s.has_value());
+    REQUIRE(*s.diverged_at_s > 0.1);
+    REQUIRE(s.message.find("joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ") != std::string::npos);
+  }
 }
 
 TEST_CASE("urdf plant: effort limits saturate the torque unless torque_limit_Nm is set") {
