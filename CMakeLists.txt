@@ -56,6 +56,17 @@ ofbtune_require(orocos_kdl_FOUND liborocos-kdl-dev)
 find_package(urdfdom QUIET CONFIG)
 ofbtune_require(urdfdom_FOUND liburdfdom-dev)
 find_package(Threads REQUIRED)
+# MPI (Debian's Open MPI: libopenmpi-dev openmpi-bin) for `ofbtune-mpi`; optional.
+option(OFBTUNE_MPI "Build ofbtune-mpi (MPI sweeps) when MPI is found" ON)
+set(OFBTUNE_MPI_FOUND OFF)
+if(OFBTUNE_MPI AND NOT OFBTUNE_FUZZ)
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(OFBTUNE_MPI_FOUND ON)
+  else()
+    message(STATUS "ofbtune: MPI not found: ofbtune-mpi is not built (sudo apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+endif()
 
 function(ofbtune_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
@@ -76,6 +87,9 @@ endif()
 # --- Install: libraries, headers (lib/CMakeLists.txt), executables, scenarios, CMake package,
 # pkg-config file. `cmake --install build --prefix P`; README "Install and use as a library". ---
 install(TARGETS ofbtune ofbverify RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET ofbtune-mpi)
+  install(TARGETS ofbtune-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/scenarios)
 # The URDF robots; scenarios/robots/*.toml name them as ../../robots/*.urdf, in both trees.
 install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/robots)

@@ -13,6 +13,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
 #include "ofbtune/model/urdf_plant.h"
+#include "ofbtune/io/scenario_rewrite.h"
 #include "ofbtune/simulation/simulator.h"
 #include "ofbtune/tuning/problem.h"
 #include "../cli_util.h"
@@ -348,6 +349,10 @@ TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {
     return std::string("(no error)");
   }(), Contains("scenario files disagree on plant.tip_link"));
   CheckScenariosAgree({s, other}, true);
+  // A rewritten scenario (falsify --write-scenario) names the URDF by its absolute path.
+  const std::string rewritten = RewriteScenarioToml(text, SourcePath("scenarios/robots/two_link_arm.toml"),
+                                                    s.delay_controller, s.delay_plant, s.gains, "");
+  REQUIRE(ParseScenario(rewritten, testing::ScratchPath("elsewhere.toml")).dof() == 2);
 }
 
 }  // namespace

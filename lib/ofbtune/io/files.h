@@ -12,6 +12,10 @@ namespace ofbtune {
 /// is larger than Limits::kMaxFileBytes (devices and pipes are read up to that size too).
 std::string ReadFile(const std::string& path);
 
+/// A file named inside the file `source` (e.g. a scenario's URDF): `path` itself if absolute or
+/// `source` is empty, else `path` relative to `source`'s folder (lexically normalised).
+std::string PathBeside(const std::string& path, const std::string& source);
+
 /// Throws InputError (naming `flag` if given) if the file at `path` is larger than
 /// Limits::kMaxFileBytes or is a directory; a missing file passes (its reader reports it).
 void CheckInputFileSize(const std::string& path, const std::string& flag = "");
