@@ -7,7 +7,7 @@ set -euo pipefail
 # (libclang_rt.fuzzer-x86_64.a) and clang's sanitizer runtimes; ccache keeps every rebuild cheap (build.sh,
 # sanitize.sh and fuzz.sh compile through it when it is installed).
 packages=(build-essential cmake pkg-config libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev
-          libsundials-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
+          libsundials-dev liborocos-kdl-dev liburdfdom-dev catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev gnuplot-nox
           pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
           clang clang-14 libclang-rt-14-dev ccache libopenmpi-dev openmpi-bin)
 missing=()

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "ofbtune/error.h"
 #include "ofbtune/limits.h"
@@ -191,6 +192,12 @@ void OutputSet::Discard() {
       e.staged = false;
       Unpublish(e.slot);
     }
+}
+
+std::string PathBeside(const std::string& path, const std::string& source) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || source.empty()) return path;
+  return (std::filesystem::path(source).parent_path() / p).lexically_normal().string();
 }
 
 }  // namespace ofbtune

@@ -64,6 +64,21 @@ int ReadPlant(const toml::table* table, const std::string& source, PlantSpec& pl
     throw InputError(r.where("model") + " = '" + plant.model + "' is unknown (allowed: " + list + ")");
   }
   std::vector<std::string> allowed{"model"};
+  if (model->bind) {
+    // A generic model (e.g. "urdf"): its text keys, file names relative to the scenario file.
+    std::string where = r.where("model");
+    for (const PlantTextParameter& p : model->text_parameters) {
+      allowed.push_back(p.name);
+      std::optional<std::string> text = r.String(p.name);
+      if (!text) continue;
+      if (p.path) *text = PathBeside(*text, source);
+      plant.text_parameters[p.name] = *text;
+      if (where == r.where("model")) where = r.where(p.name);
+    }
+    plant.custom = nullptr;
+    BindPlantSpec(plant, where + ": ");
+    model = plant.custom;
+  }
   for (const PlantParameter& p : model->parameters) {
     allowed.push_back(p.name);
     std::optional<std::vector<double>> v;

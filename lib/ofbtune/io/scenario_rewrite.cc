@@ -1,11 +1,14 @@
 #include "ofbtune/io/scenario_rewrite.h"
 
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/model/plant.h"
 
 namespace ofbtune {
 namespace {
@@ -46,6 +49,18 @@ std::string RewriteScenarioToml(const std::string& toml_text, const std::string&
   }
   root.erase("delay");
   root.erase("gains");
+  // A generic plant's file keys (a URDF) are relative to the scenario file: made absolute, so
+  // that the rewritten file runs wherever it is written.
+  if (toml::table* plant_table = root["plant"].as_table()) {
+    std::shared_ptr<const PlantModel> model;
+    if (auto name = (*plant_table)["model"].value<std::string>()) try {
+        model = FindPlantModel(*name);
+      } catch (const InputError&) {
+      }
+    for (const PlantTextParameter& p : model ? model->text_parameters : std::vector<PlantTextParameter>{})
+      if (auto path = (*plant_table)[p.name].value<std::string>(); path && p.path)
+        plant_table->insert_or_assign(p.name, std::filesystem::absolute(PathBeside(*path, source)).lexically_normal().string());
+  }
   std::ostringstream s;
   s << std::setprecision(17);
   std::istringstream lines(comment);
