@@ -50,6 +50,11 @@ find_package(nlohmann_json 3 QUIET CONFIG)
 ofbtune_require(nlohmann_json_FOUND nlohmann-json3-dev)
 find_package(CLI11 QUIET CONFIG)
 ofbtune_require(CLI11_FOUND libcli11-dev)
+# URDF plants (model/urdf_plant.h): Orocos KDL for the dynamics, urdfdom for the URDF text.
+find_package(orocos_kdl QUIET CONFIG)
+ofbtune_require(orocos_kdl_FOUND liborocos-kdl-dev)
+find_package(urdfdom QUIET CONFIG)
+ofbtune_require(urdfdom_FOUND liburdfdom-dev)
 find_package(Threads REQUIRED)
 # MPI (Debian's Open MPI: libopenmpi-dev openmpi-bin) for `ofbtune-mpi`; optional.
 option(OFBTUNE_MPI "Build ofbtune-mpi (MPI sweeps) when MPI is found" ON)
@@ -86,6 +91,8 @@ if(TARGET ofbtune-mpi)
   install(TARGETS ofbtune-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/scenarios)
+# The URDF robots; scenarios/robots/*.toml name them as ../../robots/*.urdf, in both trees.
+install(DIRECTORY robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ofbtune/robots)
 include(CMakePackageConfigHelpers)
 set(OFBTUNE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ofbtune)
 install(EXPORT ofbtuneTargets NAMESPACE ofbtune:: DESTINATION ${OFBTUNE_CMAKE_DIR})
@@ -98,6 +105,12 @@ install(FILES ${CMAKE_BINARY_DIR}/ofbtuneConfig.cmake ${CMAKE_BINARY_DIR}/ofbtun
 set(OFBTUNE_PC_PRIVATE_LIBS "")
 foreach(t SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixdense_shared tomlplusplus::tomlplusplus NLopt::nlopt_cxx)
+  get_target_property(location ${t} LOCATION)
+  string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${location}")
+endforeach()
+# Orocos KDL (a plain library name) and urdfdom (imported targets, console_bridge and tinyxml under them).
+string(APPEND OFBTUNE_PC_PRIVATE_LIBS " -lorocos-kdl")
+foreach(t urdfdom::urdfdom_model console_bridge::console_bridge)
   get_target_property(location ${t} LOCATION)
   string(APPEND OFBTUNE_PC_PRIVATE_LIBS " ${location}")
 endforeach()

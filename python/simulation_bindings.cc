@@ -1,13 +1,15 @@
 // simulate / simulate_batch: the C++ simulator with the GIL released; the figures of
 // `ofbtune simulate --json` as attributes, and the recorded time series as NumPy arrays of shape
-// (samples,) or (samples, joints). The simulator records rows (TimeSeriesRow); each series is
-// copied once from them into a std::vector that the NumPy array then owns (a capsule), so the
-// array is not copied again.
+// (samples,) or (samples, joints). The simulator records columns (TimeSeries, one contiguous
+// buffer per signal); each NumPy array adopts its column (moved into a capsule): no copy.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <signal.h>
 
-#include <algorithm>
+#include <atomic>
 #include <cassert>
+#include <exception>
+#include <functional>
 #include <optional>
 
 #include "bindings.h"
@@ -19,43 +21,6 @@
 namespace ofbtune::python {
 namespace {
 
-/// The series names, in the order of `ofbtune simulate --csv` (tau_u is the row's torque).
-constexpr const char* kJointSeries[] = {"q", "x_d", "xhat", "xhatdot", "qdot", "u", "tau_u"};
-constexpr int kJointSeriesCount = 7;
-
-/// The recorded series as columns: t, tau_c, tau_p (one value per sample) and the per-joint ones
-/// (samples x joints, row-major). Built without the GIL; the rows are freed as they are copied.
-struct Columns {
-  size_t samples = 0, joints = 0;
-  std::vector<double> t, tau_c, tau_p;
-  std::vector<double> joint[kJointSeriesCount];
-};
-
-Columns TakeColumns(SimulationSummary& s) {
-  Columns c;
-  const size_t m = s.series.size(), n = s.rms_tracking_deg.size();
-  c.samples = m;
-  c.joints = n;
-  c.t.resize(m);
-  c.tau_c.resize(m);
-  c.tau_p.resize(m);
-  for (auto& v : c.joint) v.resize(m * n);
-  for (size_t i = 0; i < m; ++i) {
-    const TimeSeriesRow row = std::move(s.series[i]);  // freed right after its copy, while in cache
-    c.t[i] = row.t;
-    c.tau_c[i] = row.tau_c;
-    c.tau_p[i] = row.tau_p;
-    const std::vector<double>* values[kJointSeriesCount] = {&row.q, &row.x_d, &row.xhat, &row.xhatdot,
-                                                            &row.qdot, &row.u, &row.torque};
-    for (int k = 0; k < kJointSeriesCount; ++k) {
-      assert(values[k]->size() == n);
-      std::copy(values[k]->begin(), values[k]->end(), c.joint[k].begin() + i * n);
-    }
-  }
-  std::vector<TimeSeriesRow>().swap(s.series);
-  return c;
-}
-
 /// A read-only NumPy array that owns `values` (moved into a capsule; no copy).
 py::array Adopt(std::vector<double>&& values, const std::vector<py::ssize_t>& shape) {
   auto* owned = new std::vector<double>(std::move(values));
@@ -65,23 +30,25 @@ py::array Adopt(std::vector<double>&& values, const std::vector<py::ssize_t>& sh
   return a;
 }
 
-struct RunOutput {
-  SimulationSummary summary;  ///< series moved out into `columns`
-  std::optional<Columns> columns;
-};
-
 /// The Python view of one run: the figures (as `ofbtune simulate --json`) and the series.
 class SimulationResult {
  public:
-  explicit SimulationResult(RunOutput run)
-      : json_(SimulationSummaryJson(run.summary)), figures_(ToPython(json_)) {
+  explicit SimulationResult(SimulationSummary run)
+      : json_(SimulationSummaryJson(run)), figures_(ToPython(json_)) {
     for (const char* key : {"rms_tracking_deg", "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"})
       if (!figures_[key].is_none()) figures_[key] = py::array_t<double>::ensure(py::object(figures_[key]));
-    if (!run.columns) return;
-    Columns& c = *run.columns;
-    const auto m = static_cast<py::ssize_t>(c.samples), n = static_cast<py::ssize_t>(c.joints);
+    TimeSeries& c = run.series;
+    if (c.empty()) return;
+    const auto m = static_cast<py::ssize_t>(c.samples()), n = static_cast<py::ssize_t>(c.joints);
     series_["t"] = Adopt(std::move(c.t), {m});
-    for (int k = 0; k < kJointSeriesCount; ++k) series_[kJointSeries[k]] = Adopt(std::move(c.joint[k]), {m, n});
+    // In the order of `ofbtune simulate --csv` (tau_u is the series' torque).
+    const std::pair<const char*, std::vector<double>*> joint_series[] = {
+        {"q", &c.q}, {"x_d", &c.x_d}, {"xhat", &c.xhat}, {"xhatdot", &c.xhatdot},
+        {"qdot", &c.qdot}, {"u", &c.u}, {"tau_u", &c.torque}};
+    for (const auto& [name, column] : joint_series) {
+      assert(column->size() == c.samples() * c.joints);
+      series_[name] = Adopt(std::move(*column), {m, n});
+    }
     series_["tau_c"] = Adopt(std::move(c.tau_c), {m});
     series_["tau_p"] = Adopt(std::move(c.tau_p), {m});
   }
@@ -121,40 +88,78 @@ std::optional<Gains> OptionalGains(const py::object& gains) {
   return GainsArgument(gains, "gains");
 }
 
-RunOutput Finish(SimulationSummary summary, bool series) {
-  RunOutput out{std::move(summary), std::nullopt};
-  if (series) out.columns = TakeColumns(out.summary);
-  return out;
+std::atomic<bool> g_sigint{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+extern "C" void OnSigint(int) { g_sigint.store(true); }
+
+/// Runs `work` without the GIL. Called on Python's main thread, it holds SIGINT for the run: a
+/// Ctrl-C sets the cancel flag that the simulator polls every 1024 steps (SimulationOptions::
+/// cancel), the run stops (status interrupted), Python's handler comes back and
+/// KeyboardInterrupt is raised. On another thread (where Python delivers no signal) or with
+/// SIGINT ignored, the run has no cancel flag. No thread and no polling: the run costs the same.
+template <class Result>
+Result RunCancellable(const std::function<Result(const std::atomic<bool>* cancel)>& work) {
+  const bool main_thread =
+      py::module_::import("threading").attr("current_thread")().is(py::module_::import("threading").attr("main_thread")());
+  struct sigaction previous {};
+  bool held = false;
+  if (main_thread && ::sigaction(SIGINT, nullptr, &previous) == 0 && previous.sa_handler != SIG_IGN) {
+    struct sigaction action {};
+    action.sa_handler = OnSigint;
+    sigemptyset(&action.sa_mask);
+    g_sigint.store(false);
+    held = ::sigaction(SIGINT, &action, nullptr) == 0;
+  }
+  std::optional<Result> result;
+  std::exception_ptr failure;
+  {
+    py::gil_scoped_release release;
+    try {
+      result.emplace(work(held ? &g_sigint : nullptr));
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  }
+  if (held) ::sigaction(SIGINT, &previous, nullptr);
+  if (held && g_sigint.load()) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
+  }
+  if (failure) std::rethrow_exception(failure);
+  return std::move(*result);
+}
+
+SimulationOptions RunOptions(bool series, bool allow_long_runs) {
+  SimulationOptions options;
+  options.record_series = series;
+  options.allow_long_runs = allow_long_runs;
+  return options;
 }
 
 SimulationResult SimulateOne(const py::object& scenario, const py::object& gains, const std::optional<std::string>& integrator,
-                             std::optional<double> step_s, bool series) {
+                             std::optional<double> step_s, bool series, bool allow_long_runs) {
   const Scenario s = PrepareScenario(scenario, OptionalGains(gains), integrator, step_s, "scenario");
-  SimulationOptions options;
-  options.record_series = series;
-  RunOutput run;
-  {
-    py::gil_scoped_release release;
-    run = Finish(Simulate(s, options), series);
-  }
-  return SimulationResult(std::move(run));
+  SimulationOptions options = RunOptions(series, allow_long_runs);
+  return SimulationResult(RunCancellable<SimulationSummary>([&](const std::atomic<bool>* cancel) {
+    options.cancel = cancel;
+    return Simulate(s, options);
+  }));
 }
 
 std::vector<SimulationResult> SimulateMany(const py::sequence& scenarios, const py::object& gains,
                                            const std::optional<std::string>& integrator, std::optional<double> step_s,
-                                           int threads, bool series) {
+                                           int threads, bool series, bool allow_long_runs) {
   Require(threads >= 0, "threads = " + std::to_string(threads) + " is not allowed: it must be >= 0 (0 = all cores)");
   const std::optional<Gains> g = OptionalGains(gains);
   std::vector<Scenario> set;
   for (size_t i = 0; i < scenarios.size(); ++i)
     set.push_back(PrepareScenario(scenarios[i], g, integrator, step_s, "scenarios[" + std::to_string(i) + "]"));
-  SimulationOptions options;
-  options.record_series = series;
-  std::vector<RunOutput> runs;
-  {
-    py::gil_scoped_release release;
-    for (auto& summary : SimulateBatch(set, threads, options)) runs.push_back(Finish(std::move(summary), series));
-  }
+  SimulationOptions options = RunOptions(series, allow_long_runs);
+  std::vector<SimulationSummary> runs =
+      RunCancellable<std::vector<SimulationSummary>>([&](const std::atomic<bool>* cancel) {
+        options.cancel = cancel;
+        return SimulateBatch(set, threads, options);
+      });
   std::vector<SimulationResult> results;
   for (auto& run : runs) results.emplace_back(std::move(run));
   return results;
@@ -173,15 +178,16 @@ py::dict SimulateUncertainty(const py::object& scenario, const py::object& gains
   OverrideUncertainty(samples, kind, seed, "simulate_uncertainty", &s);
   std::vector<Scenario> set{s};
   for (Scenario& v : PlantSampleScenarios(s)) set.push_back(std::move(v));
-  std::vector<SimulationSummary> runs;
-  {
-    py::gil_scoped_release release;
-    runs = SimulateBatch(set, threads, SimulationOptions{});
-  }
+  SimulationOptions options = RunOptions(false, false);
+  std::vector<SimulationSummary> runs =
+      RunCancellable<std::vector<SimulationSummary>>([&](const std::atomic<bool>* cancel) {
+        options.cancel = cancel;  // Ctrl-C stops every run, as in simulate_batch
+        return SimulateBatch(set, threads, options);
+      });
   const std::vector<SimulationSummary> draws(runs.begin() + 1, runs.end());
   const size_t m = draws.size(), n = static_cast<size_t>(s.dof());
   py::dict out;
-  out["nominal"] = SimulationResult(RunOutput{runs[0], std::nullopt});
+  out["nominal"] = SimulationResult(runs[0]);
   out["spread"] = py::module_::import("json").attr("loads")(UncertaintySpreadJson(ComputeUncertaintySpread(runs[0], draws)).dump());
   py::list perturbations;
   std::vector<bool> diverged(m);
@@ -229,15 +235,17 @@ void RegisterSimulation(py::module_& m) {
 
   m.def("simulate", &SimulateOne, py::arg("scenario"), py::arg("gains") = py::none(), py::kw_only(),
         py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("series") = true,
+        py::arg("allow_long_runs") = false,
         "Simulates one scenario (a Scenario, a dict with the scenario file's keys, or a path). gains: a Gains, "
         "a dict or a gains file path, replacing the scenario's [gains]; integrator: 'rk4' or 'cvode'; step_s: "
-        "the RK4 step (CVODE max step), default chosen from the scenario; series: record the time series. "
-        "Runs without the GIL.");
+        "the RK4 step (CVODE max step), default chosen from the scenario; series: record the time series; "
+        "allow_long_runs: lift the run-size limits (README 'Limits'), like --allow-long-runs. Runs without the "
+        "GIL; Ctrl-C stops the run within a fraction of a second and raises KeyboardInterrupt.");
   m.def("simulate_batch", &SimulateMany, py::arg("scenarios"), py::arg("gains") = py::none(), py::kw_only(),
         py::arg("integrator") = py::none(), py::arg("step_s") = py::none(), py::arg("threads") = 0,
-        py::arg("series") = true,
+        py::arg("series") = true, py::arg("allow_long_runs") = false,
         "Simulates several scenarios on `threads` threads (0 = all cores); results in input order, independent "
-        "of the thread count. Same arguments as simulate.");
+        "of the thread count. Same arguments as simulate; Ctrl-C stops every run and raises KeyboardInterrupt.");
   m.def("simulate_uncertainty", &SimulateUncertainty, py::arg("scenario"), py::arg("gains") = py::none(), py::kw_only(),
         py::arg("samples") = py::none(), py::arg("sampling") = py::none(), py::arg("seed") = py::none(),
         py::arg("threads") = 0, py::arg("integrator") = py::none(), py::arg("step_s") = py::none(),

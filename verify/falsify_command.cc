@@ -137,9 +137,11 @@ void Plot(const ofbtune::SimulationSummary& nominal, const ofbtune::SimulationSu
   for (int i = 0; i < 2; ++i) {
     std::ostringstream s;
     s.precision(10);
-    for (const auto& row : runs[i]->series) {
-      s << row.t << "," << row.tau_c * 1e3 << "," << row.tau_p * 1e3;
-      for (size_t j = 0; j < row.q.size(); ++j) s << "," << (row.q[j] - row.x_d[j]) * ofbtune::kDegreesPerRadian;
+    const ofbtune::TimeSeries& series = runs[i]->series;
+    for (size_t k = 0; k < series.samples(); ++k) {
+      s << series.t[k] << "," << series.tau_c[k] * 1e3 << "," << series.tau_p[k] * 1e3;
+      for (int j = 0; j < series.joints; ++j)
+        s << "," << (series.Value(series.q, k, j) - series.Value(series.x_d, k, j)) * ofbtune::kDegreesPerRadian;
       s << "\n";
     }
     ofbtune::WriteFileAtomically(data[i], s.str());

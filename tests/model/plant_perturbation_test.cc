@@ -96,7 +96,12 @@ TEST_CASE("a model without a perturb hook supports no plant uncertainty", "[pert
   PlantModel m;
   m.name = "no_perturb_test_model";
   m.dof = 1;
-  m.make = [](const PlantParameters& r) { return MakePlant(PlantSpec{"pendulum", r, nullptr, {}, {}, {}}); };
+  m.make = [](const PlantParameters& r) {
+    PlantSpec pendulum;
+    pendulum.model = "pendulum";
+    pendulum.parameters = r;
+    return MakePlant(pendulum);
+  };
   PlantSpec spec;
   spec.custom = std::make_shared<PlantModel>(m);
   CHECK_THAT(ErrorOf(spec, PlantPerturbation{}), Catch::Contains("supports no plant uncertainty"));

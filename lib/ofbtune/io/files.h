@@ -12,6 +12,10 @@ namespace ofbtune {
 /// is larger than Limits::kMaxFileBytes (devices and pipes are read up to that size too).
 std::string ReadFile(const std::string& path);
 
+/// A file named inside the file `source` (e.g. a scenario's URDF): `path` itself if absolute or
+/// `source` is empty, else `path` relative to `source`'s folder (lexically normalised).
+std::string PathBeside(const std::string& path, const std::string& source);
+
 /// Throws InputError (naming `flag` if given) if the file at `path` is larger than
 /// Limits::kMaxFileBytes or is a directory; a missing file passes (its reader reports it).
 void CheckInputFileSize(const std::string& path, const std::string& flag = "");
@@ -29,6 +33,9 @@ void WriteFileAtomically(const std::string& path, const std::string& contents);
 /// the work starts), its contents go to a temp file beside it when staged (where a full disk or
 /// a write error shows: then every staged temp file is removed and InputError thrown), and only
 /// Commit() renames them over their targets. Uncommitted temp files are removed on destruction.
+///
+/// While a temp file exists its path is also in a fixed table that RemoveStagedTempFiles() reads,
+/// so that a signal that ends the process (a second Ctrl-C) can remove it first.
 class OutputSet {
  public:
   OutputSet() = default;
@@ -45,7 +52,8 @@ class OutputSet {
   /// must throw InputError if it fails. The temp file must exist and be non-empty afterwards.
   void StageWith(const std::string& path, const std::function<void(const std::string& temp_path)>& write);
   /// Renames every staged file over its target (in the order added). Throws InputError if one
-  /// rename fails (the others are renamed; the message names what was and was not written).
+  /// rename fails: the others are still renamed, and the message lists exactly which outputs
+  /// were written and which were not (those keep their earlier contents, if any).
   void Commit();
   /// Removes every staged temp file (nothing is written).
   void Discard();
@@ -54,9 +62,15 @@ class OutputSet {
   struct Entry {
     std::string path, flag, temp;
     bool staged = false;
+    int slot = -1;  // its entry in the table of RemoveStagedTempFiles, while staged
   };
   Entry& Find(const std::string& path);
   std::vector<Entry> entries_;
 };
+
+/// Async-signal-safe: unlinks the temp file of every output that is staged and not yet renamed
+/// or removed, in any OutputSet of the process. For a signal handler that is about to end the
+/// process (lib/cli/ofbtune_cli/interrupt.cc); a target file is never touched.
+void RemoveStagedTempFiles() noexcept;
 
 }  // namespace ofbtune

@@ -35,7 +35,7 @@ class RunRecorder {
   std::vector<double> sum_e2_, sum_est2_, sum_torque2_, peak_torque_, peak_tracking_;
   double peak_tracking_from_s_ = 0.0;
   long taken_ = 0;
-  std::vector<TimeSeriesRow> series_;
+  TimeSeries series_;
   TimeTerms tt_;     // work space of Record() (not re-initialised per sample)
   LoopOutputs out_;
 };
