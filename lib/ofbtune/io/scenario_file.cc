@@ -114,8 +114,9 @@ void ReadTrajectory(TableReader& r, size_t n, TrajectorySpec& t) {
     for (size_t i = 0; i < times->size(); ++i) {
       Require((*times)[i] >= 0.0, r.where("times_s") + " entry " + std::to_string(i + 1) + " = " +
                                       FormatNumber((*times)[i]) + " must be >= 0");
-      Require(i == 0 || (*times)[i] > (*times)[i - 1],
-              r.where("times_s") + " must be strictly increasing (entry " + std::to_string(i + 1) + " = " +
+      if (i > 0)
+        Require((*times)[i] > (*times)[i - 1],
+                r.where("times_s") + " must be strictly increasing (entry " + std::to_string(i + 1) + " = " +
                   FormatNumber((*times)[i]) + " follows " + FormatNumber((*times)[i - 1]) + ")");
     }
     t.waypoint_times_s = *times;

@@ -40,9 +40,10 @@ void ValidateTrajectory(const TrajectorySpec& trajectory, size_t un, const std::
       Require(std::isfinite(times[i]) && times[i] >= 0.0,
               at + ": trajectory.times_s entry " + std::to_string(i + 1) + " = " + FormatNumber(times[i]) +
                   " must be a finite number >= 0");
-      Require(i == 0 || times[i] > times[i - 1], at + ": trajectory.times_s must be strictly increasing (entry " +
-                                                     std::to_string(i + 1) + " = " + FormatNumber(times[i]) +
-                                                     " follows " + FormatNumber(times[i - 1]) + ")");
+      if (i > 0)
+        Require(times[i] > times[i - 1], at + ": trajectory.times_s must be strictly increasing (entry " +
+                                             std::to_string(i + 1) + " = " + FormatNumber(times[i]) + " follows " +
+                                             FormatNumber(times[i - 1]) + ")");
       RequireLength(rows[i], un, at + ": trajectory.positions_deg row " + std::to_string(i + 1));
     }
     return;
