@@ -9,8 +9,13 @@
 #include <type_traits>
 
 #include <Eigen/Dense>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
 #include "ofbtune/error.h"
+#include "ofbtune/io/files.h"
+#include "ofbtune/model/detail/chain_dynamics.h"
+#include "ofbtune/model/detail/urdf_robot.h"
 #include "ofbtune/model/plant.h"
 #include "ofbtune/model/urdf_plant.h"
 #include "ofbtune/io/scenario_rewrite.h"
@@ -67,6 +72,48 @@ void RequireClose(const double* a, const double* b, int count, double tolerance)
     Catch::StringMaker<double>::precision = 17;
     CAPTURE(i, a[i] - b[i]);
     REQUIRE(std::abs(a[i] - b[i]) <= tolerance);
+  }
+}
+
+TEST_CASE("urdf chain dynamics: M(q) and C(q, qd) qd + G(q) equal KDL's JntToMass and RNE at random states") {
+  struct Robot {
+    const char *file, *root, *tip;
+  };
+  const Robot robots[] = {{"robots/two_link_arm.urdf", "base_link", "tip"},
+                          {"robots/three_link_vertical.urdf", "base_link", "link3"},
+                          {"robots/puma560.urdf", "base_link", "tool0"}};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), rate(-3.0, 3.0), scale(0.5, 2.0);
+  for (const Robot& r : robots) {
+    CAPTURE(r.file);
+    const UrdfRobot robot = ReadUrdfRobot(ReadFile(SourcePath(r.file)), r.file, r.root, r.tip, 8);
+    const size_t n = robot.links.size();
+    // Scaled links and a payload off the tip's axes, so that every inertia term is non-trivial.
+    std::vector<double> mass_scale(n), inertia_scale(n);
+    for (size_t i = 0; i < n; ++i) mass_scale[i] = scale(rng), inertia_scale[i] = scale(rng);
+    const KDL::Chain chain = MakeKdlChain(robot, mass_scale, inertia_scale, 0.7, {0.05, -0.02, 0.1});
+    const KDL::Vector g(0.3, -1.2, -9.81);
+    KDL::ChainDynParam kdl_mass(chain, g);
+    KDL::ChainIdSolver_RNE kdl_rne(chain, g);
+    ChainDynamics dynamics(chain, Eigen::Vector3d(g.x(), g.y(), g.z()));
+    REQUIRE(dynamics.dof() == static_cast<int>(n));
+    KDL::JntArray q(n), qd(n), zero(n), bias(n);
+    KDL::JntSpaceInertiaMatrix H(n);
+    KDL::Wrenches wrenches(n);
+    for (int trial = 0; trial < 20; ++trial) {
+      for (size_t j = 0; j < n; ++j) q(j) = angle(rng), qd(j) = rate(rng);
+      kdl_mass.JntToMass(q, H);
+      REQUIRE(kdl_rne.CartToJnt(q, qd, zero, wrenches, bias) >= 0);
+      dynamics.SetPosition(q.data.data());
+      double own_bias[8];
+      dynamics.Bias(qd.data.data(), own_bias);
+      const double M_scale = H.data.cwiseAbs().maxCoeff(), bias_scale = std::max(1.0, bias.data.cwiseAbs().maxCoeff());
+      for (size_t i = 0; i < n; ++i) {
+        CAPTURE(trial, i);
+        for (size_t j = 0; j < n; ++j) REQUIRE(std::abs(dynamics.MassMatrix()[i * n + j] - H(i, j)) <= 1e-12 * M_scale);
+        REQUIRE(std::abs(own_bias[i] - bias(i)) <= 1e-12 * bias_scale);
+      }
+    }
   }
 }
 

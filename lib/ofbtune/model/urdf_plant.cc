@@ -5,11 +5,10 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
-#include <kdl/chaindynparam.hpp>
-#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
+#include "ofbtune/model/detail/chain_dynamics.h"
 #include "ofbtune/model/detail/urdf_robot.h"
 #include "ofbtune/simulation/detail/closed_loop.h"
 
@@ -24,8 +23,8 @@ std::vector<double> PerJoint(const std::vector<double>& v, size_t n) {
   return v.size() == 1 ? std::vector<double>(n, v[0]) : v;
 }
 
-// One plant object per simulation: the KDL solvers and all work space live here, sized once, so
-// that the right-hand side allocates nothing.
+// One plant object per simulation: the chain's dynamics and all work space live here, sized once,
+// so that the right-hand side allocates nothing.
 class UrdfPlant final : public Plant {
  public:
   UrdfPlant(std::shared_ptr<const UrdfRobot> robot, const PlantParameters& r)
@@ -33,9 +32,8 @@ class UrdfPlant final : public Plant {
         chain_(MakeKdlChain(*robot_, PerJoint(r.at("mass_scale"), n_), PerJoint(r.at("inertia_scale"), n_),
                             r.at("payload_mass_kg")[0],
                             {r.at("payload_offset_m")[0], r.at("payload_offset_m")[1], r.at("payload_offset_m")[2]})),
-        gravity_(r.at("gravity")[0], r.at("gravity")[1], r.at("gravity")[2]), dynamics_(chain_, gravity_),
-        rne_(chain_, gravity_), q_(n_), qd_(n_), zero_(n_), bias_(n_), H_(n_), wrenches_(chain_.getNrOfSegments()),
-        M_(n_, n_), rhs_(n_), viscous_(r.at("viscous")), coulomb_(r.at("coulomb")),
+        gravity_(r.at("gravity")[0], r.at("gravity")[1], r.at("gravity")[2]),
+        dynamics_(chain_, Eigen::Vector3d(gravity_.x(), gravity_.y(), gravity_.z())), M_(n_, n_), rhs_(n_), viscous_(r.at("viscous")), coulomb_(r.at("coulomb")),
         eps_(r.at("coulomb_smoothing_rad_s")[0]), armature_(r.at("armature")),
         friction_scale_(PerJoint(r.at("friction_scale"), n_)), amplitude_(r.at("disturbance_amplitude")),
         frequency_(r.at("disturbance_frequency")[0]) {
@@ -60,13 +58,13 @@ class UrdfPlant final : public Plant {
 
   void Acceleration(const double* q, const double* qd, const double* tau, double* qdd) const override {
     Update(q);
-    for (int j = 0; j < n_; ++j) qd_(j) = qd[j];
     // C(q, qd) qd + G(q): inverse dynamics at qdd = 0 with no external wrench.
-    rne_.CartToJnt(q_, qd_, zero_, wrenches_, bias_);
+    double bias[kMaxDof];
+    dynamics_.Bias(qd, bias);
     for (int j = 0; j < n_; ++j) {
       // The project's friction (urdf_plant.h): viscous + smoothed Coulomb, scaled.
       const double f = friction_scale_[j] * (viscous_[j] * qd[j] + coulomb_[j] * std::tanh(qd[j] / eps_));
-      rhs_(j) = tau[j] - bias_(j) - f;
+      rhs_(j) = tau[j] - bias[j] - f;
     }
     Factor();
     llt_.solveInPlace(rhs_);
@@ -106,22 +104,17 @@ class UrdfPlant final : public Plant {
   void Update(const double* q) const {
     if (std::memcmp(q, last_q_, sizeof(double) * n_) == 0) return;
     std::memcpy(last_q_, q, sizeof(double) * n_);
-    for (int j = 0; j < n_; ++j) q_(j) = q[j];
-    dynamics_.JntToMass(q_, H_);
-    M_ = H_.data;
+    dynamics_.SetPosition(q);
+    M_ = Eigen::Map<const Eigen::MatrixXd>(dynamics_.MassMatrix(), n_, n_);  // symmetric: either layout
     for (int j = 0; j < n_; ++j) M_(j, j) += armature_[j];
     factored_ = false;
   }
 
   std::shared_ptr<const UrdfRobot> robot_;
   int n_;
-  KDL::Chain chain_;  // before the solvers, which keep a reference to it
+  KDL::Chain chain_;  // the segments (dynamics_ copies what it needs; Energy() walks them)
   KDL::Vector gravity_;
-  mutable KDL::ChainDynParam dynamics_;
-  mutable KDL::ChainIdSolver_RNE rne_;
-  mutable KDL::JntArray q_, qd_, zero_, bias_;
-  mutable KDL::JntSpaceInertiaMatrix H_;
-  mutable KDL::Wrenches wrenches_;
+  mutable ChainDynamics dynamics_;
   mutable MatrixMax M_;
   mutable Eigen::LLT<MatrixMax> llt_;
   mutable VectorMax rhs_;

@@ -1,7 +1,8 @@
 #pragma once
-// Plants from a URDF file (README "Your own robot"): the serial chain root_link -> tip_link,
-// dynamics by Orocos KDL (M(q) from ChainDynParam::JntToMass, C(q, qd) qd + G(q) from the
-// recursive Newton-Euler solver at qdd = 0), friction per joint by the project:
+// Plants from a URDF file (README "Your own robot"): the serial chain root_link -> tip_link as a
+// KDL chain, its dynamics by detail/chain_dynamics.h (M(q) by the composite-rigid-body algorithm,
+// C(q, qd) qd + G(q) by recursive Newton-Euler at qdd = 0: the quantities of KDL's
+// ChainDynParam::JntToMass and ChainIdSolver_RNE), friction per joint by the project:
 //   F_j(qd) = s_j (viscous_j qd_j + coulomb_j tanh(qd_j / eps)),  eps = coulomb_smoothing_rad_s,
 // and qdd = (M + diag(armature))^-1 (tau - C qd - G - F(qd)) (tau already includes -tau_d).
 #include "ofbtune/model/plant.h"

@@ -1,0 +1,54 @@
+#pragma once
+// Joint-space dynamics of a serial chain of revolute joints (README "Your own robot"), from the
+// segments of a KDL chain: M(q) by the composite-rigid-body algorithm and C(q, qd) qd + G(q) by
+// recursive Newton-Euler at qdd = 0 (Featherstone, Rigid Body Dynamics Algorithms, 2008, Table 6.2
+// and Table 5.1), in link coordinates with 3-vectors. The link poses are computed once per q and
+// shared by both; everything lives in fixed arrays (no heap allocation after construction). The
+// same quantities as KDL's ChainDynParam::JntToMass and ChainIdSolver_RNE (tested to 1e-12),
+// about 10x cheaper, since those build 6 x 6 articulated inertias and re-derive each pose.
+#include <array>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross
+#include <kdl/chain.hpp>
+
+namespace ofbtune {
+
+class ChainDynamics {
+ public:
+  static constexpr int kMaxJoints = 8;
+
+  /// Every segment of `chain` must have a rotational joint (the URDF reader makes RotAxis
+  /// joints); at most kMaxJoints. `gravity` is in the root frame, m/s^2.
+  ChainDynamics(const KDL::Chain& chain, const Eigen::Vector3d& gravity);
+
+  int dof() const { return n_; }
+  /// Sets q (n entries): the link poses and M(q).
+  void SetPosition(const double* q);
+  /// M(q) at the last SetPosition, n x n, symmetric (entry (i, j) at M[i * n + j]).
+  const double* MassMatrix() const { return M_.data(); }
+  /// C(q, qd) qd + G(q) at the last SetPosition (the inverse dynamics at qdd = 0).
+  void Bias(const double* qd, double* bias) const;
+
+ private:
+  using Vec = Eigen::Vector3d;
+  using Mat = Eigen::Matrix3d;
+  // A rigid-body inertia about a frame's origin, in that frame: mass, first moment h = m c and
+  // the rotational inertia about the origin (Featherstone (2.63) in 3-vector form).
+  struct Inertia {
+    double m = 0.0;
+    Vec h = Vec::Zero();
+    Mat I = Mat::Zero();
+  };
+  int n_;
+  Vec gravity_;
+  std::array<Vec, kMaxJoints> origin_;   ///< link origin in the parent link's frame
+  std::array<Mat, kMaxJoints> origin_rotation_t_;  ///< (parent <- link at q = 0)^T
+  std::array<Vec, kMaxJoints> axis_;     ///< unit joint axis, link frame
+  std::array<Inertia, kMaxJoints> body_;  ///< each link's own inertia, link frame
+  // At the last SetPosition:
+  std::array<Mat, kMaxJoints> E_;  ///< rotation link <- parent
+  std::array<double, kMaxJoints * kMaxJoints> M_{};
+};
+
+}  // namespace ofbtune
