@@ -1,33 +1,26 @@
-// URDF plant benchmark (issue 9 §4): median wall time of one 20 s run of the PUMA 560 scenario
+// URDF plant benchmark (issue 9 §4): median CPU time of one 20 s run of the PUMA 560 scenario
 // (6 joints, N = 5, the default step) on one core; the URDF two-link arm against the built-in
 // arm (the same Table I row 2 run, interleaved, one benchmark run); and the cost of the 6-joint
-// plant's right-hand side pieces (M(q) with its Cholesky factor, C qd + G by RNE). Times are the
+// plant's right-hand side pieces (M(q) alone, as each figure sample needs it; M(q) with its
+// Cholesky factor and C qd + G, as each right-hand side does). Times are the
 // calling thread's CPU time (Simulate runs in it), less disturbed than wall time on a shared
 // machine; the wall-time medians are printed beside them.
 //   build/bin/urdf-bench [--repeats 21]
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <ctime>
 
+#include "bench_util.h"
 #include "ofbtune/error.h"
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/model/plant.h"
 #include "ofbtune/simulation/simulator.h"
 
 using namespace ofbtune;
+using bench::Median;
+using bench::ThreadSeconds;
 
 namespace {
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double ThreadSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 // One run: its thread CPU time, s; its wall time in *wall.
 double Run(const Scenario& s, double* wall, long* steps = nullptr) {
   const double start = ThreadSeconds();
@@ -39,19 +32,24 @@ double Run(const Scenario& s, double* wall, long* steps = nullptr) {
 }
 std::string Source(const std::string& relative) { return std::string(OFBTUNE_SOURCE_DIR) + "/" + relative; }
 
-// Median microseconds of one Acceleration (new q each call: M, its factor and RNE) of a plant.
-double AccelerationMicroseconds(const Plant& plant, int calls) {
+// Median microseconds of CPU per call of one plant function at a new q each call: Acceleration
+// (M, its factor and RNE) or InertiaMatrix (M alone).
+enum class PlantCall { kAcceleration, kInertiaMatrix };
+double PlantMicroseconds(const Plant& plant, PlantCall call, int calls) {
   const int n = plant.dof();
-  double q[8] = {}, qd[8], tau[8], qdd[8];
+  double q[8] = {}, qd[8], tau[8], qdd[8], M[64];
   for (int j = 0; j < n; ++j) qd[j] = 0.1 * (j + 1), tau[j] = 1.0;
   std::vector<double> times;
   for (int r = 0; r < 9; ++r) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = ThreadSeconds();
     for (int i = 0; i < calls; ++i) {
       q[i % n] += 1e-3;
-      plant.Acceleration(q, qd, tau, qdd);
+      if (call == PlantCall::kAcceleration)
+        plant.Acceleration(q, qd, tau, qdd);
+      else
+        plant.InertiaMatrix(q, M);
     }
-    times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / calls);
+    times.push_back((ThreadSeconds() - start) * 1e6 / calls);
   }
   return Median(times);
 }
@@ -77,6 +75,7 @@ int main(int argc, char** argv) {
       t_arm.push_back(Run(arm, &wall));
       w_arm.push_back(wall);
     }
+    std::printf("load average %s, %d repeats\n", bench::LoadAverage().c_str(), repeats);
     std::printf("PUMA 560, 6 joints, N = %d, 20 s, RK4 %.2f ms step (%ld steps): median %.1f ms CPU, %.1f ms wall "
                 "(target <= 60 ms)\n",
                 puma.observer.hidden_neurons, StepFor(puma) * 1e3, steps, Median(t_puma) * 1e3, Median(w_puma) * 1e3);
@@ -85,8 +84,10 @@ int main(int argc, char** argv) {
                 Median(t_urdf) * 1e3, Median(t_arm) * 1e3, Median(t_urdf) / Median(t_arm), Median(w_urdf) * 1e3,
                 Median(w_arm) * 1e3);
     const auto plant = MakePlant(puma.plant);
-    std::printf("PUMA 560 plant Acceleration (M(q) + Cholesky + RNE, new q each call): %.2f us\n",
-                AccelerationMicroseconds(*plant, 20000));
+    std::printf("PUMA 560 plant, new q each call: Acceleration (M(q) + Cholesky + RNE) %.2f us, InertiaMatrix (M(q)) "
+                "%.2f us CPU\n",
+                PlantMicroseconds(*plant, PlantCall::kAcceleration, 20000),
+                PlantMicroseconds(*plant, PlantCall::kInertiaMatrix, 20000));
   } catch (const InputError& e) {
     std::fprintf(stderr, "urdf-bench: %s\n", e.what());
     return 2;
