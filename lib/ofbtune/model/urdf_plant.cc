@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include <Eigen/Cholesky>
+#include <Eigen/Cholesky>  // the M(0) check of BindUrdf
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
@@ -15,8 +15,30 @@
 namespace ofbtune {
 namespace {
 
-using MatrixMax = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDof, kMaxDof>;
-using VectorMax = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDof, 1>;
+// M = L L^T for a symmetric positive-definite n x n M (row-major; L's lower triangle, row-major,
+// is written). A non-positive pivot gives a NaN, which the run reports as divergence. Plain loops:
+// for n <= 8 a tenth of the cost of Eigen's dynamic-size LLT.
+void CholeskyFactor(const double* M, int n, double* L) {
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j) {
+      double s = M[i * n + j];
+      for (int k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = i == j ? std::sqrt(s) : s / L[j * n + j];
+    }
+}
+// x = (L L^T)^-1 x, in place.
+void CholeskySolve(const double* L, int n, double* x) {
+  for (int i = 0; i < n; ++i) {
+    double s = x[i];
+    for (int k = 0; k < i; ++k) s -= L[i * n + k] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = x[i];
+    for (int k = i + 1; k < n; ++k) s -= L[k * n + i] * x[k];
+    x[i] = s / L[i * n + i];
+  }
+}
 
 // A factor list of the model: one value for every link/joint, or one per link/joint.
 std::vector<double> PerJoint(const std::vector<double>& v, size_t n) {
@@ -33,7 +55,7 @@ class UrdfPlant final : public Plant {
                             r.at("payload_mass_kg")[0],
                             {r.at("payload_offset_m")[0], r.at("payload_offset_m")[1], r.at("payload_offset_m")[2]})),
         gravity_(r.at("gravity")[0], r.at("gravity")[1], r.at("gravity")[2]),
-        dynamics_(chain_, Eigen::Vector3d(gravity_.x(), gravity_.y(), gravity_.z())), M_(n_, n_), rhs_(n_), viscous_(r.at("viscous")), coulomb_(r.at("coulomb")),
+        dynamics_(chain_, Eigen::Vector3d(gravity_.x(), gravity_.y(), gravity_.z())), viscous_(r.at("viscous")), coulomb_(r.at("coulomb")),
         eps_(r.at("coulomb_smoothing_rad_s")[0]), armature_(r.at("armature")),
         friction_scale_(PerJoint(r.at("friction_scale"), n_)), amplitude_(r.at("disturbance_amplitude")),
         frequency_(r.at("disturbance_frequency")[0]) {
@@ -45,15 +67,14 @@ class UrdfPlant final : public Plant {
   void InertiaMatrix(const double* q, double* M) const override {
     Update(q);
     for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) M[i * n_ + j] = M_(i, j);
+      for (int j = 0; j < n_; ++j) M[i * n_ + j] = M_[i * n_ + j];
   }
 
   void SolveInertia(const double* q, const double* v, double* out) const override {
     Update(q);
     Factor();
-    for (int j = 0; j < n_; ++j) rhs_(j) = v[j];
-    llt_.solveInPlace(rhs_);
-    for (int j = 0; j < n_; ++j) out[j] = rhs_(j);
+    for (int j = 0; j < n_; ++j) out[j] = v[j];
+    CholeskySolve(L_, n_, out);
   }
 
   void Acceleration(const double* q, const double* qd, const double* tau, double* qdd) const override {
@@ -64,11 +85,10 @@ class UrdfPlant final : public Plant {
     for (int j = 0; j < n_; ++j) {
       // The project's friction (urdf_plant.h): viscous + smoothed Coulomb, scaled.
       const double f = friction_scale_[j] * (viscous_[j] * qd[j] + coulomb_[j] * std::tanh(qd[j] / eps_));
-      rhs_(j) = tau[j] - bias[j] - f;
+      qdd[j] = tau[j] - bias[j] - f;
     }
     Factor();
-    llt_.solveInPlace(rhs_);
-    for (int j = 0; j < n_; ++j) qdd[j] = rhs_(j);
+    CholeskySolve(L_, n_, qdd);
   }
 
   void Disturbance(double t, double* tau_d) const override {
@@ -80,7 +100,7 @@ class UrdfPlant final : public Plant {
     Update(q);
     double kinetic = 0.0;
     for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) kinetic += 0.5 * qd[i] * M_(i, j) * qd[j];
+      for (int j = 0; j < n_; ++j) kinetic += 0.5 * qd[i] * M_[i * n_ + j] * qd[j];
     // Potential: -sum m_i g . c_i(q), the centres of mass in the root frame.
     double potential = 0.0;
     KDL::Frame frame = KDL::Frame::Identity();
@@ -98,15 +118,15 @@ class UrdfPlant final : public Plant {
   // same q); its Cholesky factor only when a solve needs it (the samples need M alone).
   void Factor() const {
     if (factored_) return;
-    llt_.compute(M_);
+    CholeskyFactor(M_, n_, L_);
     factored_ = true;
   }
   void Update(const double* q) const {
     if (std::memcmp(q, last_q_, sizeof(double) * n_) == 0) return;
     std::memcpy(last_q_, q, sizeof(double) * n_);
     dynamics_.SetPosition(q);
-    M_ = Eigen::Map<const Eigen::MatrixXd>(dynamics_.MassMatrix(), n_, n_);  // symmetric: either layout
-    for (int j = 0; j < n_; ++j) M_(j, j) += armature_[j];
+    std::memcpy(M_, dynamics_.MassMatrix(), sizeof(double) * n_ * n_);
+    for (int j = 0; j < n_; ++j) M_[j * n_ + j] += armature_[j];
     factored_ = false;
   }
 
@@ -115,9 +135,7 @@ class UrdfPlant final : public Plant {
   KDL::Chain chain_;  // the segments (dynamics_ copies what it needs; Energy() walks them)
   KDL::Vector gravity_;
   mutable ChainDynamics dynamics_;
-  mutable MatrixMax M_;
-  mutable Eigen::LLT<MatrixMax> llt_;
-  mutable VectorMax rhs_;
+  mutable double M_[kMaxDof * kMaxDof], L_[kMaxDof * kMaxDof];  ///< M + diag(armature), its Cholesky factor
   mutable double last_q_[kMaxDof];
   mutable bool factored_ = false;
   std::vector<double> viscous_, coulomb_;
