@@ -5,8 +5,12 @@
 #  2. with ofbtune-mpi (if built): 1 -> 2 ranks (one thread each, rank 0 computing too);
 #  3. per-point MPI overhead: 2000 near-empty points (1 ms runs) on one thread in-process vs. on
 #     rank 1 of 2 with rank 0 only coordinating (--rank0-threads 0), startup subtracted.
+# Each row also gives the CPU time per point (user + system of the command and its children, e.g.
+# the MPI ranks, median of REPEAT): on a shared machine points/s measures the other jobs too, CPU
+# per point does much less; 2 free cores give about 2000 / (CPU ms per point) points/s.
 # Usage: bench/sweep_bench.sh [BUILD_DIR] [REPEAT]   (from the repository root)
 set -euo pipefail
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 build=${1:-build}
 repeat=${2:-5}
 bin=$build/bin
@@ -38,18 +42,19 @@ values = [$3]
 TOML
 }
 
-# seconds COMMAND...: wall time of one run (results folder removed first).
+# seconds COMMAND...: "wall cpu" seconds of one run (results folder removed first).
 seconds() {
   rm -rf "$work/out"
-  local start=$(date +%s.%N)
-  "$@" -o "$work/out" -q --no-plot > /dev/null
-  echo "$(date +%s.%N) - $start" | bc -l
+  /usr/bin/time -f "%e %U %S" -o "$work/time" "$@" -o "$work/out" -q --no-plot > /dev/null
+  awk '{ print $1, $2 + $3 }' "$work/time"
 }
 median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 measure() {  # measure LABEL POINTS COMMAND...
   local label=$1 points=$2; shift 2
-  local m=$(for _ in $(seq "$repeat"); do seconds "$@"; done | median)
-  printf "%-52s %8.3f s  %8.1f points/s\n" "$label" "$m" "$(echo "$points / $m" | bc -l)"
+  for _ in $(seq "$repeat"); do seconds "$@"; done > "$work/runs"
+  local m=$(cut -d' ' -f1 "$work/runs" | median) cpu=$(cut -d' ' -f2 "$work/runs" | median)
+  printf "%-52s %8.3f s  %8.1f points/s  %7.2f ms CPU per point\n" "$label" "$m" "$(echo "$points / $m" | bc -l)" \
+    "$(echo "$cpu * 1000 / $points" | bc -l)"
   echo "$m" > "$work/last"
 }
 
