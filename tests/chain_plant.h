@@ -10,6 +10,7 @@
 #include <string>
 
 #include "ofbtune/error.h"
+#include "ofbtune/model/detail/cholesky.h"
 #include "ofbtune/model/plant.h"
 
 namespace ofbtune::testing {
@@ -31,27 +32,11 @@ class ChainPlant final : public Plant {
       for (int j = 0; j < n_; ++j) M[i * n_ + j] = i == j ? diagonal_[i] : kCoupling;
   }
   void SolveInertia(const double* q, const double* v, double* out) const override {
-    // Cholesky M = L L^T on fixed arrays (no heap allocation)
-    double M[kMaxJoints * kMaxJoints], L[kMaxJoints * kMaxJoints] = {};
+    double M[kMaxJoints * kMaxJoints], L[kMaxJoints * kMaxJoints];
     InertiaMatrix(q, M);
-    const int n = n_;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j <= i; ++j) {
-        double s = M[i * n + j];
-        for (int k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
-        L[i * n + j] = i == j ? std::sqrt(s) : s / L[j * n + j];
-      }
-    double y[kMaxJoints];
-    for (int i = 0; i < n; ++i) {
-      double s = v[i];
-      for (int k = 0; k < i; ++k) s -= L[i * n + k] * y[k];
-      y[i] = s / L[i * n + i];
-    }
-    for (int i = n - 1; i >= 0; --i) {
-      double s = y[i];
-      for (int k = i + 1; k < n; ++k) s -= L[k * n + i] * out[k];
-      out[i] = s / L[i * n + i];
-    }
+    CholeskyFactor(M, n_, L);
+    for (int j = 0; j < n_; ++j) out[j] = v[j];
+    CholeskySolve(L, n_, out);
   }
   void Acceleration(const double* q, const double* qd, const double* tau, double* qdd) const override {
     double rhs[kMaxJoints];

@@ -9,36 +9,12 @@
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
 #include "ofbtune/model/detail/chain_dynamics.h"
+#include "ofbtune/model/detail/cholesky.h"
 #include "ofbtune/model/detail/urdf_robot.h"
 #include "ofbtune/simulation/detail/closed_loop.h"
 
 namespace ofbtune {
 namespace {
-
-// M = L L^T for a symmetric positive-definite n x n M (row-major; L's lower triangle, row-major,
-// is written). A non-positive pivot gives a NaN, which the run reports as divergence. Plain loops:
-// for n <= 8 a tenth of the cost of Eigen's dynamic-size LLT.
-void CholeskyFactor(const double* M, int n, double* L) {
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) {
-      double s = M[i * n + j];
-      for (int k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
-      L[i * n + j] = i == j ? std::sqrt(s) : s / L[j * n + j];
-    }
-}
-// x = (L L^T)^-1 x, in place.
-void CholeskySolve(const double* L, int n, double* x) {
-  for (int i = 0; i < n; ++i) {
-    double s = x[i];
-    for (int k = 0; k < i; ++k) s -= L[i * n + k] * x[k];
-    x[i] = s / L[i * n + i];
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double s = x[i];
-    for (int k = i + 1; k < n; ++k) s -= L[k * n + i] * x[k];
-    x[i] = s / L[i * n + i];
-  }
-}
 
 // A factor list of the model: one value for every link/joint, or one per link/joint.
 std::vector<double> PerJoint(const std::vector<double>& v, size_t n) {
