@@ -193,6 +193,7 @@ std::vector<FigureRecord> ResultRecords(const ResultsFile& r) {
   for (const ResultRow& row : r.rows) {
     FigureRecord f;
     f.key = row[0];
+    for (size_t i = 1; i < status; ++i) f.coordinates[r.header[i]] = row[i];
     f.status = row[status];
     for (size_t i = 0; i < figures.size(); ++i) f.figures[figures[i]] = Value(row[status + 1 + i]);
     out.push_back(std::move(f));

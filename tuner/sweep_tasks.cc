@@ -132,7 +132,11 @@ PointResult SweepTasks::Certify(const Scenario& s) const {
   out.gains->omega = c.omega;
   out.gains->psi = c.psi;
   out.message = c.verdict;
-  if (c.verdict == "solver failed") {
+  // design.md §3: (21) is for tau_p = tau_c and the known M; say so where the point has more.
+  if (!s.delay_plant.SameAs(s.delay_controller))
+    out.message += "; covers the controller delay only, not this point's plant-delay mismatch";
+  if (s.uncertainty) out.message += "; does not cover the [uncertainty] plant samples";
+  if (c.solver_failed) {
     out.status = PointStatus::kFailed;
     out.message = "Ipopt: " + c.solver_status + " " + c.reason;
   }
@@ -160,7 +164,9 @@ PointResult SweepTasks::Tune(const Point& point, const Scenario& s, const std::a
   }
   out.figures["found"] = t.found ? 1.0 : 0.0;
   out.figures["certified"] = t.certificate.available && t.certificate.certified ? 1.0 : 0.0;
-  out.figures["margin"] = t.certificate.available ? t.certificate.margin : t.fast_margin;
+  // Two quantities, two columns: the Ipopt margin of a certificate, and the fast evaluator's.
+  if (t.certificate.available) out.figures["margin"] = t.certificate.margin;
+  out.figures["fast_margin"] = t.fast_margin;
   out.figures["evaluations"] = t.evaluations;
   out.message = t.message;
   if (!t.exportable()) {

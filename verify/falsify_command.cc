@@ -213,6 +213,15 @@ int RunFalsify(const FalsifyArgs& a) {
   worst.run = ofbtune::Simulate(worst_scenario, run_options);
   worst.robustness = ofbtune::Evaluate(problem.options().requirement, worst.run, worst_scenario);
   const bool falsified = optimiser.falsified || random.falsified;
+  // The file's delays are the search's to ~1 ulp (17 digits in ms): only a worst case within
+  // rounding of the threshold can change its verdict on re-reading. Say so rather than let the
+  // verdict and the written file disagree in silence.
+  if (worst.robustness.valid && worst.robustness.violated != winner.worst.robustness.violated)
+    std::cerr << "ofbverify falsify: warning: the worst case " << (winner.falsified ? "violates" : "does not violate")
+              << " the requirement in the search (robustness " << FormatNumber(winner.worst.robustness.robustness)
+              << ") but " << (worst.robustness.violated ? "does" : "not") << " when re-simulated from its scenario "
+              << "text (robustness " << FormatNumber(worst.robustness.robustness)
+              << "): it sits on the threshold to rounding; the verdict is the search's\n";
 
   if (!a.write_scenario.empty()) outputs.Stage(a.write_scenario, worst_text);
   if (!a.plot_file.empty()) {

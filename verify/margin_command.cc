@@ -19,20 +19,21 @@ namespace {
 
 nlohmann::json EmpiricalJson(const ofbtune::EmpiricalMargin& m) {
   return {{"name", m.name},
-          {"unit", m.unit},
+          {"unit", ofbtune::ToString(m.unit)},
           {"stable_at_zero", m.stable_at_zero},
           {"stable_up_to", m.stable},
           {"diverges_at", m.unstable ? nlohmann::json(*m.unstable) : nlohmann::json()},
           {"diverged_at_s", m.diverged_at_s ? nlohmann::json(*m.diverged_at_s) : nlohmann::json()},
           {"limit", m.limit.empty() ? nlohmann::json() : nlohmann::json(m.limit)},
+          {"integrator_failed_at",
+           m.integrator_failed_at ? nlohmann::json(*m.integrator_failed_at) : nlohmann::json()},
           {"simulations", m.simulations}};
 }
 
 std::string Value(const ofbtune::EmpiricalMargin& m, double x) {
-  const bool ms = m.unit == "ms";
-  const bool negative = m.name.back() == '-';
-  return ms ? FormatNumber(std::round(x * 1e3) / 1e3) + " ms"
-            : (negative ? "-" : "+") + FormatNumber(std::round(x * 1e3) / 10) + " %";
+  return m.unit == ofbtune::EmpiricalMargin::Unit::kMilliseconds
+             ? FormatNumber(std::round(x * 1e3) / 1e3) + " ms"
+             : (m.sign < 0 ? "-" : "+") + FormatNumber(std::round(x * 1e3) / 10) + " %";
 }
 
 void PrintEmpirical(const std::vector<ofbtune::EmpiricalMargin>& margins, const ofbtune::DelayMarginResult& r,
@@ -45,6 +46,10 @@ void PrintEmpirical(const std::vector<ofbtune::EmpiricalMargin>& margins, const 
       std::cout << "diverges already without it (t = " << FormatNumber(m.diverged_at_s.value_or(0)) << " s)\n";
       continue;
     }
+    if (m.integrator_failed_at == 0.0) {
+      std::cout << m.limit << "   [" << m.simulations << " runs]\n";
+      continue;
+    }
     std::cout << "stable up to " << Value(m, m.stable);
     if (m.unstable)
       std::cout << ", diverges at " << Value(m, *m.unstable) << " (t = " << FormatNumber(m.diverged_at_s.value_or(0))
@@ -54,10 +59,13 @@ void PrintEmpirical(const std::vector<ofbtune::EmpiricalMargin>& margins, const 
     std::cout << "   [" << m.simulations << " runs]\n";
   }
   const bool none = r.status == ofbtune::DelayMarginResult::Status::kNoneAtZeroDelay;
+  const ofbtune::EmpiricalMargin& constant = margins.front();
   std::cout << "  => " << (none ? "certified at no delay" : "certified up to " + FormatNumber(r.phi1_star_s * 1e3) + " ms")
-            << ", stable in simulation up to "
-            << Value(margins.front(), margins.front().stable) << " (constant delay; the certificate says nothing "
-            << "about plant/controller mismatch)\n";
+            << ", ";
+  if (!constant.stable_at_zero) std::cout << "diverges in simulation already at zero delay";
+  else if (constant.integrator_failed_at == 0.0) std::cout << "undecided in simulation (the integrator failed at zero delay)";
+  else std::cout << "stable in simulation up to " << Value(constant, constant.stable) << " (constant delay, every probe up to it)";
+  std::cout << "; the certificate says nothing about plant/controller mismatch\n";
 }
 
 }  // namespace

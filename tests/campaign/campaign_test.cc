@@ -182,7 +182,39 @@ TEST_CASE("baseline: tolerances pass small changes; a changed figure, a new dive
   c = CompareWithBaseline({a}, {b}, tol);
   CHECK(c.missing_in_baseline == 1);
   CHECK(c.compared == 0);
+  REQUIRE(c.regressions.size() == 1);  // the baseline's run "0" is gone
+  CHECK(c.regressions[0].key == "0");
+  CHECK_THAT(c.regressions[0].what, Catch::Contains("MISSING"));
+  CHECK(CompareWithBaseline({a}, {a, b}, tol).regressions.empty());
+  // The same index at other coordinates is not the same point; a coordinate only one has is fine.
+  FigureRecord at5 = a, at10 = a;
+  at5.coordinates = {{"offset_ms", "5"}};
+  at10.coordinates = {{"offset_ms", "10"}, {"f", "1.5"}};
+  c = CompareWithBaseline({at5}, {at10}, tol);
+  REQUIRE(c.regressions.size() == 1);
+  CHECK_THAT(c.regressions[0].what, Catch::Contains("offset_ms: 5 -> 10"));
+  at10.coordinates["offset_ms"] = "5";
+  CHECK(CompareWithBaseline({at5}, {at10}, tol).regressions.empty());
   const auto round = ParseBaselineJson(BaselineJson({a}).dump(), "b.json");
   CHECK(CompareWithBaseline(round, {a}, tol).regressions.empty());
   CHECK_THROWS_WITH(ParseBaselineJson("{}", "b.json"), Catch::Contains("b.json: not a baseline"));
+}
+
+TEST_CASE("campaign: the certify modes of one coordinate share its seed; other coordinates do not", "[campaign]") {
+  const Campaign c = Parse(R"(
+[task]
+kind = "tune"
+certify = "both"
+[[axis]]
+name = "a"
+key = "delay.controller.offset_ms"
+values = [5, 10]
+)");
+  const auto points = ExpandPoints(c);
+  REQUIRE(points.size() == 4);
+  CHECK(points[0].coordinates == points[1].coordinates);
+  CHECK(points[0].certify != points[1].certify);
+  CHECK(points[0].seed == points[1].seed);
+  CHECK(points[2].seed == points[3].seed);
+  CHECK(points[0].seed != points[2].seed);
 }

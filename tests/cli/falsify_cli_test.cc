@@ -114,6 +114,10 @@ TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing wr
       {"--mismatch-ms -1", "--mismatch-ms"},
       {"--mismatch-rate-max -1", "--mismatch-rate-max"},
       {"--delay-min-ms -1", "--delay-min-ms"},
+      // A searched signal that touches 0 cannot be simulated (the integrators need tau identically 0
+      // or bounded away from it): refused at the start, never a crash in the middle of the search.
+      {"--delay-min-ms 0", "phi0 > 0"},
+      {"--mismatch-ms 50", "W must be < phi0"},
       {"--delay-max-ms 5", "phi1"},
       {"--delay-rate-max 0.9 --mismatch-rate-max 0.2", "rate"},
       {"--interpolation constant --control-points 900", "fewer control points"},

@@ -227,7 +227,7 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
     INFO(m.name);
     REQUIRE(m.stable_at_zero);
     if (!m.unstable) continue;
-    const double tol = m.unit == "ms" ? o.delay_tolerance_s * 1e3 : o.fraction_tolerance;
+    const double tol = m.unit == EmpiricalMargin::Unit::kMilliseconds ? o.delay_tolerance_s * 1e3 : o.fraction_tolerance;
     REQUIRE(*m.unstable - m.stable <= tol);
     REQUIRE(*m.unstable > m.stable);
   }
@@ -239,4 +239,33 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
   REQUIRE(Simulate(s).status == SimulationStatus::kCompleted);
   s.delay_controller = s.delay_plant = DelayProfile::Constant(*d.unstable * 1e-3);
   REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
+}
+
+TEST_CASE("falsification: a run that throws stops the search and the error reaches the caller, on any thread count") {
+  // A fixed RK4 step of 2 ms is longer than the 1 ms delays of the spec: every run is refused
+  // (InputError from the simulator). The error must cross NLopt and the restart threads intact.
+  Scenario s = ShortRow2();
+  s.integrator.method = IntegratorMethod::kRk4;
+  s.integrator.step_s = 2e-3;
+  for (int threads : {1, 2}) {
+    FalsificationOptions o = Small(8);
+    o.threads = threads;
+    o.delay_min_s = 1e-3;
+    o.delay_max_s = 1.5e-3;
+    o.delay_rate_max = 1e-4;
+    const FalsificationProblem problem(s, o);
+    REQUIRE_THROWS_WITH(Falsify(problem), Catch::Contains("step_s"));
+    REQUIRE_THROWS_WITH(RandomSearch(problem), Catch::Contains("step_s"));
+  }
+}
+
+TEST_CASE("falsification: a spec whose signals touch tau = 0 is refused before the search") {
+  FalsificationOptions o = Small(4);
+  o.delay_min_s = 0.0;
+  REQUIRE_THROWS_WITH(FalsificationProblem(ShortRow2(), o), Catch::Contains("phi0 > 0"));
+  o.delay_min_s = 4e-3;
+  o.mismatch_s = 4e-3;
+  REQUIRE_THROWS_WITH(FalsificationProblem(ShortRow2(), o), Catch::Contains("W must be < phi0"));
+  o.mismatch_s = 3.9e-3;
+  REQUIRE_NOTHROW(FalsificationProblem(ShortRow2(), o));
 }

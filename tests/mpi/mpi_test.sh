@@ -28,6 +28,13 @@ timeout 120 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$smoke" -o "$work/three" --th
 comparable "$work/one" > "$work/one.txt"
 comparable "$work/three" > "$work/three.txt"
 cmp -s "$work/one.txt" "$work/three.txt" || { echo "FAIL: 1 and 3 ranks differ"; diff "$work/one.txt" "$work/three.txt" | head; exit 1; }
+for bad in abc 8x "" -1; do
+  status=0
+  timeout 60 $mpirun -n 2 "$bin/ofbtune-mpi" sweep "$smoke" -o "$work/bad" --rank0-threads "$bad" > /dev/null 2> "$work/bad.err" || status=$?
+  [ $status -eq 2 ] && grep -q -- "--rank0-threads" "$work/bad.err" ||
+    { echo "FAIL: --rank0-threads '$bad' gave exit $status, not 2 with a message"; cat "$work/bad.err"; exit 1; }
+  [ ! -e "$work/bad" ] || { echo "FAIL: --rank0-threads '$bad' wrote $work/bad"; exit 1; }
+done
 ranks=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "rank") r = i; next } { print $r }' "$work/three/results.csv" | sort -u | wc -l)
 [ "$ranks" -ge 2 ] || { echo "FAIL: the points of the 3-rank run all ran on one rank"; exit 1; }
 echo "ok: 1 and 3 ranks give the same 12 rows ($ranks ranks ran points)"

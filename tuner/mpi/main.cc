@@ -2,6 +2,7 @@
 // [--rank0-threads N] [--resume] ...` — `ofbtune sweep` with its points spread over MPI ranks
 // (README "MPI"): rank 0 coordinates, writes results.csv and summarises; every rank runs points
 // on T threads. A separate executable so that the ordinary `ofbtune` never links MPI.
+#include <charconv>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -27,8 +28,16 @@ int main(int argc, char** argv) {
   std::vector<char*> args;
   bool rank0_threads_given = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--rank0-threads") && i + 1 < argc) {
-      options.rank0_threads = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--rank0-threads")) {
+      const char* text = i + 1 < argc ? argv[++i] : "";
+      const char* end = text + std::strlen(text);
+      const auto [ptr, ec] = std::from_chars(text, end, options.rank0_threads);
+      if (ec != std::errc() || ptr != end || *text == '\0' || options.rank0_threads < 0 || options.rank0_threads > 1024) {
+        if (session.rank() == 0)
+          std::cerr << "ofbtune-mpi: --rank0-threads '" << text << "' is not allowed: give a whole number of threads "
+                    << "for rank 0 in 0..1024 (0 = rank 0 only coordinates)\n";
+        return ofbtune::kExitBadInput;
+      }
       rank0_threads_given = true;
       continue;
     }

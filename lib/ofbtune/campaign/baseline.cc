@@ -10,7 +10,11 @@ BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline
                                        const std::function<Tolerance(const std::string& figure)>& tolerance_for) {
   std::map<std::string, const FigureRecord*> old;
   for (const FigureRecord& r : baseline) old[r.key] = &r;
+  std::map<std::string, bool> seen;
+  for (const FigureRecord& r : current) seen[r.key] = true;
   BaselineComparison out;
+  for (const FigureRecord& was : baseline)  // a run that disappeared can no longer be compared
+    if (!seen.count(was.key)) out.regressions.push_back({was.key, "", "MISSING: in the baseline, not in this run"});
   for (const FigureRecord& now : current) {
     auto it = old.find(now.key);
     if (it == old.end()) {
@@ -19,6 +23,15 @@ BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline
     }
     ++out.compared;
     const FigureRecord& was = *it->second;
+    std::string moved;
+    for (const auto& [column, value] : now.coordinates) {
+      auto c = was.coordinates.find(column);
+      if (c != was.coordinates.end() && c->second != value) moved += " " + column + ": " + c->second + " -> " + value;
+    }
+    if (!moved.empty()) {
+      out.regressions.push_back({now.key, "", "COORDINATES CHANGED (not the same point):" + moved});
+      continue;
+    }
     if (now.status != was.status) {
       const bool new_divergence = now.status == "diverged" && was.status != "diverged";
       out.regressions.push_back({now.key, "", std::string(new_divergence ? "NEW DIVERGENCE: " : "status: ") + was.status +

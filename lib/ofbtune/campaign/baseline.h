@@ -22,6 +22,9 @@ struct FigureRecord {
   std::string key;     ///< point index, or scenario name
   std::string status;  ///< "ok", "diverged", ... (PointStatus names, or simulate's statuses)
   std::map<std::string, std::optional<double>> figures;  ///< nullopt: no value (e.g. diverged)
+  /// A campaign point's coordinate cells by column (base, axes, certify); none for a simulation.
+  /// A coordinate both files have must be equal, or the points are not the same point.
+  std::map<std::string, std::string> coordinates;
 };
 
 struct Regression {
@@ -36,7 +39,8 @@ struct BaselineComparison {
 };
 
 /// Compares `current` with `baseline` (matched by key). A figure present in one and absent in the
-/// other, or out of tolerance, is a regression; so is any status change.
+/// other, or out of tolerance, is a regression; so is any status change, and a baseline run that
+/// `current` does not have.
 BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline, const std::vector<FigureRecord>& current,
                                        const std::function<Tolerance(const std::string& figure)>& tolerance_for);
 

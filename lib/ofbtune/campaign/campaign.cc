@@ -156,9 +156,12 @@ std::vector<Point> ExpandPoints(const Campaign& c) {
       }
     }
   }
+  // The certify modes of one coordinate are adjacent (innermost): they share its seed, so that
+  // certified and uncertified runs of the same point see the same noise realisation.
+  const long modes = static_cast<long>(c.certify_modes.size());
   for (size_t i = 0; i < points.size(); ++i) {
     points[i].index = static_cast<long>(i);
-    points[i].seed = PointSeed(c.seed, points[i].index);
+    points[i].seed = PointSeed(c.seed, points[i].index / modes);
   }
   return points;
 }
@@ -215,7 +218,7 @@ const std::vector<std::string>& TaskFigureNames(TaskKind task) {
   static const std::vector<std::string> simulate{"diverged", "diverged_at_s", "rms_tracking_deg",
                                                  "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"};
   static const std::vector<std::string> certify{"certified", "margin"};
-  static const std::vector<std::string> tune{"found", "certified", "margin", "cost_before", "cost_after", "diverged",
+  static const std::vector<std::string> tune{"found", "certified", "margin", "fast_margin", "cost_before", "cost_after", "diverged",
                                              "rms_tracking_deg", "rms_estimation_deg_per_s", "peak_torque_Nm",
                                              "long_run_diverged", "evaluations"};
   switch (task) {

@@ -97,7 +97,7 @@ struct Point {
   int base = 0;          ///< index into scenario_files
   std::vector<double> coordinates;
   int certify = 0;       ///< kTune: 0 or 1
-  std::uint64_t seed = 0;  ///< PointSeed(campaign seed, index)
+  std::uint64_t seed = 0;  ///< PointSeed(campaign seed, index / certify modes): shared by the modes
 };
 
 /// SplitMix64 of (seed, index): each point's own seed.

@@ -190,6 +190,7 @@ BestSplit ComputeBestSplit(double alpha, double k, const DelaySet& set, double k
 struct CertificateRecord {
   bool available = false;   ///< false: no certifier was run
   bool certified = false;
+  bool solver_failed = false;  ///< the certifier could not decide (neither verdict holds)
   std::string verdict;      ///< "certified", "not certified", "solver failed"
   std::string solver_status;
   std::string reason;

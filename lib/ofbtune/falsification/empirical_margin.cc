@@ -13,6 +13,7 @@ namespace {
 
 struct Probe {
   bool admissible = true;  ///< the perturbed scenario is valid (e.g. tau_p >= 0)
+  bool integrator_failed = false;  ///< neither stable nor diverged: undecided
   bool stable = false;
   std::optional<double> diverged_at_s;
 };
@@ -37,18 +38,30 @@ Probe Run(const std::function<Scenario(double)>& at, double x, const EmpiricalMa
     return p;
   }
   ++*simulations;
+  p.integrator_failed = r.status == SimulationStatus::kIntegratorFailed;
   p.stable = r.status == SimulationStatus::kCompleted;
   if (r.status == SimulationStatus::kDiverged) p.diverged_at_s = r.diverged_at_s;
   return p;
 }
 
 // Bracket by doubling from `start`, then bisect to `tolerance`; x in [0, cap].
-EmpiricalMargin Bisect(std::string name, std::string unit, const std::function<Scenario(double)>& at, double start,
-                       double cap, double tolerance, const EmpiricalMarginOptions& o) {
+// A probe whose integrator failed ends the bracket like an inadmissible one (it is no evidence
+// of stability) but is not counted as a divergence.
+EmpiricalMargin Bisect(std::string name, EmpiricalMargin::Unit unit, int sign, const std::function<Scenario(double)>& at,
+                       double start, double cap, double tolerance, const EmpiricalMarginOptions& o) {
   EmpiricalMargin m;
   m.name = std::move(name);
-  m.unit = std::move(unit);
+  m.unit = unit;
+  m.sign = sign;
+  auto note_failure = [&m](const Probe& p, double x) {
+    if (p.integrator_failed && (!m.integrator_failed_at || x < *m.integrator_failed_at)) m.integrator_failed_at = x;
+  };
   const Probe zero = Run(at, 0.0, o, &m.simulations);
+  if (zero.integrator_failed) {
+    m.integrator_failed_at = 0.0;
+    m.limit = "the integrator failed without the perturbation: undecided";
+    return m;
+  }
   if (!zero.stable) {
     m.stable_at_zero = false;
     m.unstable = 0.0;
@@ -59,6 +72,7 @@ EmpiricalMargin Bisect(std::string name, std::string unit, const std::function<S
   Probe at_hi;
   for (;;) {  // double until a divergence, the cap or the end of the admissible range
     at_hi = Run(at, hi, o, &m.simulations);
+    note_failure(at_hi, hi);
     if (!at_hi.admissible || !at_hi.stable) break;
     lo = hi;
     if (hi >= cap) {
@@ -68,16 +82,17 @@ EmpiricalMargin Bisect(std::string name, std::string unit, const std::function<S
     }
     hi = std::min(2.0 * hi, cap);
   }
-  bool diverged_seen = at_hi.admissible;
+  bool diverged_seen = at_hi.admissible && !at_hi.integrator_failed;
   if (diverged_seen) m.diverged_at_s = at_hi.diverged_at_s;
   while (hi - lo > tolerance) {
     const double mid = 0.5 * (lo + hi);
     const Probe p = Run(at, mid, o, &m.simulations);
+    note_failure(p, mid);
     if (p.admissible && p.stable) {
       lo = mid;
     } else {
       hi = mid;
-      if (p.admissible) {
+      if (p.admissible && !p.integrator_failed) {
         diverged_seen = true;
         m.diverged_at_s = p.diverged_at_s;
       }
@@ -85,11 +100,16 @@ EmpiricalMargin Bisect(std::string name, std::string unit, const std::function<S
   }
   m.stable = lo;
   if (diverged_seen) m.unstable = hi;
+  else if (m.integrator_failed_at) m.limit = "the integrator failed above it: undecided there";
   else m.limit = "stable up to the end of the admissible range (tau_p >= 0)";
   return m;
 }
 
 }  // namespace
+
+const char* ToString(EmpiricalMargin::Unit unit) {
+  return unit == EmpiricalMargin::Unit::kMilliseconds ? "ms" : "fraction";
+}
 
 void EmpiricalMarginOptions::Validate() const {
   Require(std::isfinite(duration_factor) && duration_factor >= 1.0,
@@ -115,11 +135,11 @@ std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& base, const
   };
   const double start_ms = std::max(1.0, base.delay_controller.RangeMaxValue() * 1e3);
   std::vector<std::function<EmpiricalMargin()>> jobs = {
-      [&] { return Bisect("constant delay", "ms", constant, start_ms, o.max_delay_s * 1e3, o.delay_tolerance_s * 1e3, o); },
-      [&] { return Bisect("plant offset +", "fraction", [&](double x) { return plant(0, x); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
-      [&] { return Bisect("plant offset -", "fraction", [&](double x) { return plant(0, -x); }, 0.1, 1.0, o.fraction_tolerance, o); },
-      [&] { return Bisect("plant magnitude +", "fraction", [&](double x) { return plant(x, 0); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
-      [&] { return Bisect("plant magnitude -", "fraction", [&](double x) { return plant(-x, 0); }, 0.1, 1.0, o.fraction_tolerance, o); },
+      [&] { return Bisect("constant delay", EmpiricalMargin::Unit::kMilliseconds, +1, constant, start_ms, o.max_delay_s * 1e3, o.delay_tolerance_s * 1e3, o); },
+      [&] { return Bisect("plant offset +", EmpiricalMargin::Unit::kFraction, +1, [&](double x) { return plant(0, x); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant offset -", EmpiricalMargin::Unit::kFraction, -1, [&](double x) { return plant(0, -x); }, 0.1, 1.0, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant magnitude +", EmpiricalMargin::Unit::kFraction, +1, [&](double x) { return plant(x, 0); }, 0.1, o.max_fraction, o.fraction_tolerance, o); },
+      [&] { return Bisect("plant magnitude -", EmpiricalMargin::Unit::kFraction, -1, [&](double x) { return plant(-x, 0); }, 0.1, 1.0, o.fraction_tolerance, o); },
   };
   std::vector<EmpiricalMargin> out(jobs.size());
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());

@@ -28,15 +28,22 @@ struct EmpiricalMarginOptions {
 
 /// One margin: a bracket [stable, unstable] of the parameter.
 struct EmpiricalMargin {
+  enum class Unit { kMilliseconds, kFraction };
   std::string name;     ///< "constant delay", "plant offset +", ...
-  std::string unit;     ///< "ms" or "fraction"
+  Unit unit = Unit::kMilliseconds;
+  int sign = +1;        ///< the parameter's direction: -1 for "plant offset -" (values are >= 0)
   double stable = 0.0;  ///< the largest value seen stable (0 may be unstable too: then !stable_at_zero)
   std::optional<double> unstable;  ///< the smallest value seen diverged (none up to the cap / range)
   std::optional<double> diverged_at_s;  ///< when the run at `unstable` diverged
   bool stable_at_zero = true;  ///< false: the loop diverges already without the perturbation
   std::string limit;    ///< why the search stopped without a divergence (cap, admissible range)
+  /// The smallest value at which the integrator failed (CVODE gave up): neither stable nor
+  /// diverged, so the bracket ends below it. 0 means undecided already without the perturbation.
+  std::optional<double> integrator_failed_at;
   int simulations = 0;
 };
+/// "ms" or "fraction".
+const char* ToString(EmpiricalMargin::Unit unit);
 
 /// The margins of `scenario` as it is (its gains, its delays): the largest constant delay
 /// tau_c = tau_p = d (ms); the plant offset o >= 0 and o <= 0, and the magnitude m >= 0 and m <= 0

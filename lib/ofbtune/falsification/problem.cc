@@ -27,6 +27,20 @@ void CheckOptionalBound(const std::optional<double>& v, const char* flag, double
             std::string(flag) + " = " + FormatNumber(*v * scale) + unit + " is not allowed: it must be finite and >= 0");
 }
 
+// The integrators take a delay that is identically 0 or bounded away from 0 (simulator.h,
+// StepFor): every signal of the search space must be one or the other, or a search would stop on
+// its first signal that touches 0.
+void CheckSimulable(const SignalSpec& spec) {
+  if (spec.max_s == 0.0 && spec.mismatch_s == 0.0) return;  // every signal is identically 0
+  Require(spec.min_s > 0.0, "the delay's lower bound phi0 = 0 ms (--delay-min-ms, or the profile's minimum) is not "
+                            "allowed for a falsification: a searched delay signal would touch 0 without being "
+                            "identically 0, which the integrators cannot take; use phi0 > 0 (e.g. 0.1 ms)");
+  Require(spec.mismatch_s < spec.min_s,
+          "the mismatch envelope W = " + FormatNumber(spec.mismatch_s * 1e3) + " ms (--offset, --magnitude, "
+          "--mismatch-ms) is not allowed with phi0 = " + FormatNumber(spec.min_s * 1e3) + " ms: the plant's delay "
+          "tau_c - W would reach 0, which the integrators cannot take; W must be < phi0");
+}
+
 }  // namespace
 
 void FalsificationOptions::Validate() const {
@@ -75,6 +89,7 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.duration_s = base_.duration_s;
   spec_.jump_rate = options_.jump_rate;
   spec_.Validate();
+  CheckSimulable(spec_);
 }
 
 Scenario FalsificationProblem::ScenarioAt(const DelaySignals& signals) const {

@@ -124,6 +124,7 @@ CertificateRecord ToCertificateRecord(const CertificateSummary& c) {
   CertificateRecord r;
   r.available = true;
   r.certified = c.certified();
+  r.solver_failed = c.status == CertificateSummary::Status::kSolverFailed;
   r.verdict = c.status == CertificateSummary::Status::kCertified      ? "certified"
               : c.status == CertificateSummary::Status::kNotCertified ? "not certified"
                                                                        : "solver failed";

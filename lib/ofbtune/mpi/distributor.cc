@@ -6,6 +6,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -54,16 +56,30 @@ void Coordinate(const Session& s, const std::vector<long>& todo, const RunPoint&
     MPI_Recv(&threads, 1, MPI_INT, r, kHello, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     remote_threads += threads;
   }
-  Dispenser dispenser(todo, stop, remote_threads + o.rank0_threads);
-  std::mutex record_mutex;
+  // A failure (e.g. the results file cannot be written) stops the hand-out: every rank still
+  // gets its empty assignment and ends, and the first error is rethrown after the joins.
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  std::mutex record_mutex;  // guards record() and error
+  auto fail = [&](std::exception_ptr e) {
+    if (!error) error = e;
+    failed = true;
+  };
+  const std::function<bool()> stop_or_failed = [&] { return failed.load() || stop(); };
+  Dispenser dispenser(todo, stop_or_failed, remote_threads + o.rank0_threads);
   std::vector<std::thread> local;
   for (int t = 0; t < o.rank0_threads; ++t)
     local.emplace_back([&, t] {
-      for (std::vector<long> next; !(next = dispenser.Next(false)).empty();) {
-        const std::string row = run(next[0], t);
-        if (row.empty()) continue;
+      try {
+        for (std::vector<long> next; !(next = dispenser.Next(false)).empty();) {
+          const std::string row = run(next[0], t);
+          if (row.empty()) continue;
+          std::lock_guard<std::mutex> lock(record_mutex);
+          if (!failed) record(row);
+        }
+      } catch (...) {
         std::lock_guard<std::mutex> lock(record_mutex);
-        record(row);
+        fail(std::current_exception());
       }
     });
   std::string buffer;
@@ -83,12 +99,17 @@ void Coordinate(const Session& s, const std::vector<long>& todo, const RunPoint&
     MPI_Send(next.data(), static_cast<int>(next.size()), MPI_LONG, status.MPI_SOURCE, kAssign, MPI_COMM_WORLD);
     if (next.empty()) --remote_threads;
     std::lock_guard<std::mutex> lock(record_mutex);
-    for (size_t start = 0, end; start < buffer.size(); start = end + 1) {
-      end = buffer.find(kRowEnd, start);
-      record(buffer.substr(start, end - start));
+    try {
+      for (size_t start = 0, end; start < buffer.size() && !failed; start = end + 1) {
+        end = buffer.find(kRowEnd, start);
+        record(buffer.substr(start, end - start));
+      }
+    } catch (...) {
+      fail(std::current_exception());
     }
   }
   for (auto& t : local) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 void Work(const RunPoint& run, const DistributorOptions& o) {
@@ -151,11 +172,17 @@ void Distribute(const Session& session, const std::vector<long>& todo, const Run
   options.Validate();
   DistributorOptions o = options;
   if (session.size() == 1 && o.rank0_threads == 0) o.rank0_threads = 1;  // nobody else would run the points
-  if (session.rank() == 0)
-    Coordinate(session, todo, run, record, stop, o);
-  else
-    Work(run, o);
-  MPI_Barrier(MPI_COMM_WORLD);
+  std::exception_ptr error;
+  try {
+    if (session.rank() == 0)
+      Coordinate(session, todo, run, record, stop, o);
+    else
+      Work(run, o);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  MPI_Barrier(MPI_COMM_WORLD);  // every rank has stopped; then the error is this rank's to report
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace ofbtune::mpi

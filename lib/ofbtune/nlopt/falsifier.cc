@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -31,8 +32,17 @@ struct Shared {
   std::mutex progress_mutex;
   Clock::time_point last_progress;
   double best = -std::numeric_limits<double>::infinity();
+  std::mutex error_mutex;
+  std::exception_ptr error;      ///< the first exception of any restart, rethrown after the join
+  std::atomic<bool> failed{false};
 
   bool Cancelled() const { return callbacks->cancel && callbacks->cancel->load(); }
+  /// Keeps the first exception; every restart then stops at its next evaluation.
+  void Fail(std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (!error) error = e;
+    failed = true;
+  }
   void Progress(double robustness) {
     const int done = ++simulations;
     if (!callbacks->progress) return;
@@ -57,7 +67,8 @@ struct Restart {
   /// restart before it falsified (its result no longer counts).
   bool MayContinue() const {
     const bool stop_mode = !shared->problem->options().maximize;
-    return result.simulations < budget && !shared->Cancelled() && !(stop_mode && result.falsified) &&
+    return result.simulations < budget && !shared->Cancelled() && !shared->failed.load() &&
+           !(stop_mode && result.falsified) &&
            !(stop_mode && shared->first_violation.load() < index);
   }
 
@@ -66,7 +77,16 @@ struct Restart {
       opt->force_stop();
       return 0.0;
     }
-    FalsificationCase c = shared->problem->EvaluateOne(theta, shared->callbacks->cancel);
+    // An exception must not cross NLopt (its C++ wrapper turns it into a bare "nlopt failure"):
+    // it is kept, the search stops, and Falsify rethrows it on the caller's thread.
+    FalsificationCase c;
+    try {
+      c = shared->problem->EvaluateOne(theta, shared->callbacks->cancel);
+    } catch (...) {
+      shared->Fail(std::current_exception());
+      opt->force_stop();
+      return 0.0;
+    }
     if (c.run.status == SimulationStatus::kInterrupted) {
       opt->force_stop();
       return 0.0;
@@ -151,13 +171,18 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
   const int threads = std::min<int>(R, o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   std::atomic<int> next{0};
   auto work = [&] {
-    for (int r; (r = next.fetch_add(1)) < R;)
-      if (!(!o.maximize && shared.first_violation.load() < r)) restarts[r].Run(o.seed + r, o.global_fraction);
+    try {
+      for (int r; (r = next.fetch_add(1)) < R && !shared.failed.load();)
+        if (!(!o.maximize && shared.first_violation.load() < r)) restarts[r].Run(o.seed + r, o.global_fraction);
+    } catch (...) {
+      shared.Fail(std::current_exception());
+    }
   };
   std::vector<std::thread> pool;
   for (int w = 1; w < threads; ++w) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  if (shared.error) std::rethrow_exception(shared.error);
 
   SearchReport report;
   report.method = "NLopt GN_ISRES + LN_BOBYQA, " + std::to_string(R) + " restart" + (R == 1 ? "" : "s");
