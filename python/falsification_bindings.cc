@@ -1,10 +1,11 @@
 // falsify (the search of `ofbverify falsify`: the NLopt search and the uniform random baseline,
-// the same budget and seed; returns the dict of `ofbverify falsify --json`). Runs without the GIL.
+// the same budget and seed; returns the dict of `ofbverify falsify --json`). Runs without the GIL; Ctrl-C stops it.
 #include <pybind11/stl.h>
 
 #include <optional>
 
 #include "bindings.h"
+#include "cancellable.h"
 #include "ofbtune/error.h"
 #include "ofbtune/falsification/problem.h"
 #include "ofbtune/falsification/report_json.h"
@@ -38,16 +39,16 @@ py::object Falsify(const py::object& gains, const py::object& scenario, const st
   o.restarts = restarts;
   o.maximize = maximize;
   const FalsificationProblem problem(base, o);
-  nlohmann::json j;
-  {
-    py::gil_scoped_release release;
+  const nlohmann::json j = RunCancellable<nlohmann::json>([&](const std::atomic<bool>* cancel) {
+    SearchCallbacks callbacks;
+    callbacks.cancel = cancel;  // Ctrl-C stops both searches and raises KeyboardInterrupt
     const FalsificationCase nominal = problem.Nominal();
-    const SearchReport optimiser = ofbtune::Falsify(problem);
-    const SearchReport random = RandomSearch(problem);
+    const SearchReport optimiser = ofbtune::Falsify(problem, callbacks);
+    const SearchReport random = RandomSearch(problem, callbacks);
     std::string found_by;
     const SearchReport& winner = WorstSearch(optimiser, random, &found_by);
-    j = FalsificationJson(problem, nominal, optimiser, random, winner.worst, found_by);
-  }
+    return FalsificationJson(problem, nominal, optimiser, random, winner.worst, found_by);
+  });
   return ToPython(j);
 }
 
@@ -60,7 +61,8 @@ void RegisterFalsification(py::module_& m) {
         py::arg("control_points") = 6, py::arg("interpolation") = "linear", py::arg("evaluations") = 300,
         py::arg("seed") = 1, py::arg("threads") = 0, py::arg("restarts") = 4, py::arg("maximize") = false,
         "Searches the admissible delay signals for one that breaks the requirement, as `ofbverify falsify` does "
-        "(its flags by keyword, SI units: mismatch_s in seconds); returns the dict of its --json.");
+        "(its flags by keyword, SI units: mismatch_s in seconds); returns the dict of its --json. Runs without the "
+        "GIL; Ctrl-C stops the search and raises KeyboardInterrupt.");
 }
 
 }  // namespace ofbtune::python

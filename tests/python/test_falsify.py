@@ -1,4 +1,8 @@
 """ofbtune.falsify: the dict of `ofbverify falsify --json`, with the same verdicts and budgets."""
+import signal
+import threading
+import time
+
 import pytest
 
 import ofbtune
@@ -23,3 +27,16 @@ def test_falsify_bad_input(short_row2):
         ofbtune.falsify(FAST, short_row2, requirement="rms-tracking")
     with pytest.raises(ValueError, match="--evaluations"):
         ofbtune.falsify(FAST, short_row2, evaluations=0)
+
+
+def test_falsify_ctrl_c_stops_the_search_and_raises_keyboard_interrupt(short_row2):
+    timer = threading.Timer(0.5, signal.raise_signal, args=(signal.SIGINT,))
+    timer.start()
+    start = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):  # a budget of many minutes if not stopped
+            ofbtune.falsify(FAST, short_row2, requirement="peak-torque", threshold=1e12, evaluations=100000,
+                            threads=2)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 5
