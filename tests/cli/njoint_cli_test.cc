@@ -66,7 +66,7 @@ TEST_CASE("a 7-joint plant runs through tune and check --scenario, which says (2
   const std::string scenario = Scenario7(), gains = ScratchPath("chain7-gains.json");
   CommandResult t = RunCommand(Chain() + " tune " + scenario + " -q --evaluations 3 --threads 2 -o " + gains);
   REQUIRE(t.status == 0);
-  CHECK_THAT(t.out, Catch::Contains("condition (21) does not depend on the number of joints (n = 7 here)"));
+  CHECK_THAT(t.out, Catch::Contains("condition (21) does not depend on the number of joints or on the plant (n = 7 here)"));
   // the before / after table: the "after" cells start under their title, after all 7 "before" ones
   const size_t header_at = t.out.find("scenario | RMS tracking deg: before");
   const size_t row = t.out.find("\nchain7 ");
@@ -87,7 +87,7 @@ TEST_CASE("a 7-joint plant runs through tune and check --scenario, which says (2
   CHECK(metadata["scenarios"][0]["rms_tracking_deg"].size() == 7);
   CommandResult c = RunCommand(Chain() + " check " + gains + " " + scenario);
   CHECK((c.status == 0 || c.status == 1));
-  CHECK_THAT(c.out, Catch::Contains("condition (21) does not depend on the number of joints (n = 7 in"));
+  CHECK_THAT(c.out, Catch::Contains("condition (21) does not depend on the number of joints or on the plant (n = 7 in"));
   CHECK_THAT(c.out, Catch::Contains("does not cover the scenario's [uncertainty] plant samples"));
 }
 

@@ -11,6 +11,28 @@ using namespace ofbtune::testing;
 
 namespace {
 std::string Robot(const std::string& name) { return SourcePath("scenarios/robots/" + name + ".toml"); }
+
+// A chain of `joints` continuous joints l0 -> l1 -> ... (rods of 1 kg, 0.2 m).
+std::string ChainUrdf(int joints) {
+  std::string text = "<robot name=\"many\"><link name=\"l0\"/>";
+  for (int i = 1; i <= joints; ++i)
+    text += "<link name=\"l" + std::to_string(i) +
+            "\"><inertial><origin xyz=\"0.1 0 0\"/><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" "
+            "iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link><joint name=\"j" + std::to_string(i) +
+            "\" type=\"continuous\"><parent link=\"l" + std::to_string(i - 1) + "\"/><child link=\"l" +
+            std::to_string(i) + "\"/><origin xyz=\"0.2 0 0\"/><axis xyz=\"0 0 1\"/></joint>";
+  return text + "</robot>";
+}
+
+// One bad input: the PUMA scenario and URDF with one text replaced in either (or the URDF
+// replaced whole), and what the message must name.
+struct BadRobot {
+  const char* label;
+  std::string urdf_from, urdf_to;          // in robots/puma560.urdf ("" = unchanged)
+  std::string scenario_from, scenario_to;  // in scenarios/robots/puma560.toml ("" = unchanged)
+  std::vector<std::string> expected;       // in stderr
+  std::string urdf_text = "";              // replaces the whole URDF if not empty
+};
 }  // namespace
 
 TEST_CASE("simulate runs every robot scenario; JSON has one figure per joint", "[cli]") {
@@ -49,4 +71,66 @@ TEST_CASE("a bad URDF is exit 2 naming the file and link, with nothing written",
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Catch::Contains("bad-robot.toml:") && Catch::Contains("puma560.urdf: no link 'hand'"));
   CHECK_FALSE(Exists(csv));
+}
+
+TEST_CASE("every bad robot input is exit 2 from simulate, tune and check, naming the file and the item", "[cli]") {
+  const std::string puma = ReadFile(SourcePath("robots/puma560.urdf"));
+  const std::string nine_joints = ChainUrdf(9);
+  const std::vector<BadRobot> cases = {
+      {"missing file", "", "", "file = \"../../robots/puma560.urdf\"", "file = \"no-such-robot.urdf\"",
+       {"bad.toml:12: plant.file", "no-such-robot.urdf"}},
+      {"unknown link", "", "", "tip_link = \"tool0\"", "tip_link = \"hand\"",
+       {"bad.toml:12: plant.file", "robot.urdf: no link 'hand' (its links: "}},
+      {"tip not below root", "", "", "root_link = \"base_link\"", "root_link = \"link3\"",
+       {"robot.urdf: link 'link3' is not an ancestor of link 'tool0'"}},
+      {"prismatic joint", "name=\"joint2\" type=\"revolute\"", "name=\"joint2\" type=\"prismatic\"", "", "",
+       {"robot.urdf: joint 'joint2' is prismatic: the urdf plant model supports revolute and continuous joints only"}},
+      {"planar joint", "name=\"joint4\" type=\"revolute\"", "name=\"joint4\" type=\"planar\"", "", "",
+       {"joint 'joint4' is planar"}},
+      {"non-positive-definite inertia", "ixx=\"0.13\"", "ixx=\"-0.13\"", "", "",
+       {"robot.urdf: link 'link2' <inertial>: the inertia tensor is not positive definite"}},
+      {"zero mass with a tensor", "<mass value=\"17.4\"/>", "<mass value=\"0\"/>", "", "",
+       {"link 'link2' <inertial>: mass 0 with a nonzero inertia tensor"}},
+      {"zero inertia (a massless moving link)",
+       "<mass value=\"17.4\"/>\n      <inertia ixx=\"0.13\" ixy=\"0\" ixz=\"0\" iyy=\"0.524\" iyz=\"0\" izz=\"0.539\"/>",
+       "<mass value=\"0\"/>\n      <inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>", "", "",
+       {"link 'link2' (moved by joint 'joint2') has no mass"}},
+      {"too many joints", "", "", "root_link = \"base_link\"\ntip_link = \"tool0\"", "root_link = \"l0\"\ntip_link = \"l9\"",
+       {"robot.urdf: the chain from 'l0' to 'l9' has more than 8 moving joints; the simulator supports at most 8"},
+       nine_joints},
+      {"unknown [uncertainty] key", "", "", "payload_mass_kg = [0.0, 2.5]", "payload_mas_kg = [0.0, 2.5]",
+       {"bad.toml:", "payload_mas_kg"}},
+      {"[uncertainty] range lo > hi", "", "", "mass_scale = [0.9, 1.1]", "mass_scale = [1.1, 0.9]",
+       {"bad.toml:", "uncertainty.mass_scale", "lo <= hi"}},
+      {"[uncertainty] scale <= 0", "", "", "friction_scale = [0.7, 1.3]", "friction_scale = [0.0, 1.3]",
+       {"uncertainty.friction_scale", "lo must be > 0"}},
+      {"[uncertainty] samples", "", "", "samples = 8", "samples = 0", {"bad.toml:", "uncertainty.samples"}},
+      {"[uncertainty] sampling", "", "", "sampling = \"sobol\"", "sampling = \"halton\"",
+       {"bad.toml:", "halton", "sobol", "random", "corners"}},
+  };
+  const std::string gains = WriteScratch("gains-bad.json", R"({"alpha": 2, "k1": 100, "k2": 40, "k3": 1, "omega": 0.01,
+                                                               "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
+  for (const BadRobot& c : cases) {
+    INFO(c.label);
+    std::string urdf = c.urdf_text.empty() ? puma : c.urdf_text;
+    if (!c.urdf_from.empty()) urdf = Replace(urdf, c.urdf_from, c.urdf_to);
+    const std::string urdf_path = WriteScratch("robot.urdf", urdf);
+    std::string scenario = ReadFile(Robot("puma560"));
+    if (!c.scenario_from.empty()) scenario = Replace(scenario, c.scenario_from, c.scenario_to);
+    if (scenario.find("../../robots/puma560.urdf") != std::string::npos)
+      scenario = Replace(scenario, "../../robots/puma560.urdf", urdf_path);
+    const std::string path = WriteScratch("bad.toml", scenario);
+    const std::string csv = ScratchPath("bad.csv"), out = ScratchPath("bad.json");
+    const CommandResult runs[] = {
+        RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --uncertainty"),
+        RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --csv " + csv),
+        RunCommand(BinaryPath("ofbtune") + " tune " + path + " --uncertainty --evaluations 2 -q -o " + out),
+        RunCommand(BinaryPath("ofbverify") + " check " + gains + " --scenario " + path)};
+    for (const CommandResult& r : runs) {
+      CHECK(r.status == 2);
+      for (const std::string& e : c.expected) CHECK_THAT(r.err, Catch::Contains(e));
+    }
+    CHECK_FALSE(Exists(csv));
+    CHECK_FALSE(Exists(out));
+  }
 }

@@ -248,6 +248,36 @@ TEST_CASE("urdf plant: leaving a joint's position limits ends the run like diver
   }
 }
 
+TEST_CASE("urdf plant: exceeding a joint's <limit velocity> ends the run like divergence, naming the joint") {
+  // Row 2's x_d moves joint 2 at up to 20 deg x 1.5 rad/s = 0.52 rad/s: a 0.3 rad/s limit on it is
+  // exceeded, while joint 1's 10 rad/s is not.
+  std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
+  const std::string elbow = "name=\"elbow\"";
+  const size_t at = text.find("velocity=\"10\"", text.find(elbow));
+  REQUIRE(at != std::string::npos);
+  text.replace(at, std::string("velocity=\"10\"").size(), "velocity=\"0.3\"");
+  const std::string file = WriteUrdf("slow.urdf", text);
+  REQUIRE(PlantModelOf(UrdfSpec(file, "base_link", "tip"))->velocity_limit_rad_s == std::vector<double>{10.0, 0.3});
+  const std::string scenario =
+      testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
+  Scenario slow = ParseScenario(scenario, "slow.toml");
+  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
+    slow.integrator.method = method;
+    const SimulationSummary s = Simulate(slow);
+    REQUIRE(s.status == SimulationStatus::kDiverged);
+    REQUIRE(s.diverged_at_s.has_value());
+    REQUIRE(*s.diverged_at_s > 0.1);
+    REQUIRE(s.message.find("joint 2 'elbow' exceeded its velocity limit 0.3 rad/s at t = ") != std::string::npos);
+  }
+  // velocity = 0 is no limit (as effort = 0 is no saturation): the run completes.
+  text.replace(at, std::string("velocity=\"0.3\"").size(), "velocity=\"0\"");
+  const std::string unlimited = WriteUrdf("unlimited.urdf", text);
+  REQUIRE(std::isinf(PlantModelOf(UrdfSpec(unlimited, "base_link", "tip"))->velocity_limit_rad_s[1]));
+  slow = ParseScenario(testing::Replace(scenario, file, unlimited), "unlimited.toml");
+  slow.duration_s = 5.0;
+  REQUIRE(Simulate(slow).status == SimulationStatus::kCompleted);
+}
+
 TEST_CASE("urdf plant: effort limits saturate the torque unless torque_limit_Nm is set") {
   auto model = PlantModelOf(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3"));
   REQUIRE(model->default_torque_limit_Nm == std::vector<double>{80, 40, 15});

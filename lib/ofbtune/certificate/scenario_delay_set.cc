@@ -23,11 +23,17 @@ const char* const kUncertaintyNote =
     "the certificate does not cover the scenario's [uncertainty] plant samples (Theorem 1 is for the known M)";
 }  // namespace
 
+std::string PlantIndependenceLine(int joints, const std::string& where) {
+  // design.md §3: T1, T2, T3, zeta1, zeta3 hold gains, delays, omega, psi, L1, L3 only. The plant
+  // (f = -M^-1(C qd + G + F) in the paper's (1)) is in Assumptions 1, 2, 4-6 and in zeta2, zeta4.
+  std::string out = "condition (21) does not depend on the number of joints or on the plant";
+  if (joints > 0) out += " (n = " + std::to_string(joints) + where + ")";
+  return out + ": the same verdict for any robot; the plant enters Theorem 1 only through Assumptions 1, 2, 4-6 "
+               "(f is C1, the disturbance bounded, the network reconstructs f within eps_bar), which are not checked";
+}
+
 std::string CertificateScopeText(const Scenario* scenario, const std::string& source) {
-  // Condition (21) has no n in it: the verdict is the same for any number of joints.
-  std::string out = "condition (21) does not depend on the number of joints";
-  if (scenario) out += " (n = " + std::to_string(scenario->dof()) + " in " + source + ")";
-  out += "\n";
+  std::string out = PlantIndependenceLine(scenario ? scenario->dof() : 0, " in " + source) + "\n";
   if (scenario && scenario->uncertainty) out += std::string(kUncertaintyNote) + "\n";
   return out;
 }
@@ -35,6 +41,7 @@ std::string CertificateScopeText(const Scenario* scenario, const std::string& so
 void AddCertificateScope(const Scenario* scenario, nlohmann::json* j) {
   (*j)["joints"] = scenario ? nlohmann::json(scenario->dof()) : nlohmann::json(nullptr);
   (*j)["depends_on_joints"] = false;
+  (*j)["depends_on_plant"] = false;
   if (scenario && scenario->uncertainty) (*j)["plant_uncertainty_note"] = kUncertaintyNote;
 }
 

@@ -83,11 +83,12 @@ struct PlantModel {
       bind;
 
   /// Optional, per joint (dof entries each, or empty): names for messages; position limits in
-  /// rad (+-inf = none for that joint) that a run must stay within (leaving them ends the run
-  /// like divergence, naming the joint); the torque saturation in N m (inf = none) used when the
-  /// scenario sets no torque_limit_Nm.
+  /// rad (+-inf = none for that joint) and speed limits |qd| in rad/s (inf = none) that a run
+  /// must stay within (leaving them ends the run like divergence, naming the joint); the torque
+  /// saturation in N m (inf = none) used when the scenario sets no torque_limit_Nm.
   std::vector<std::string> joint_names;
   std::vector<double> position_lower_rad, position_upper_rad;
+  std::vector<double> velocity_limit_rad_s;
   std::vector<double> default_torque_limit_Nm;
 };
 

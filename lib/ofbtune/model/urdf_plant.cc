@@ -193,6 +193,7 @@ std::shared_ptr<const PlantModel> BindUrdf(const std::map<std::string, std::stri
     const double inf = std::numeric_limits<double>::infinity();
     m->position_lower_rad.push_back(link.limited ? link.lower_rad : -inf);
     m->position_upper_rad.push_back(link.limited ? link.upper_rad : inf);
+    m->velocity_limit_rad_s.push_back(link.velocity_rad_s > 0.0 ? link.velocity_rad_s : inf);
     m->default_torque_limit_Nm.push_back(link.effort_Nm > 0.0 ? link.effort_Nm : inf);
   }
   m->parameters = {{"gravity", {0.0, 0.0, 0.0}, false},

@@ -18,8 +18,9 @@ namespace ofbtune {
 ///   payload_mass_kg [0] and payload_offset_m [0, 0, 0] (a point mass in the tip link's frame);
 ///   mass_scale, inertia_scale (per moving link), friction_scale (per joint) [1]: one value for
 ///   all or n values.
-/// Revolute joints have their URDF position limits checked during a run; <limit effort> > 0 is
-/// the torque saturation unless the scenario sets torque_limit_Nm. perturb (plant uncertainty)
+/// Revolute joints have their URDF position limits checked during a run, and every joint with
+/// <limit velocity> > 0 its speed |qd| (continuous joints too); <limit effort> > 0 is the torque
+/// saturation unless the scenario sets torque_limit_Nm. perturb (plant uncertainty)
 /// adds the payload and multiplies the scales.
 PlantModel UrdfPlantModel();
 

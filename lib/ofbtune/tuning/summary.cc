@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/error.h"
 #include "ofbtune/version.h"
 
@@ -211,7 +212,7 @@ std::string TuningSummary::FullReport() const {
   if (certificate_unavailable.empty() && mismatch_variants > 0) s << MismatchNote(mismatch_variants) << "\n";
   if (certificate_unavailable.empty() && plant_samples > 0) s << PlantUncertaintyNote(plant_samples) << "\n";
   if (certificate_unavailable.empty())
-    s << "condition (21) does not depend on the number of joints (n = " << joints << " here)\n";
+    s << PlantIndependenceLine(joints, " here") << "\n";
   return s.str();
 }
 

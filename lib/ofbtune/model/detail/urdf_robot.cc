@@ -205,6 +205,9 @@ UrdfRobot ReadUrdfRobot(const std::string& xml, const std::string& file, const s
     if (joint->limits) {
       link.effort_Nm = joint->limits->effort;
       Require(std::isfinite(link.effort_Nm) && link.effort_Nm >= 0.0, where + " <limit effort> must be finite and >= 0");
+      link.velocity_rad_s = joint->limits->velocity;
+      Require(std::isfinite(link.velocity_rad_s) && link.velocity_rad_s >= 0.0,
+              where + " <limit velocity = " + FormatNumber(link.velocity_rad_s) + "> must be finite and >= 0 (0 = none)");
     }
     if (joint->type == urdf::Joint::REVOLUTE) {
       Require(joint->limits != nullptr, where + " is revolute without <limit>: give one, or make it continuous");

@@ -20,6 +20,7 @@ struct UrdfLink {
   bool limited = false;    ///< revolute (limits checked) or continuous (none)
   double lower_rad = 0.0, upper_rad = 0.0;
   double effort_Nm = 0.0;  ///< <limit effort>; 0 = none
+  double velocity_rad_s = 0.0;  ///< <limit velocity>; 0 = none
   double damping = 0.0;    ///< <dynamics damping>, N m s/rad
   double friction = 0.0;   ///< <dynamics friction>, N m
   double mass_kg = 0.0;    ///< of the folded body

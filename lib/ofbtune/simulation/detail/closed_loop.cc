@@ -23,11 +23,10 @@ ClosedLoop::ClosedLoop(const Scenario& s)
   const std::shared_ptr<const PlantModel> model = PlantModelOf(s.plant);
   // The model's torque saturation (e.g. URDF effort limits) unless the scenario sets one.
   if (torque_limit_.empty()) torque_limit_ = model->default_torque_limit_Nm;
-  if (!model->position_lower_rad.empty()) {
-    position_lower_ = model->position_lower_rad;
-    position_upper_ = model->position_upper_rad;
-    joint_names_ = model->joint_names;
-  }
+  position_lower_ = model->position_lower_rad;
+  position_upper_ = model->position_upper_rad;
+  velocity_limit_ = model->velocity_limit_rad_s;
+  joint_names_ = model->joint_names;
   initial_state_.assign(state_size_, 0.0);
   double* y = initial_state_.data();
   for (int j = 0; j < n_; ++j) {
@@ -55,14 +54,21 @@ ClosedLoop::ClosedLoop(const Scenario& s)
 }
 
 std::string ClosedLoop::JointLimitViolation(const double* y, double t) const {
-  if (position_lower_.empty()) return {};
-  const double* q = y + q_at();
-  for (int j = 0; j < n_; ++j) {
-    if (q[j] >= position_lower_[j] && q[j] <= position_upper_[j]) continue;
+  if (position_lower_.empty() && velocity_limit_.empty()) return {};
+  auto joint = [&](int j) {
     const std::string name = j < static_cast<int>(joint_names_.size()) ? " '" + joint_names_[j] + "'" : "";
-    return "joint " + std::to_string(j + 1) + name + " left its position limits [" + FormatNumber(position_lower_[j]) +
-           ", " + FormatNumber(position_upper_[j]) + "] rad at t = " + FormatNumber(t) + " s (q = " + FormatNumber(q[j]) +
-           " rad)";
+    return "joint " + std::to_string(j + 1) + name;
+  };
+  const double* q = y + q_at();
+  const double* qd = y + qd_at();
+  for (int j = 0; j < n_; ++j) {
+    if (!position_lower_.empty() && !(q[j] >= position_lower_[j] && q[j] <= position_upper_[j]))
+      return joint(j) + " left its position limits [" + FormatNumber(position_lower_[j]) + ", " +
+             FormatNumber(position_upper_[j]) + "] rad at t = " + FormatNumber(t) + " s (q = " + FormatNumber(q[j]) +
+             " rad)";
+    if (!velocity_limit_.empty() && !(std::abs(qd[j]) <= velocity_limit_[j]))
+      return joint(j) + " exceeded its velocity limit " + FormatNumber(velocity_limit_[j]) + " rad/s at t = " +
+             FormatNumber(t) + " s (qdot = " + FormatNumber(qd[j]) + " rad/s)";
   }
   return {};
 }

@@ -87,9 +87,9 @@ class ClosedLoop {
   /// The same, given norms = WeightNorms of y (finite norms mean finite weights).
   bool WithinBounds(const double* y, const WeightNorms& norms) const;
 
-  /// Empty while every joint is within the plant model's position limits (PlantModel::
-  /// position_lower_rad / _upper_rad), else why not at time t: the joint, its limits and q. The
-  /// integrators end such a run like divergence.
+  /// Empty while every joint is within the plant model's position and velocity limits
+  /// (PlantModel::position_lower_rad / _upper_rad, velocity_limit_rad_s), else why not at time t:
+  /// the joint, the limit and q or qdot. The integrators end such a run like divergence.
   std::string JointLimitViolation(const double* y, double t) const;
 
   /// The true plant (the one integrated).
@@ -117,6 +117,7 @@ class ClosedLoop {
   double W_bar_, V1_bar_, V2_bar_;
   std::vector<double> torque_limit_;
   std::vector<double> position_lower_, position_upper_;  ///< empty = no position limits
+  std::vector<double> velocity_limit_;                   ///< |qdot| per joint; empty = none
   std::vector<std::string> joint_names_;
   bool sigmoid_;
   double divergence_bound_;
