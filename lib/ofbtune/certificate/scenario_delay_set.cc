@@ -28,8 +28,7 @@ std::string PlantIndependenceLine(int joints, const std::string& where) {
   // (f = -M^-1(C qd + G + F) in the paper's (1)) is in Assumptions 1, 2, 4-6 and in zeta2, zeta4.
   std::string out = "condition (21) does not depend on the number of joints or on the plant";
   if (joints > 0) out += " (n = " + std::to_string(joints) + where + ")";
-  return out + ": the same verdict for any robot; the plant enters Theorem 1 only through Assumptions 1, 2, 4-6 "
-               "(f is C1, the disturbance bounded, the network reconstructs f within eps_bar), which are not checked";
+  return out + ": the plant enters Theorem 1 only through Assumptions 1, 2, 4-6, which are not checked";
 }
 
 std::string CertificateScopeText(const Scenario* scenario, const std::string& source) {
