@@ -2,6 +2,8 @@
 // --scenario` (README "Your own robot"), and a bad URDF as exit 2 with nothing written.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <vector>
 
 #include "../cli_util.h"
 #include "../test_util.h"
@@ -133,4 +135,49 @@ TEST_CASE("every bad robot input is exit 2 from simulate, tune and check, naming
     CHECK_FALSE(Exists(csv));
     CHECK_FALSE(Exists(out));
   }
+}
+
+namespace {
+// Key names of a JSON object and of every object inside it (arrays: their first element).
+void Keys(const nlohmann::json& j, const std::string& prefix, std::set<std::string>* out) {
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      out->insert(prefix + it.key());
+      Keys(it.value(), prefix + it.key() + ".", out);
+    }
+  else if (j.is_array() && !j.empty() && j[0].is_object())
+    Keys(j[0], prefix, out);
+}
+}  // namespace
+
+TEST_CASE("simulate --uncertainty and --sample K on the PUMA 560: the paper arm's table, JSON and exit code",
+          "[cli][uncertainty]") {
+  std::set<std::string> keys[2];
+  std::vector<std::string> tables;
+  const std::pair<const char*, std::string> files[] = {
+      {"arm", SourcePath("scenarios/examples/arm-uncertain.toml")}, {"puma", Robot("puma560")}};
+  for (int i = 0; i < 2; ++i) {
+    const auto& [label, source] = files[i];
+    INFO(label);
+    std::string text = Replace(ReadFile(source), "duration_s = 20.0", "duration_s = 2.0");
+    if (text.find("../../robots/puma560.urdf") != std::string::npos)
+      text = Replace(text, "../../robots/puma560.urdf", SourcePath("robots/puma560.urdf"));
+    const std::string path = WriteScratch(std::string(label) + "-short.toml", text);
+    auto json = RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --uncertainty --samples 3 --json");
+    REQUIRE(json.status == 0);
+    Keys(nlohmann::json::parse(json.out), "", &keys[i]);
+    auto table = RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --uncertainty --samples 3");
+    REQUIRE(table.status == 0);
+    for (const char* line : {"figure               joint     nominal        mean       worst  worst sample",
+                             "the controller and observer keep the nominal [plant]; each sample is a true plant",
+                             "failed samples (diverged or integrator failure): 0 of 3"})
+      CHECK_THAT(table.out, Catch::Contains(line));
+    auto one = RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --sample 2");
+    REQUIRE(one.status == 0);
+    CHECK_THAT(one.out, Catch::Contains("#2 ok") && Catch::Contains("true plant of sample 2: "));
+    auto beyond = RunCommand(BinaryPath("ofbtune") + " simulate " + path + " --sample 3 --samples 3");
+    CHECK(beyond.status == 2);
+    CHECK_THAT(beyond.err, Catch::Contains("--sample 3: the scenario's [uncertainty] has samples 0..2"));
+  }
+  CHECK(keys[0] == keys[1]);
 }

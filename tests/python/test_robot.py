@@ -38,7 +38,7 @@ def test_a_urdf_scenario_samples_its_plant_uncertainty(short_puma):
     for k, run in enumerate(cli["uncertainty"]["runs"]):
         assert u["rms_tracking_deg"][k].tolist() == run["rms_tracking_deg"]
         assert u["perturbations"][k] == run["perturbation"]
-    assert "payload" in u["perturbations"][1]  # sample 1 is the box's midpoint: 1.25 kg
+    assert u["perturbations"][1]["payload_mass_kg"] == 1.25  # Sobol point 1 is the box's midpoint
 
 
 def test_certify_over_a_robot_scenario_is_the_paper_arms_verdict():
