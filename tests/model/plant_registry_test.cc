@@ -73,5 +73,13 @@ TEST_CASE("registry: bad parameters and bad models are InputErrors that name the
   PlantModel common_key = SpringModel("common_key");
   common_key.parameters.push_back({"initial_position", {0.0}, false});
   CHECK_THROWS_WITH(RegisterPlant(common_key), Catch::Contains("initial_position"));
+  // Per-joint limit lists: none or one per joint (the closed loop indexes them by joint).
+  PlantModel short_limits = SpringModel("short_limits");
+  short_limits.velocity_limit_rad_s = {1.0, 2.0};
+  CHECK_THROWS_WITH(RegisterPlant(short_limits),
+                    Catch::Contains("model 'short_limits' has 2 velocity_limit_rad_s entries; it must have none or dof = 1"));
+  PlantModel half_limits = SpringModel("half_limits");
+  half_limits.position_lower_rad = {-1.0};
+  CHECK_THROWS_WITH(RegisterPlant(half_limits), Catch::Contains("needs both position_lower_rad and position_upper_rad"));
   CHECK_THROWS_AS(FindPlantModel("no_factory"), InputError);  // nothing half-registered
 }

@@ -12,6 +12,22 @@
 namespace ofbtune {
 namespace {
 
+// The optional per-joint lists (names, position and velocity limits, torque saturation): none
+// or one entry per joint each, position limits both or neither (ClosedLoop indexes them by joint).
+void RequireJointLists(const PlantModel& model, const std::string& who) {
+  const size_t n = static_cast<size_t>(model.dof);
+  const std::pair<const char*, size_t> lists[] = {{"joint_names", model.joint_names.size()},
+                                                  {"position_lower_rad", model.position_lower_rad.size()},
+                                                  {"position_upper_rad", model.position_upper_rad.size()},
+                                                  {"velocity_limit_rad_s", model.velocity_limit_rad_s.size()},
+                                                  {"default_torque_limit_Nm", model.default_torque_limit_Nm.size()}};
+  for (const auto& [name, size] : lists)
+    Require(size == 0 || size == n, who + ": model '" + model.name + "' has " + std::to_string(size) + " " +
+                                        name + " entries; it must have none or dof = " + std::to_string(n));
+  Require(model.position_lower_rad.size() == model.position_upper_rad.size(),
+          who + ": model '" + model.name + "' needs both position_lower_rad and position_upper_rad, or neither");
+}
+
 // The registry: models in registration order, never removed (so handed-out pointers stay valid).
 class PlantRegistry {
  public:
@@ -47,6 +63,7 @@ class PlantRegistry {
               "RegisterPlant: model '" + model.name + "' parameter '" + p.name +
                   "' needs a default value (one number for a scalar)");
     }
+    if (model.text_parameters.empty()) RequireJointLists(model, "RegisterPlant");  // generic: checked when bound
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& m : models_)
       Require(m->name != model.name, "RegisterPlant: a plant model named '" + model.name + "' is already registered");
@@ -110,6 +127,7 @@ void BindPlantSpec(PlantSpec& spec, const std::string& where) {
     Require(texts.count(key) > 0, where + "plant." + key + " is not a text parameter of plant model '" + model->name +
                                       "' (its text parameters: " + list + ")");
   spec.custom = model->bind(texts, where);
+  RequireJointLists(*spec.custom, "plant model '" + model->name + "' bind");
   Require(spec.custom != nullptr && spec.custom->dof >= 1 && spec.custom->make,
           "plant model '" + model->name + "': bind made no model, or one without joints or factory");
 }
