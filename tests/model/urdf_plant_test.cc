@@ -231,51 +231,53 @@ TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's i
   RequireClose(Ma, Mb, 9, 1e-12);
 }
 
+// Row 2 on the URDF two-link arm read from `urdf_text`, for both integrators.
+std::vector<SimulationSummary> RunRow2On(const std::string& name, const std::string& urdf_text) {
+  const std::string file = WriteUrdf(name + ".urdf", urdf_text);
+  Scenario s = ParseScenario(testing::Replace(testing::ScenarioText("robots/two_link_arm"),
+                                              "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\""),
+                             name + ".toml");
+  std::vector<SimulationSummary> out;
+  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
+    s.integrator.method = method;
+    out.push_back(Simulate(s));
+  }
+  return out;
+}
+
+// A run that ends like divergence, after the start, with `message` in its text.
+void RequireLimitStop(const SimulationSummary& s, const std::string& message) {
+  REQUIRE(s.status == SimulationStatus::kDiverged);
+  REQUIRE(s.diverged_at_s.has_value());
+  REQUIRE(*s.diverged_at_s > 0.1);
+  REQUIRE(s.message.find(message) != std::string::npos);
+}
+
 TEST_CASE("urdf plant: leaving a joint's position limits ends the run like divergence, naming the joint") {
   std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
   text = testing::Replace(text, "lower=\"-3.14159265\" upper=\"3.14159265\"", "lower=\"-0.5\" upper=\"0.5\"");
-  const std::string file = WriteUrdf("tight.urdf", text);
-  const std::string scenario =
-      testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
-  Scenario tight = ParseScenario(scenario, "tight.toml");
-  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
-    tight.integrator.method = method;
-    const SimulationSummary s = Simulate(tight);
-    REQUIRE(s.status == SimulationStatus::kDiverged);
-    REQUIRE(s.diverged_at_s.has_value());
-    REQUIRE(*s.diverged_at_s > 0.1);
-    REQUIRE(s.message.find("joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ") != std::string::npos);
-  }
+  for (const SimulationSummary& s : RunRow2On("tight", text))
+    RequireLimitStop(s, "joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ");
 }
 
 TEST_CASE("urdf plant: exceeding a joint's <limit velocity> ends the run like divergence, naming the joint") {
   // Row 2's x_d moves joint 2 at up to 20 deg x 1.5 rad/s = 0.52 rad/s: a 0.3 rad/s limit on it is
   // exceeded, while joint 1's 10 rad/s is not.
-  std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
-  const std::string elbow = "name=\"elbow\"";
-  const size_t at = text.find("velocity=\"10\"", text.find(elbow));
+  const std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
+  const size_t at = text.find("velocity=\"10\"", text.find("name=\"elbow\""));
   REQUIRE(at != std::string::npos);
-  text.replace(at, std::string("velocity=\"10\"").size(), "velocity=\"0.3\"");
-  const std::string file = WriteUrdf("slow.urdf", text);
-  REQUIRE(PlantModelOf(UrdfSpec(file, "base_link", "tip"))->velocity_limit_rad_s == std::vector<double>{10.0, 0.3});
-  const std::string scenario =
-      testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
-  Scenario slow = ParseScenario(scenario, "slow.toml");
-  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
-    slow.integrator.method = method;
-    const SimulationSummary s = Simulate(slow);
-    REQUIRE(s.status == SimulationStatus::kDiverged);
-    REQUIRE(s.diverged_at_s.has_value());
-    REQUIRE(*s.diverged_at_s > 0.1);
-    REQUIRE(s.message.find("joint 2 'elbow' exceeded its velocity limit 0.3 rad/s at t = ") != std::string::npos);
-  }
-  // velocity = 0 is no limit (as effort = 0 is no saturation): the run completes.
-  text.replace(at, std::string("velocity=\"0.3\"").size(), "velocity=\"0\"");
-  const std::string unlimited = WriteUrdf("unlimited.urdf", text);
+  auto with_elbow_velocity = [&](const std::string& value) {
+    return std::string(text).replace(at, std::string("velocity=\"10\"").size(), "velocity=\"" + value + "\"");
+  };
+  const std::string slow = WriteUrdf("slow-model.urdf", with_elbow_velocity("0.3"));
+  REQUIRE(PlantModelOf(UrdfSpec(slow, "base_link", "tip"))->velocity_limit_rad_s == std::vector<double>{10.0, 0.3});
+  for (const SimulationSummary& s : RunRow2On("slow", with_elbow_velocity("0.3")))
+    RequireLimitStop(s, "joint 2 'elbow' exceeded its velocity limit 0.3 rad/s at t = ");
+  // velocity = 0 is no limit (as effort = 0 is no saturation): the runs complete.
+  const std::string unlimited = WriteUrdf("unlimited-model.urdf", with_elbow_velocity("0"));
   REQUIRE(std::isinf(PlantModelOf(UrdfSpec(unlimited, "base_link", "tip"))->velocity_limit_rad_s[1]));
-  slow = ParseScenario(testing::Replace(scenario, file, unlimited), "unlimited.toml");
-  slow.duration_s = 5.0;
-  REQUIRE(Simulate(slow).status == SimulationStatus::kCompleted);
+  for (const SimulationSummary& s : RunRow2On("unlimited", with_elbow_velocity("0")))
+    REQUIRE(s.status == SimulationStatus::kCompleted);
 }
 
 TEST_CASE("urdf plant: effort limits saturate the torque unless torque_limit_Nm is set") {
