@@ -5,6 +5,8 @@
 #  2. with ofbtune-mpi (if built): 1 -> 2 ranks (one thread each, rank 0 computing too);
 #  3. per-point MPI overhead: 2000 near-empty points (1 ms runs) on one thread in-process vs. on
 #     rank 1 of 2 with rank 0 only coordinating (--rank0-threads 0), startup subtracted.
+# The campaigns are scenarios/campaigns/smoke.toml (Table I row 2) with other axis values
+# (scripts/campaign-variant.sh). Wall and CPU time (user + system of every process) per line.
 # Usage: bench/sweep_bench.sh [BUILD_DIR] [REPEAT]   (from the repository root)
 set -euo pipefail
 build=${1:-build}
@@ -17,42 +19,30 @@ mpirun=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)
 export OMPI_MCA_btl=self,vader
 
-campaign() {  # campaign NAME POINTS DURATION_S
-  local offsets=$(( $2 / 4 ))
-  cat > "$work/$1.toml" <<TOML
-[campaign]
-scenarios = ["$root/scenarios/paper/table1-row2.toml"]
-[[axis]]
-name = "offset_ms"
-shortcut = "delay_offset_ms"
-range = [5, 30]
-count = $offsets
-[[axis]]
-name = "amplitude_ms"
-shortcut = "delay_amplitude_ms"
-values = [0, 1, 2, 3]
-[[axis]]
-name = "duration_s"
-key = "scenario.duration_s"
-values = [$3]
-TOML
+campaign() {  # campaign NAME POINTS DURATION_S: scenarios/campaigns/smoke.toml (row 2) with POINTS/4 offsets
+  sh "$root/scripts/campaign-variant.sh" "$root/scenarios/campaigns/smoke.toml" offset_ms="range = [5, 30]
+count = $(( $2 / 4 ))" amplitude_ms='values = [0, 1, 2, 3]' duration_s="values = [$3]" > "$work/$1.toml"
 }
 
-# seconds COMMAND...: wall time of one run (results folder removed first).
+# seconds COMMAND...: "wall cpu" seconds of one run (results folder removed first); cpu is the user
+# + system time of the whole process tree (every rank under mpirun), which the host's load moves
+# far less than the wall time.
 seconds() {
   rm -rf "$work/out"
-  local start=$(date +%s.%N)
-  "$@" -o "$work/out" -q --no-plot > /dev/null
-  echo "$(date +%s.%N) - $start" | bc -l
+  /usr/bin/time -f "%e %U %S" -o "$work/time" "$@" -o "$work/out" -q --no-plot > /dev/null
+  awk '{ print $1, $2 + $3 }' "$work/time"
 }
 median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
-measure() {  # measure LABEL POINTS COMMAND...
+measure() {  # measure LABEL POINTS COMMAND...: medians of wall and CPU time
   local label=$1 points=$2; shift 2
-  local m=$(for _ in $(seq "$repeat"); do seconds "$@"; done | median)
-  printf "%-52s %8.3f s  %8.1f points/s\n" "$label" "$m" "$(echo "$points / $m" | bc -l)"
+  for _ in $(seq "$repeat"); do seconds "$@"; done > "$work/runs"
+  local m=$(cut -d' ' -f1 "$work/runs" | median) c=$(cut -d' ' -f2 "$work/runs" | median)
+  printf "%-52s %8.3f s %8.1f points/s   CPU %8.3f s %7.3f ms/point\n" "$label" "$m" "$(echo "$points / $m" | bc -l)" \
+    "$c" "$(echo "$c / $points * 1000" | bc -l)"
   echo "$m" > "$work/last"
 }
 
+echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 campaign row2 400 20
 measure "simulate, 400 x 20 s row 2, 1 thread" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 1
 measure "simulate, 400 x 20 s row 2, 2 threads" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 2
@@ -75,3 +65,4 @@ if [ -x "$bin/ofbtune-mpi" ]; then
   mpi0=$(cat "$work/last")
   printf "%-52s %8.3f ms\n" "MPI overhead per point" "$(echo "(($mpi_s - $mpi0) - ($local_s - $local0)) / 1996 * 1000" | bc -l)"
 fi
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -6,7 +6,6 @@
 #include "sweep_command.h"
 
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -72,7 +71,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
   std::exception_ptr error;
   try {
     points = ExpandPoints(c);
-    tasks = std::make_unique<SweepTasks>(c, points, (std::filesystem::path(a.output) / "gains").string());
+    tasks = std::make_unique<SweepTasks>(c, points, a.output);
     columns = ResultColumns(c, tasks->joints());
     if (rank == 0) {
       ResultsOptions results_options;
@@ -98,31 +97,25 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
   ProgressMeter meter(static_cast<long>(points.size()), static_cast<long>(points.size() - todo.size()));
   const std::vector<std::string> cell_columns(columns.begin(), columns.end() - 1);
   const size_t status_column = CoordinateColumnCount(c);
-  const EncodedTask run = [&](long index, int thread) {
-    const Point& p = points.at(static_cast<size_t>(index));
-    PointResult r;
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      r = tasks->Run(p, &InterruptFlag());
-    } catch (const std::exception& e) {  // a failing point is recorded, not fatal
-      r = PointResult{};
-      r.status = PointStatus::kFailed;
-      r.message = e.what();
-    }
-    if (r.incomplete) return std::string();
-    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const PointTask run = [&](const Point& p, int /*thread: RunTimed records it*/) {
+    PointResult r = tasks->Run(p, &InterruptFlag());
     r.rank = rank;
-    r.thread = thread;
-    return EncodeRow(ResultCells(c, cell_columns, p, r));
+    return r;
   };
-  const auto record = [&](const std::string& row) {
-    const std::vector<std::string> cells = DecodeRow(row);
+  const auto record = [&](const std::vector<std::string>& cells) {
     store->Append(cells);
     const PointStatus status = ParsePointStatus(cells.at(status_column), "results row");
     if (auto line = meter.Count(status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
   };
   if (backend) {
-    backend->distribute(todo, a.threads, run, record, [] { return Interrupted(); });
+    // Rows travel between ranks encoded; an empty one is a point Ctrl-C stopped.
+    const EncodedTask encoded = [&](long index, int thread) {
+      const Point& p = points.at(static_cast<size_t>(index));
+      const PointResult r = RunTimed(run, p, thread);
+      return r.incomplete ? std::string() : EncodeRow(ResultCells(c, cell_columns, p, r));
+    };
+    backend->distribute(todo, a.threads, encoded, [&](const std::string& row) { record(DecodeRow(row)); },
+                        [] { return Interrupted(); });
   } else {
     std::vector<Point> todo_points;
     for (long i : todo) todo_points.push_back(points[static_cast<size_t>(i)]);
@@ -130,14 +123,9 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     options.threads = a.threads;
     options.cancel = &InterruptFlag();
     RunPoints(
-        todo_points, [&](const Point& p, int thread) {
-          PointResult r;
-          r.message = run(p.index, thread);  // the encoded row travels in the message
-          r.incomplete = r.message.empty();
-          return r;
-        },
-        [&](const Point&, PointResult& r) {
-          if (!r.incomplete) record(r.message);
+        todo_points, run,
+        [&](const Point& p, PointResult& r) {
+          if (!r.incomplete) record(ResultCells(c, cell_columns, p, r));
         },
         options);
   }
@@ -207,7 +195,7 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
 
 int RunSweep(int argc, char** argv, const SweepBackend* backend) {
   InterruptGuard interrupt_guard;  // Ctrl-C / SIGTERM: running points finish, no new one starts
-  CLI::App app{"Run a campaign: a task (simulate, certify, tune) at every point of a grid or of Monte Carlo samples "
+  CLI::App app{"Run a campaign: a task (simulate, certify, tune, falsify) at every point of a grid or of Monte Carlo samples "
                "over scenario keys; one results.csv row per finished point; resumable; heat maps and a table."};
   app.name("ofbtune sweep");
   SweepArguments a;

@@ -79,7 +79,7 @@ std::string SummaryTable(const ResultsFile& r) {
 }
 
 std::string DefaultHeatMapFigure(const ResultsFile& r) {
-  for (const char* name : {"rms_tracking_deg_1", "margin", "cost_after"})
+  for (const char* name : {"robustness", "rms_tracking_deg_1", "margin", "cost_after"})
     for (const std::string& f : FigureColumns(r))
       if (f == name) return f;
   const auto f = FigureColumns(r);

@@ -1,13 +1,19 @@
 #include "sweep_tasks.h"
 
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "ofbtune/campaign/results.h"
 #include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/error.h"
+#include "ofbtune/falsification/report_json.h"
+#include "ofbtune/io/campaign_file.h"
 #include "ofbtune/io/files.h"
+#include "ofbtune/io/scenario_rewrite.h"
 #include "ofbtune/ipopt/certifier.h"
+#include "ofbtune/nlopt/falsifier.h"
 #include "ofbtune/nlopt/tuner.h"
 #include "ofbtune/simulation/simulator.h"
 #include "ofbtune/tuning/problem.h"
@@ -53,18 +59,23 @@ std::string CampaignFingerprint(const Campaign& c) {
   return RowCheck(all) + " " + std::to_string(all.size());
 }
 
-SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string gains_dir)
-    : campaign_(campaign), gains_dir_(std::move(gains_dir)) {
+SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir)
+    : campaign_(campaign), results_dir_(std::move(results_dir)) {
+  if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
   for (const Point& p : points) {
+    std::optional<Scenario> scenario;
+    std::string why;
     try {
-      scenarios_.push_back(PointScenario(campaign, p));
-      invalid_.emplace_back();
+      scenario = PointScenario(campaign, p);
+      CheckPoint(p, *scenario);
     } catch (const InputError& e) {
       if (!campaign.record_invalid_points) throw;
-      scenarios_.emplace_back();
-      invalid_.push_back(std::string("invalid point: ") + e.what());
-      continue;
+      scenario.reset();
+      why = std::string("invalid point: ") + e.what();
     }
+    scenarios_.push_back(std::move(scenario));
+    invalid_.push_back(std::move(why));
+    if (!scenarios_.back()) continue;
     const int n = static_cast<int>(scenarios_.back()->trajectory.amplitude_rad.size());
     if (joints_ == 0) joints_ = n;
     Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
@@ -72,7 +83,23 @@ SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& point
   }
   Require(joints_ > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
                            (invalid_.empty() ? std::string("no points") : invalid_.front()));
-  if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
+}
+
+void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
+  const std::string where = campaign_.source + ": point " + std::to_string(p.index);
+  // One point is one plant (PointScenario): ranges that vary are for `tune --uncertainty` only.
+  Require(!s.uncertainty || s.uncertainty->dimensions() == 0 ||
+              (campaign_.task == TaskKind::kTune && tune_options_.plant_uncertainty),
+          where + ": [uncertainty] has ranges (" + (s.uncertainty ? Describe(*s.uncertainty) : "") +
+              "): a campaign point is one plant, so give each uncertainty key one value (or make it an axis: "
+              "key = \"uncertainty.scale\"); tune_args = [\"--uncertainty\"] tunes over the ranges");
+  // The falsify options that depend on the point (the requirement against its duration, the
+  // signal spec against its delay profile) are checked before anything runs.
+  if (campaign_.task == TaskKind::kFalsify) try {
+      const FalsificationProblem check(s, campaign_.falsify);
+    } catch (const InputError& e) {
+      throw InputError(FlagToTaskKey(e.what(), [&](const std::string& key) { return key.empty() ? where : where + ": task." + key; }));
+    }
 }
 
 PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
@@ -88,6 +115,7 @@ PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel)
     case TaskKind::kSimulate: return Simulate(s, cancel);
     case TaskKind::kCertify: return Certify(s);
     case TaskKind::kTune: return Tune(point, s, cancel);
+    case TaskKind::kFalsify: return Falsify(point, s, cancel);
   }
   throw std::logic_error("unhandled task");
 }
@@ -180,7 +208,69 @@ PointResult SweepTasks::Tune(const Point& point, const Scenario& s, const std::a
   }
   if (t.any_diverged_after) out.status = PointStatus::kDiverged;
   // Written before the row: a row that says "tuned" always has its gains file.
-  WriteFileAtomically(gains_dir_ + "/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n");
+  WriteFileAtomically(results_dir_ + "/gains/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n");
+  return out;
+}
+
+PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const {
+  FalsificationOptions o = campaign_.falsify;
+  o.seed = point.seed;  // reproducible per point, whatever ran it
+  const FalsificationProblem problem(s, o);
+  SearchCallbacks callbacks;
+  callbacks.cancel = cancel;
+  const FalsifySearch search = campaign_.falsify_search;
+  SearchReport nlopt, random;
+  if (search != FalsifySearch::kRandom) nlopt = ofbtune::Falsify(problem, callbacks);
+  if (search != FalsifySearch::kNlopt) random = RandomSearch(problem, callbacks);
+  PointResult out;
+  out.gains = s.gains;
+  if (nlopt.interrupted || random.interrupted || (cancel && cancel->load())) {
+    out.incomplete = true;
+    return out;
+  }
+  std::string found_by;
+  const SearchReport& worst = search == FalsifySearch::kBoth ? WorstSearch(nlopt, random, &found_by)
+                              : search == FalsifySearch::kNlopt ? nlopt : random;
+  if (found_by.empty()) found_by = worst.method;
+  out.figures["falsified"] = nlopt.falsified || random.falsified ? 1.0 : 0.0;
+  out.figures["simulations"] = nlopt.simulations + random.simulations;
+  out.figures["invalid_runs"] = nlopt.invalid_runs + random.invalid_runs;
+  if (!worst.have_worst) {  // every run an integrator failure: nothing to rank
+    out.status = PointStatus::kNoResult;
+    out.message = "no valid run among " + std::to_string(nlopt.simulations + random.simulations) + " simulations";
+    return out;
+  }
+  const FalsificationCase& w = worst.worst;
+  out.figures["robustness"] = w.robustness.robustness;
+  if (std::isfinite(w.robustness.value)) out.figures["worst_value"] = w.robustness.value;  // void when diverged
+  out.figures["diverged"] = w.run.diverged ? 1.0 : 0.0;
+  if (w.run.diverged) {  // design.md §2: no figures for a diverged run, only when it happened
+    if (w.run.diverged_at_s) out.figures["diverged_at_s"] = *w.run.diverged_at_s;
+  } else {
+    PerJoint(out.figures, "rms_tracking_deg", w.run.rms_tracking_deg);
+    PerJoint(out.figures, "peak_tracking_deg", w.run.peak_tracking_deg);
+    PerJoint(out.figures, "peak_torque_Nm", w.run.peak_torque_Nm);
+  }
+  const bool falsified = out.figures["falsified"] == 1.0;
+  out.message = (falsified ? "violates " : "not falsified: ") + problem.options().requirement.Describe() +
+                " (" + found_by + ")";
+  if (falsified && campaign_.write_worst) {
+    // The worst case as a scenario file (as `ofbverify falsify --write-scenario`), written
+    // before the row: a row that says falsified always has its file.
+    std::ostringstream comment;
+    comment << "Worst case of point " << point.index << " of campaign " << campaign_.source << "\nviolates: "
+            << problem.options().requirement.Describe() << "\nadmissible set: " << problem.spec().Describe()
+            << "\nfound by " << found_by << ", seed " << o.seed;
+    if (s.plant_perturbation) comment << "\nits plant is the [uncertainty] values: ofbtune simulate FILE --sample 0";
+    const std::string point_text =
+        ScenarioTomlWithOverrides(campaign_.scenario_texts[point.base], campaign_.scenario_files[point.base],
+                                  PointOverrides(campaign_, point));
+    const std::string text = RewriteScenarioToml(point_text, campaign_.scenario_files[point.base], w.signals.controller,
+                                                 w.signals.plant, s.gains, comment.str());
+    std::error_code ec;  // several threads may create it at once: fine
+    std::filesystem::create_directories(results_dir_ + "/worst", ec);
+    WriteFileAtomically(results_dir_ + "/worst/point-" + std::to_string(point.index) + ".toml", text);
+  }
   return out;
 }
 

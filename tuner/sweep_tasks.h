@@ -1,5 +1,5 @@
 #pragma once
-// The tasks of `ofbtune sweep` (simulate, certify, tune) run at one campaign point, shared by the
+// The tasks of `ofbtune sweep` (simulate, certify, tune, falsify) run at one campaign point, shared by the
 // thread runner of `ofbtune sweep` and the MPI driver of `ofbtune-mpi`.
 #include <atomic>
 #include <memory>
@@ -17,9 +17,10 @@ namespace ofbtune {
 class SweepTasks {
  public:
   /// Reads every point's scenario (InputError naming the point and the key if one is bad) and,
-  /// for kTune, parses tune_args with `ofbtune tune`'s parser. `gains_dir` receives the tuned
-  /// gains files (point-<index>.json).
-  SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string gains_dir);
+  /// for kTune, parses tune_args with `ofbtune tune`'s parser. Writes into `results_dir`: the
+  /// tuned gains files (gains/point-<index>.json) and falsify's worst cases
+  /// (worst/point-<index>.toml).
+  SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir);
 
   /// The joint count of the base scenarios (all the same).
   int joints() const { return joints_; }
@@ -30,12 +31,15 @@ class SweepTasks {
   PointResult Simulate(const Scenario& s, const std::atomic<bool>* cancel) const;
   PointResult Certify(const Scenario& s) const;
   PointResult Tune(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
+  PointResult Falsify(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
+  /// The checks of a valid point's scenario beyond the reader's (task options that depend on it).
+  void CheckPoint(const Point& point, const Scenario& s) const;
 
   const Campaign& campaign_;
   std::vector<std::optional<Scenario>> scenarios_;  ///< by point index; none: invalid (invalid_[i] says why)
   std::vector<std::string> invalid_;
   TuningOptions tune_options_;
-  std::string gains_dir_;
+  std::string results_dir_;
   int joints_ = 0;
 };
 

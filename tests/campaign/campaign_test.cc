@@ -1,14 +1,21 @@
 // The campaign library: point expansion (grid order, samples from (seed, index) only), axis
-// overrides on the scenario TOML (relative mismatch axes, integer keys), the results store
-// (torn last row, damage, changed campaign) and the baseline comparison.
+// overrides on the scenario TOML (relative mismatch axes, integer keys, [uncertainty] keys), every
+// campaign key refused once, the thread runner, the results store (torn last row, damage, changed
+// campaign) and the baseline comparison.
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
 
 #include "../cli_util.h"
 #include "../test_util.h"
 #include "ofbtune/campaign/baseline.h"
 #include "ofbtune/campaign/results.h"
+#include "ofbtune/campaign/runner.h"
 #include "ofbtune/error.h"
 #include "ofbtune/io/campaign_file.h"
 
@@ -106,21 +113,80 @@ values = [3]
   CHECK(s.observer.hidden_neurons == 3);
 }
 
-TEST_CASE("campaign: bad files name the key and line; a bad axis value names the point and the key", "[campaign]") {
-  auto message = [](const std::string& body) {
-    try {
-      Parse(body);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+TEST_CASE("campaign: every key given a bad value once names the key (and its line)", "[campaign]") {
+  // {text after the [campaign] header, what the message must contain}. A body starting with
+  // "!" replaces the header (for the keys of the header itself).
+  struct Case {
+    std::string body, expected;
   };
-  CHECK_THAT(message("colour = 1\n"), Catch::Contains("c.toml:3: unknown key 'colour' in [campaign]"));
-  CHECK_THAT(message("[task]\nkind = 'falsify'\n"), Catch::Contains("not available yet"));
-  CHECK_THAT(message("[[axis]]\nname = 'a'\nkey = 'x.y'\nvalues = [1]\ncount = 2\n"), Catch::Contains("count and scale go with range"));
-  CHECK_THAT(message("[[axis]]\nname = 'status'\nkey = 'x.y'\nvalues = [1]\n"), Catch::Contains("is a results column"));
-  CHECK_THAT(message("[[axis]]\nname = 'a'\nshortcut = 'nope'\nvalues = [1]\n"), Catch::Contains("allowed: delay_offset_ms"));
-  CHECK_THAT(message("[baseline.figures.margin]\nabs = 1\n"), Catch::Contains("unknown key 'abs' in [baseline.figures.margin]"));
+  const std::string row2 = "scenarios = ['" + SourcePath("scenarios/paper/table1-row2.toml") + "']\n";
+  const std::string falsify = "[task]\nkind = 'falsify'\n";
+  const std::string axis = "[[axis]]\nname = 'a'\nkey = 'gains.alpha'\n";
+  const std::vector<Case> cases{
+      {"name = 3\n", "c.toml:3: campaign.name must be a string"},
+      {"!scenarios = []\n", "campaign.scenarios (a list of base scenario files) is required"},
+      {"!scenarios = ['no-such-file.toml']\n", "campaign.scenarios (relative to the campaign file's folder)"},
+      {"kind = 'mesh'\n", "campaign.kind"},
+      {"kind = 'samples'\nsamples = 0\n", "campaign.samples = 0 must be in 1..1e7"},
+      {"kind = 'samples'\nsamples = 4\nmethod = 'halton'\n", "campaign.method"},
+      {"seed = -1\n", "campaign.seed must be >= 0"},
+      {"seed_keys = [1]\n", "campaign.seed_keys"},
+      {"record_invalid_points = 'yes'\n", "campaign.record_invalid_points must be true or false"},
+      {"colour = 1\n", "c.toml:3: unknown key 'colour' in [campaign]"},
+      {"[plot]\n", "unknown section [plot]"},
+      {"[task]\nkind = 'optimise'\n", "task.kind"},
+      {"[task]\ntune_args = ['--evaluations', '5']\n", "task.tune_args goes with kind = 'tune'"},
+      {"[task]\nkind = 'tune'\ncertify = 'maybe'\n", "task.certify must be true, false or \"both\""},
+      {"[task]\nfigures = ['rms']\n", "task.figures: 'rms' is not a figure of task 'simulate'"},
+      {"[task]\ncolour = 1\n", "unknown key 'colour' in [task]"},
+      {"[task]\nevaluations = 10\n", "task.evaluations goes with kind = 'falsify'"},
+      {falsify + "requirement = 'fast'\n", "task.requirement"},
+      {falsify + "threshold = 1\n", "task.threshold goes with a requirement other than 'divergence'"},
+      {falsify + "requirement = 'rms-tracking'\n", "task.threshold (deg, or N m for peak-torque) is required"},
+      {falsify + "requirement = 'rms-tracking'\nthreshold = 1\nsettling_s = 2\n", "task.settling_s goes with requirement = 'peak-tracking'"},
+      {falsify + "requirement = 'rms-tracking'\nthreshold = -1\n", "task.threshold"},
+      {falsify + "delay_min_ms = -1\n", "c.toml:5: task.delay_min_ms = -1 ms is not allowed"},
+      {falsify + "delay_max_ms = 'x'\n", "task.delay_max_ms must be a number"},
+      {falsify + "delay_rate_max = -1\n", "task.delay_rate_max"},
+      {falsify + "magnitude = -0.5\n", "task.magnitude"},
+      {falsify + "offset = 'a'\n", "task.offset must be a number"},
+      {falsify + "mismatch_ms = -1\n", "task.mismatch_ms"},
+      {falsify + "mismatch_rate_max = -1\n", "task.mismatch_rate_max"},
+      {falsify + "control_points = -2\n", "task.control_points = -2 must be in 0..1e9"},
+      {falsify + "interpolation = 'cubic'\n", "task.interpolation"},
+      {falsify + "evaluations = 0\n", "c.toml:5: task.evaluations = 0 is not allowed"},
+      {falsify + "restarts = 0\n", "task.restarts = 0 is not allowed"},
+      {falsify + "maximize = 1\n", "task.maximize must be true or false"},
+      {falsify + "search = 'grid'\n", "task.search"},
+      {falsify + "write_worst = 'no'\n", "task.write_worst must be true or false"},
+      {"[[axis]]\nname = ''\nkey = 'gains.alpha'\nvalues = [1]\n", "axis[0].name must be a non-empty column name"},
+      {"[[axis]]\nname = 'a'\nkey = '.x'\nvalues = [1]\n", "axis[0].key = '.x' must be a dotted key path"},
+      {"[[axis]]\nname = 'a'\nshortcut = 'nope'\nvalues = [1]\n", "axis[0].shortcut = 'nope' is unknown (allowed: delay_offset_ms"},
+      {"[[axis]]\nname = 'a'\nvalues = [1]\n", "give exactly one of key"},
+      {axis + "values = []\n", "axis[0].values must be a non-empty list of finite numbers"},
+      {axis + "range = [2, 1]\ncount = 2\n", "axis[0].range must be [lower, upper] with finite lower <= upper"},
+      {axis + "range = [1, 2]\ncount = 0\n", "axis 'a': range needs count"},
+      {axis + "range = [1, 2]\ncount = 2\nscale = 'sqrt'\n", "axis[0].scale"},
+      {axis + "values = [1]\ninteger = 'yes'\n", "axis[0].integer must be true or false"},
+      {axis + "values = [1]\nstep = 1\n", "unknown key 'step' in [axis[0]]"},
+      {"[[axis]]\nname = 'status'\nkey = 'gains.alpha'\nvalues = [1]\n", "is a results column"},
+      {"[baseline]\nabs_tol = -1\n", "baseline.abs_tol must be a finite number >= 0"},
+      {"[baseline]\nrel_tol = 'x'\n", "baseline.rel_tol must be a number"},
+      {"[baseline.figures.margin]\nabs = 1\n", "unknown key 'abs' in [baseline.figures.margin]"},
+  };
+  for (const Case& k : cases) {
+    const std::string text = k.body[0] == '!' ? "[campaign]\n" + k.body.substr(1) : "[campaign]\n" + row2 + k.body;
+    INFO(text);
+    try {
+      ParseCampaign(text, ScratchPath("c.toml"));
+      FAIL("no error");
+    } catch (const InputError& e) {
+      CHECK_THAT(e.what(), Catch::Contains(k.expected));
+    }
+  }
+}
+
+TEST_CASE("campaign: a bad axis value names the point and the key", "[campaign]") {
   const Campaign c = Parse("[[axis]]\nname = 'a'\nkey = 'delay.controller.colour'\nvalues = [1]\n");
   try {
     PointScenario(c, ExpandPoints(c).at(0));
@@ -130,6 +196,27 @@ TEST_CASE("campaign: bad files name the key and line; a bad axis value names the
   }
   const Campaign t = Parse("[[axis]]\nname = 'a'\nkey = 'delay.controller'\nvalues = [1]\n");
   CHECK_THROWS_WITH(PointScenario(t, ExpandPoints(t).at(0)), Catch::Contains("names a table"));
+}
+
+TEST_CASE("campaign: an axis over an [uncertainty] key makes the point's true plant; the controller keeps M_hat",
+          "[campaign]") {
+  const Campaign c = Parse("[[axis]]\nname = 's'\nkey = 'uncertainty.scale'\nvalues = [1.3]\n"
+                           "[[axis]]\nname = 'f'\nkey = 'uncertainty.friction_scale'\nvalues = [0.5]\n");
+  const Scenario s = PointScenario(c, ExpandPoints(c).at(0));
+  REQUIRE(s.plant_perturbation.has_value());
+  auto all = [](const std::vector<double>& v, double x) {
+    return !v.empty() && std::all_of(v.begin(), v.end(), [x](double y) { return y == x; });
+  };
+  CHECK(all(s.plant_perturbation->mass_scale, 1.3));
+  CHECK(all(s.plant_perturbation->inertia_scale, 1.3));
+  CHECK(all(s.plant_perturbation->friction_scale, 0.5));
+  // The nominal [plant] (the controller's model) is unchanged.
+  const Scenario nominal = PointScenario(Parse(""), ExpandPoints(Parse("")).at(0));
+  CHECK_FALSE(nominal.plant_perturbation.has_value());
+  CHECK(s.plant.parameters == nominal.plant.parameters);
+  // An uncertainty the model cannot represent is refused, naming the point.
+  const Campaign payload = Parse("[[axis]]\nname = 'm'\nkey = 'uncertainty.payload_mass_kg'\nvalues = [0.5]\n");
+  CHECK_THROWS_WITH(PointScenario(payload, ExpandPoints(payload).at(0)), Catch::Contains("point 0 (m = 0.5)"));
 }
 
 TEST_CASE("results store: a torn last row is dropped on resume; damage inside or a changed campaign refuses", "[campaign]") {
@@ -185,4 +272,45 @@ TEST_CASE("baseline: tolerances pass small changes; a changed figure, a new dive
   const auto round = ParseBaselineJson(BaselineJson({a}).dump(), "b.json");
   CHECK(CompareWithBaseline(round, {a}, tol).regressions.empty());
   CHECK_THROWS_WITH(ParseBaselineJson("{}", "b.json"), Catch::Contains("b.json: not a baseline"));
+}
+
+TEST_CASE("runner: every point runs once on 4 threads; a throwing task is a failed point; cancel stops new ones",
+          "[campaign][threads]") {
+  std::vector<Point> todo(200);
+  for (size_t i = 0; i < todo.size(); ++i) todo[i].index = static_cast<long>(i);
+  std::vector<int> runs(todo.size(), 0);
+  std::set<int> threads_seen;
+  std::map<long, PointResult> got;
+  RunnerOptions options;
+  options.threads = 4;
+  RunPoints(
+      todo,
+      [&](const Point& p, int) {
+        if (p.index % 7 == 3) throw std::runtime_error("point " + std::to_string(p.index) + " broke");
+        PointResult r;
+        r.figures["twice"] = 2.0 * static_cast<double>(p.index);
+        return r;
+      },
+      [&](const Point& p, PointResult& r) {  // under the runner's lock
+        ++runs[static_cast<size_t>(p.index)];
+        threads_seen.insert(r.thread);
+        got[p.index] = r;
+      },
+      options);
+  CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
+  CHECK(*threads_seen.rbegin() < 4);
+  CHECK(got.at(3).status == PointStatus::kFailed);
+  CHECK(got.at(3).message == "point 3 broke");
+  CHECK(got.at(4).status == PointStatus::kOk);
+  CHECK(got.at(4).figures.at("twice") == 8.0);
+  CHECK(got.at(4).wall_time_s >= 0.0);
+
+  // Cancelled before the start: no point runs.
+  std::atomic<bool> cancel{true};
+  options.cancel = &cancel;
+  int ran = 0;
+  RunPoints(todo, [&](const Point&, int) { return PointResult{}; }, [&](const Point&, PointResult&) { ++ran; }, options);
+  CHECK(ran == 0);
+  options.threads = 1025;
+  CHECK_THROWS_WITH(options.Validate(), Catch::Contains("threads = 1025 must be in 0..1024"));
 }

@@ -49,22 +49,21 @@ std::vector<std::string> Comparable(const std::string& dir) {
 
 std::string Sweep(const std::string& args) { return kOfbtune + " sweep " + args; }
 
+// A variant of the smoke campaign (scripts/campaign-variant.sh, AXIS='TOML lines' arguments),
+// written to a scratch file: the campaign is defined once, in scenarios/campaigns/smoke.toml.
+std::string SmokeVariant(const std::string& name, const std::string& replacements) {
+  const auto r = RunCommand("sh " + SourcePath("scripts/campaign-variant.sh") + " " +
+                            SourcePath("scenarios/campaigns/smoke.toml") + " " + replacements);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  return WriteScratch(name + ".toml", r.out);
+}
+
 // 48 simulate points of 12 s runs: long enough on one thread to be killed in the middle.
-const char* kSlowGrid = R"(
-[[axis]]
-name = "offset_ms"
-shortcut = "delay_offset_ms"
-range = [5, 30]
-count = 12
-[[axis]]
-name = "amplitude_ms"
-key = "delay.controller.amplitude_ms"
-values = [0, 1, 2, 3]
-[[axis]]
-name = "duration_s"
-key = "scenario.duration_s"
-values = [12]
-)";
+std::string SlowGrid() {
+  return SmokeVariant("slow", "offset_ms='range = [5, 30]\ncount = 12' amplitude_ms='values = [0, 1, 2, 3]' "
+                              "duration_s='values = [12]'");
+}
 
 }  // namespace
 
@@ -92,7 +91,7 @@ TEST_CASE("sweep: the smoke campaign runs 12 points; 1 and 2 threads give the sa
 }
 
 TEST_CASE("sweep: a SIGKILL mid-campaign, then --resume, completes it; nothing lost or counted twice", "[cli][sweep][signals]") {
-  const std::string c = Campaign("slow", kSlowGrid);
+  const std::string c = SlowGrid();
   const std::string ref = ScratchPath("slow-ref"), killed = ScratchPath("slow-killed");
   REQUIRE(RunCommand(Sweep(c + " -o " + ref + " --threads 2 -q --no-plot")).status == 0);
   const pid_t pid = ::fork();
@@ -244,4 +243,96 @@ TEST_CASE("simulate --baseline: unchanged passes, a changed figure is a regressi
   const auto r = RunCommand(kOfbtune + " simulate " + moved + " --baseline " + baseline);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Catch::Contains("REGRESSION table1-row2: rms_tracking_deg_1"));
+}
+
+TEST_CASE("sweep: a falsify campaign is identical on 1 and 2 threads; each falsified point's worst case re-runs as one",
+          "[cli][sweep][falsify]") {
+  const std::string campaign = SourcePath("scenarios/campaigns/falsify-smoke.toml");
+  const std::string one = ScratchPath("falsify1"), two = ScratchPath("falsify2");
+  const auto r1 = RunCommand(Sweep(campaign + " -o " + one + " --threads 1 --no-plot"));
+  INFO(r1.err);
+  REQUIRE(r1.status == 0);
+  REQUIRE(RunCommand(Sweep(campaign + " -o " + two + " --threads 2 -q --no-plot")).status == 0);
+  CHECK(Comparable(one) == Comparable(two));
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(one + "/results.csv");
+  REQUIRE(f.rows.size() == 4);
+  int falsified = 0;
+  for (const auto& row : f.rows) {
+    INFO("point " << row[0] << ": " << row[f.Column("message")]);
+    CHECK(row[f.Column("status")] == "ok");
+    const int sims = std::stoi(row[f.Column("simulations")]);
+    CHECK(sims >= 1);
+    CHECK(sims <= 24);
+    const std::string worst = one + "/worst/point-" + row[0] + ".toml";
+    if (row[f.Column("falsified")] == "1") {
+      ++falsified;
+      CHECK(row[f.Column("diverged")] == "1");
+      CHECK(std::stod(row[f.Column("robustness")]) > 0.0);
+      // The file is the point's scenario with the worst delays: ofbtune simulate diverges on it.
+      REQUIRE(Exists(worst));
+      const auto again = RunCommand(kOfbtune + " simulate " + worst + " --json");
+      CHECK_THAT(again.out, Catch::Contains("\"diverged\": true"));
+    } else {
+      CHECK(std::stod(row[f.Column("robustness")]) <= 0.0);
+      CHECK_FALSE(Exists(worst));
+    }
+  }
+  // The gains were tuned for 10 ms (+-30 %): there the 4 s runs stay stable; at 12 ms inside the
+  // envelope the search finds delays that diverge.
+  CHECK(falsified == 2);
+}
+
+TEST_CASE("sweep: an axis over an [uncertainty] key runs that true plant (as simulate --sample 0); ranges are refused",
+          "[cli][sweep]") {
+  const std::string c = Campaign("uncertain", R"(
+[[axis]]
+name = "scale"
+key = "uncertainty.scale"
+values = [1.0, 1.3]
+[[axis]]
+name = "duration_s"
+key = "scenario.duration_s"
+values = [3]
+)");
+  const std::string dir = ScratchPath("uncertain-out");
+  const auto r = RunCommand(Sweep(c + " -o " + dir + " -q --no-plot"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(dir + "/results.csv");
+  REQUIRE(f.rows.size() == 2);
+  std::map<std::string, std::string> rms;
+  for (const auto& row : f.rows) rms[row[0]] = row[f.Column("rms_tracking_deg_1")];
+  CHECK(rms["0"] != rms["1"]);
+  // The same plant through `ofbtune simulate --sample 0` of a scenario with that [uncertainty].
+  const std::string text = Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 3.0");
+  const std::string file = WriteScratch("uncertain-1.3.toml", text + "\n[uncertainty]\nscale = 1.3\n");
+  const auto s = RunCommand(kOfbtune + " simulate " + file + " --sample 0 --json");
+  REQUIRE(s.status == 0);
+  const auto j = nlohmann::json::parse(s.out);
+  const auto& run = j.is_array() ? j[0] : (j.contains("runs") ? j["runs"][0] : j);
+  CHECK(std::stod(rms["1"]) == run["rms_tracking_deg"][0].get<double>());
+  const std::string nominal = WriteScratch("uncertain-nominal.toml", text);
+  const auto n = nlohmann::json::parse(RunCommand(kOfbtune + " simulate " + nominal + " --json").out);
+  const auto& nominal_run = n.is_array() ? n[0] : (n.contains("runs") ? n["runs"][0] : n);
+  CHECK(std::stod(rms["0"]) == nominal_run["rms_tracking_deg"][0].get<double>());
+  // A base scenario whose [uncertainty] has ranges: a point is one plant, exit 2.
+  const std::string ranged = WriteScratch("ranged.toml", text + "\n[uncertainty]\nscale = [0.8, 1.3]\n");
+  const auto refused = RunCommand(Sweep(WriteScratch("ranged-campaign.toml", "[campaign]\nscenarios = [\"" + ranged + "\"]\n") +
+                                        " -o " + ScratchPath("ranged-out") + " --no-plot"));
+  CHECK(refused.status == 2);
+  CHECK_THAT(refused.err, Catch::Contains("point 0: [uncertainty] has ranges") && Catch::Contains("a campaign point is one plant"));
+}
+
+TEST_CASE("sweep: a falsify option that does not fit a point's scenario exits 2 naming the key", "[cli][sweep][falsify]") {
+  const std::string c = Campaign("falsify-bad", R"(
+[task]
+kind = "falsify"
+requirement = "peak-tracking"
+threshold = 1
+settling_s = 30
+)");
+  const auto r = RunCommand(Sweep(c + " -o " + ScratchPath("falsify-bad-out") + " --no-plot"));
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Catch::Contains("point 0: task.settling_s = 30"));
+  CHECK_FALSE(Exists(ScratchPath("falsify-bad-out") + "/results.csv"));
 }

@@ -1,6 +1,6 @@
 #!/bin/sh
 # ofbtune-mpi on loopback (README "MPI"): 1 and 3 ranks give the same results.csv (sorted, without
-# wall_time_s, rank, thread, check); a rank killed (SIGKILL) mid-campaign, then --resume with 3
+# wall_time_s, rank, thread, check), for the smoke campaign and a falsify campaign; a rank killed (SIGKILL) mid-campaign, then --resume with 3
 # ranks, completes it with the same rows as an uninterrupted run. Usage: mpi_test.sh BUILD SOURCE
 set -eu
 build=$1
@@ -32,20 +32,22 @@ ranks=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "rank") r = i; ne
 [ "$ranks" -ge 2 ] || { echo "FAIL: the points of the 3-rank run all ran on one rank"; exit 1; }
 echo "ok: 1 and 3 ranks give the same 12 rows ($ranks ranks ran points)"
 
+# The falsify task through the ranks: the same rows (its seeds are the points') and worst cases.
+falsify=$source/scenarios/campaigns/falsify-smoke.toml
+timeout 120 $mpirun -n 1 "$bin/ofbtune-mpi" sweep "$falsify" -o "$work/f1" --threads 1 -q --no-plot > /dev/null
+timeout 120 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$falsify" -o "$work/f3" --threads 1 -q --no-plot > /dev/null
+comparable "$work/f1" > "$work/f1.txt"
+comparable "$work/f3" > "$work/f3.txt"
+[ "$(rows "$work/f3")" -eq 4 ] || { echo "FAIL: falsify on 3 ranks wrote $(rows "$work/f3") rows, not 4"; exit 1; }
+cmp -s "$work/f1.txt" "$work/f3.txt" || { echo "FAIL: falsify: 1 and 3 ranks differ"; diff "$work/f1.txt" "$work/f3.txt" | head; exit 1; }
+for w in "$work"/f1/worst/*.toml; do
+  cmp -s "$w" "$work/f3/worst/$(basename "$w")" || { echo "FAIL: falsify: worst case $(basename "$w") differs"; exit 1; }
+done
+echo "ok: falsify: 1 and 3 ranks give the same 4 rows and worst cases"
+
 # 192 points of 20 s runs, one thread per rank (~1.5 s on 2 cores): killed after a few rows.
-cat > "$work/slow.toml" <<TOML
-[campaign]
-scenarios = ["$source/scenarios/paper/table1-row2.toml"]
-[[axis]]
-name = "offset_ms"
-shortcut = "delay_offset_ms"
-range = [5, 30]
-count = 24
-[[axis]]
-name = "amplitude_ms"
-key = "delay.controller.amplitude_ms"
-values = [0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5]
-TOML
+sh "$source/scripts/campaign-variant.sh" "$smoke" offset_ms='range = [5, 30]
+count = 24' amplitude_ms='values = [0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5]' duration_s='values = [20]' > "$work/slow.toml"
 timeout 300 "$bin/ofbtune" sweep "$work/slow.toml" -o "$work/reference" --threads 2 -q --no-plot > /dev/null
 timeout 300 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$work/slow.toml" -o "$work/killed" --threads 1 --rank0-threads 0 \
   --sync-interval-s 0 -q --no-plot > "$work/killed.log" 2>&1 &

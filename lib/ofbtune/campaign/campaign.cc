@@ -13,7 +13,10 @@ namespace {
 constexpr EnumName<CampaignKind> kCampaignKinds[] = {{CampaignKind::kGrid, "grid"}, {CampaignKind::kSamples, "samples"}};
 constexpr EnumName<SampleMethod> kSampleMethods[] = {{SampleMethod::kSobol, "sobol"}, {SampleMethod::kRandom, "random"}};
 constexpr EnumName<TaskKind> kTaskKinds[] = {
-    {TaskKind::kSimulate, "simulate"}, {TaskKind::kCertify, "certify"}, {TaskKind::kTune, "tune"}};
+    {TaskKind::kSimulate, "simulate"}, {TaskKind::kCertify, "certify"}, {TaskKind::kTune, "tune"},
+    {TaskKind::kFalsify, "falsify"}};
+constexpr EnumName<FalsifySearch> kFalsifySearches[] = {
+    {FalsifySearch::kNlopt, "nlopt"}, {FalsifySearch::kRandom, "random"}, {FalsifySearch::kBoth, "both"}};
 constexpr EnumName<AxisScale> kAxisScales[] = {{AxisScale::kLinear, "lin"}, {AxisScale::kLog, "log"}};
 }  // namespace
 
@@ -26,9 +29,10 @@ SampleMethod ParseSampleMethod(const std::string& text, const std::string& where
   return ParseEnum(text, kSampleMethods, where);
 }
 const char* ToString(TaskKind kind) { return EnumToString(kind, kTaskKinds); }
-TaskKind ParseTaskKind(const std::string& text, const std::string& where) {
-  Require(text != "falsify", where + " = 'falsify' is not available yet (allowed: simulate, certify, tune)");
-  return ParseEnum(text, kTaskKinds, where);
+TaskKind ParseTaskKind(const std::string& text, const std::string& where) { return ParseEnum(text, kTaskKinds, where); }
+const char* ToString(FalsifySearch search) { return EnumToString(search, kFalsifySearches); }
+FalsifySearch ParseFalsifySearch(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kFalsifySearches, where);
 }
 AxisScale ParseAxisScale(const std::string& text, const std::string& where) { return ParseEnum(text, kAxisScales, where); }
 
@@ -194,6 +198,9 @@ Scenario PointScenario(const Campaign& c, const Point& p) {
   try {
     Scenario s = ParseScenarioWithOverrides(c.scenario_texts[p.base], c.scenario_files[p.base], PointOverrides(c, p));
     s.name = c.name + "#" + std::to_string(p.index);
+    // A point is one true plant: an [uncertainty] of fixed values (e.g. set by axes) is its
+    // draw, integrated while the controller keeps the nominal M_hat (design.md §1).
+    if (s.uncertainty && s.uncertainty->dimensions() == 0) s.plant_perturbation = SamplePlantPerturbations(*s.uncertainty).front();
     return s;
   } catch (const InputError& e) {
     std::string where = c.source + ": point " + std::to_string(p.index) + " (";
@@ -218,10 +225,16 @@ const std::vector<std::string>& TaskFigureNames(TaskKind task) {
   static const std::vector<std::string> tune{"found", "certified", "margin", "cost_before", "cost_after", "diverged",
                                              "rms_tracking_deg", "rms_estimation_deg_per_s", "peak_torque_Nm",
                                              "long_run_diverged", "evaluations"};
+  // The worst case found (README "`ofbtune sweep`"): the requirement's robustness and figure,
+  // and the worst run's own figures (none when it diverged, design.md §2).
+  static const std::vector<std::string> falsify{"falsified", "simulations", "invalid_runs", "robustness",
+                                                "worst_value", "diverged", "diverged_at_s", "rms_tracking_deg",
+                                                "peak_tracking_deg", "peak_torque_Nm"};
   switch (task) {
     case TaskKind::kSimulate: return simulate;
     case TaskKind::kCertify: return certify;
     case TaskKind::kTune: return tune;
+    case TaskKind::kFalsify: return falsify;
   }
   assert(false && "every TaskKind has figures");
   return simulate;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/falsification/problem.h"
 #include "ofbtune/io/scenario_file.h"
 #include "ofbtune/model/scenario.h"
 
@@ -29,10 +30,17 @@ enum class TaskKind {
   kSimulate,  ///< simulate the point's scenario (design.md §2 figures)
   kCertify,   ///< condition (21) at the point's gains over its controller delay (Ipopt certifier)
   kTune,      ///< `ofbtune tune` on the point's scenario (tune_args), gains file per point
-  // kFalsify: reserved for `falsify` (being built separately); the reader rejects it until then.
+  kFalsify,   ///< `ofbverify falsify` at the point's gains ([task] options), worst case per point
 };
 const char* ToString(TaskKind kind);
 TaskKind ParseTaskKind(const std::string& text, const std::string& where);
+
+/// Which search a falsify task runs: the NLopt search (ISRES + BOBYQA restarts, nlopt/falsifier.h),
+/// the uniform random baseline with the same budget, or both (the worse case of the two, as
+/// `ofbverify falsify` reports it).
+enum class FalsifySearch { kNlopt, kRandom, kBoth };
+const char* ToString(FalsifySearch search);
+FalsifySearch ParseFalsifySearch(const std::string& text, const std::string& where);
 
 enum class AxisScale { kLinear, kLog };
 AxisScale ParseAxisScale(const std::string& text, const std::string& where);
@@ -81,6 +89,13 @@ struct Campaign {
   std::vector<std::string> tune_args;
   /// kTune: run each point uncertified (0), certified (1), or both (an implicit axis "certify").
   std::vector<int> certify_modes{0};
+  /// kFalsify: the search options ([task] keys; README "`ofbtune sweep`"). Its seed is replaced
+  /// at each point by the point's own seed, and threads by 1 (the sweep's threads run points).
+  FalsificationOptions falsify;
+  FalsifySearch falsify_search = FalsifySearch::kNlopt;  ///< Default kNlopt.
+  /// kFalsify: write each falsified point's worst case as RESULTS_DIR/worst/point-<index>.toml.
+  /// Default true.
+  bool write_worst = true;
   /// Figure names to keep (joint suffixes left out); empty = every figure of the task.
   std::vector<std::string> figures;
   Tolerance tolerance;                          ///< [baseline] default for every figure
@@ -110,6 +125,7 @@ std::vector<Point> ExpandPoints(const Campaign& campaign);
 std::vector<KeyOverride> PointOverrides(const Campaign& campaign, const Point& point);
 
 /// The point's scenario (ParseScenarioWithOverrides on its base); InputError names the point.
+/// When its [uncertainty] has fixed values only, their draw is the point's plant_perturbation.
 Scenario PointScenario(const Campaign& campaign, const Point& point);
 
 }  // namespace ofbtune

@@ -62,6 +62,21 @@ std::vector<std::string> ResultCells(const Campaign& c, const std::vector<std::s
   return cells;
 }
 
+PointResult RunTimed(const PointTask& task, const Point& point, int thread) {
+  PointResult r;
+  const double start = Now();
+  try {
+    r = task(point, thread);
+  } catch (const std::exception& e) {
+    r = PointResult{};
+    r.status = PointStatus::kFailed;
+    r.message = e.what();
+  }
+  r.wall_time_s = Now() - start;
+  r.thread = thread;
+  return r;
+}
+
 void RunnerOptions::Validate() const {
   Require(threads >= 0 && threads <= 1024, "threads = " + std::to_string(threads) + " must be in 0..1024 (0 = all cores)");
 }
@@ -79,17 +94,7 @@ void RunPoints(const std::vector<Point>& todo, const PointTask& task,
       if (options.cancel && options.cancel->load()) return;
       const size_t i = next.fetch_add(1);
       if (i >= todo.size()) return;
-      PointResult r;
-      const double start = Now();
-      try {
-        r = task(todo[i], thread);
-      } catch (const std::exception& e) {
-        r = PointResult{};
-        r.status = PointStatus::kFailed;
-        r.message = e.what();
-      }
-      r.wall_time_s = Now() - start;
-      r.thread = thread;
+      PointResult r = RunTimed(task, todo[i], thread);
       std::lock_guard<std::mutex> lock(sink_mutex);
       if (sink_error) return;
       try {

@@ -41,6 +41,11 @@ std::vector<std::string> ResultCells(const Campaign& campaign, const std::vector
 /// Runs a point; thread is 0-based within its rank. Must not throw (a failure is a status).
 using PointTask = std::function<PointResult(const Point& point, int thread)>;
 
+/// Runs `task` at `point` on `thread`: sets wall_time_s and thread, and turns an exception into
+/// kFailed with its message (a failing point is recorded, not fatal). RunPoints runs each point
+/// through it, and so does the MPI driver of `ofbtune-mpi`.
+PointResult RunTimed(const PointTask& task, const Point& point, int thread);
+
 struct RunnerOptions {
   /// Threads. Default 0 = the hardware's concurrency. Results do not depend on it.
   int threads = 0;

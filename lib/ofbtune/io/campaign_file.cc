@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <set>
 
 #include "ofbtune/error.h"
@@ -119,9 +121,66 @@ void ReadTolerance(TableReader& r, Tolerance& t) {
   r.RejectUnknown({"abs_tol", "rel_tol"});
 }
 
+// The falsify task's keys: `ofbverify falsify`'s flags with '_' for '-' (FlagToTaskKey maps the
+// options' messages back onto them). The seed is the point's own (README "`ofbtune sweep`").
+constexpr const char* kFalsifyKeys[] = {"requirement", "threshold", "settling_s", "delay_min_ms", "delay_max_ms",
+                                        "delay_rate_max", "magnitude", "offset", "mismatch_ms", "mismatch_rate_max",
+                                        "control_points", "interpolation", "evaluations", "restarts", "maximize",
+                                        "search", "write_worst"};
+
+int SmallInteger(TableReader& r, const std::string& key, int fallback) {
+  const auto v = r.Integer(key);
+  if (!v) return fallback;
+  Require(*v >= 0 && *v <= 1'000'000'000, r.where(key) + " = " + std::to_string(*v) + " must be in 0..1e9");
+  return static_cast<int>(*v);
+}
+
+void ReadFalsifyTask(TableReader& r, Campaign& c) {
+  for (const char* key : kFalsifyKeys)
+    Require(c.task == TaskKind::kFalsify || !r.has(key), r.where(key) + " goes with kind = 'falsify'");
+  if (c.task != TaskKind::kFalsify) return;
+  FalsificationOptions& o = c.falsify;
+  o.requirement.kind = ParseRequirementKind(r.String("requirement").value_or("divergence"), r.where("requirement"));
+  const bool divergence = o.requirement.kind == RequirementKind::kDivergence;
+  Require(divergence != r.has("threshold"), r.where("threshold") + (divergence ? " goes with a requirement other than "
+                                                                                 "'divergence' (which has no threshold)"
+                                                                               : " (deg, or N m for peak-torque) is "
+                                                                                 "required by this requirement"));
+  Require(!r.has("settling_s") || o.requirement.kind == RequirementKind::kPeakTracking,
+          r.where("settling_s") + " goes with requirement = 'peak-tracking'");
+  o.requirement.threshold = r.Number("threshold").value_or(0.0);
+  o.requirement.settling_s = r.Number("settling_s").value_or(0.0);
+  const auto ms = [&](const std::string& key) {
+    const auto v = r.Number(key);
+    return v ? std::optional<double>(*v * 1e-3) : std::nullopt;
+  };
+  o.delay_min_s = ms("delay_min_ms");
+  o.delay_max_s = ms("delay_max_ms");
+  o.delay_rate_max = r.Number("delay_rate_max");
+  o.magnitude_fraction = r.Number("magnitude").value_or(0.0);
+  o.offset_fraction = r.Number("offset").value_or(0.0);
+  o.mismatch_s = ms("mismatch_ms").value_or(0.0);
+  o.mismatch_rate = r.Number("mismatch_rate_max");
+  o.control_points = SmallInteger(r, "control_points", o.control_points);
+  if (auto v = r.String("interpolation")) o.interpolation = ParseInterpolation(*v, r.where("interpolation"));
+  o.evaluations = SmallInteger(r, "evaluations", o.evaluations);
+  o.restarts = SmallInteger(r, "restarts", o.restarts);
+  o.maximize = r.Boolean("maximize").value_or(false);
+  o.threads = 1;  // the sweep's threads run the points
+  if (auto v = r.String("search")) c.falsify_search = ParseFalsifySearch(*v, r.where("search"));
+  c.write_worst = r.Boolean("write_worst").value_or(true);
+  try {
+    o.Validate();
+    o.requirement.Validate(std::numeric_limits<double>::infinity());  // each point checks its duration
+  } catch (const InputError& e) {
+    throw InputError(FlagToTaskKey(e.what(), [&](const std::string& key) { return key.empty() ? c.source + ": [task]" : r.where(key); }));
+  }
+}
+
 void ReadTask(const toml::table* table, const std::string& source, Campaign& c) {
   TableReader r(table, source, "task");
   c.task = ParseTaskKind(r.String("kind").value_or("simulate"), r.where("kind"));
+  ReadFalsifyTask(r, c);
   if (auto args = r.Strings("tune_args")) {
     Require(c.task == TaskKind::kTune, r.where("tune_args") + " goes with kind = 'tune'");
     c.tune_args = *args;
@@ -145,7 +204,9 @@ void ReadTask(const toml::table* table, const std::string& source, Campaign& c) 
     }
     c.figures = *f;
   }
-  r.RejectUnknown({"kind", "tune_args", "certify", "figures"});
+  std::vector<std::string> known{"kind", "tune_args", "certify", "figures"};
+  known.insert(known.end(), std::begin(kFalsifyKeys), std::end(kFalsifyKeys));
+  r.RejectUnknown(known);
 }
 
 void ReadBaseline(const toml::table* table, const std::string& source, Campaign& c) {
@@ -167,6 +228,14 @@ void ReadBaseline(const toml::table* table, const std::string& source, Campaign&
 }
 
 }  // namespace
+
+std::string FlagToTaskKey(const std::string& message, const std::function<std::string(const std::string& key)>& where) {
+  if (message.rfind("--", 0) != 0) return where("") + ": " + message;  // where("") names no key
+  const size_t end = message.find_first_of(" =:", 2);
+  std::string key = message.substr(2, end == std::string::npos ? std::string::npos : end - 2);
+  std::replace(key.begin(), key.end(), '-', '_');
+  return where(key) + (end == std::string::npos ? "" : message.substr(end));
+}
 
 Campaign ParseCampaign(const std::string& text, const std::string& source) {
   const toml::table root = detail::ParseToml(text, source);

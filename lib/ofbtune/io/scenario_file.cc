@@ -2,7 +2,9 @@
 
 #include <cassert>
 #include <cmath>
+#include <iomanip>
 #include <set>
+#include <sstream>
 #include <toml++/toml.h>
 
 #include "ofbtune/io/detail/table_reader.h"
@@ -378,11 +380,24 @@ Scenario ParseScenario(const std::string& text, const std::string& source) {
   return ParseScenarioTable(ParseToml(text, source), source);
 }
 
-Scenario ParseScenarioWithOverrides(const std::string& text, const std::string& source,
-                                    const std::vector<KeyOverride>& overrides) {
+namespace {
+toml::table TableWithOverrides(const std::string& text, const std::string& source, const std::vector<KeyOverride>& overrides) {
   toml::table root = ParseToml(text, source);
   for (const KeyOverride& o : overrides) ApplyOverride(root, o);
-  return ParseScenarioTable(root, source);
+  return root;
+}
+}  // namespace
+
+Scenario ParseScenarioWithOverrides(const std::string& text, const std::string& source,
+                                    const std::vector<KeyOverride>& overrides) {
+  return ParseScenarioTable(TableWithOverrides(text, source, overrides), source);
+}
+
+std::string ScenarioTomlWithOverrides(const std::string& text, const std::string& source,
+                                      const std::vector<KeyOverride>& overrides) {
+  std::ostringstream out;
+  out << std::setprecision(17) << TableWithOverrides(text, source, overrides) << "\n";
+  return out.str();
 }
 
 Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }

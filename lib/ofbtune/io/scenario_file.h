@@ -36,4 +36,9 @@ struct KeyOverride {
 Scenario ParseScenarioWithOverrides(const std::string& toml_text, const std::string& source,
                                     const std::vector<KeyOverride>& overrides);
 
+/// The TOML text of the scenario file with the overrides set (what ParseScenarioWithOverrides
+/// reads): a campaign point's scenario as a file. Throws InputError as it does.
+std::string ScenarioTomlWithOverrides(const std::string& toml_text, const std::string& source,
+                                      const std::vector<KeyOverride>& overrides);
+
 }  // namespace ofbtune
