@@ -7,10 +7,13 @@
 #     rank 1 of 2 with rank 0 only coordinating (--rank0-threads 0), startup subtracted.
 # The campaigns are scenarios/campaigns/smoke.toml (Table I row 2) with other axis values
 # (scripts/campaign-variant.sh). Wall and CPU time (user + system of every process) per line.
-# Usage: bench/sweep_bench.sh [BUILD_DIR] [REPEAT]   (from the repository root)
+# Usage: bench/sweep_bench.sh [BUILD_DIR] [REPEAT] [PARTS]   (from the repository root)
+#   PARTS: which of 1, 2, 3 above to run, e.g. "3" (default "123")
 set -euo pipefail
 build=${1:-build}
 repeat=${2:-5}
+parts=${3:-123}
+part() { case "$parts" in *"$1"*) return 0 ;; *) return 1 ;; esac; }
 bin=$build/bin
 work=$(mktemp -d /tmp/ofbtune-sweep-bench-XXXXXX)
 trap 'rm -rf "$work"' EXIT
@@ -44,15 +47,20 @@ measure() {  # measure LABEL POINTS COMMAND...: medians of wall and CPU time
 
 echo "load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
 campaign row2 400 20
-measure "simulate, 400 x 20 s row 2, 1 thread" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 1
-measure "simulate, 400 x 20 s row 2, 2 threads" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 2
-measure "simulate, 400 x 20 s row 2, 2 threads, fsync per row" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 2 --sync-interval-s 0
-if [ -x "$bin/ofbtune-mpi" ]; then
+if part 1; then
+  measure "simulate, 400 x 20 s row 2, 1 thread" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 1
+  measure "simulate, 400 x 20 s row 2, 2 threads" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 2
+  measure "simulate, 400 x 20 s row 2, 2 threads, fsync per row" 400 "$bin/ofbtune" sweep "$work/row2.toml" --threads 2 --sync-interval-s 0
+fi
+[ -x "$bin/ofbtune-mpi" ] || echo "no $bin/ofbtune-mpi: parts 2 and 3 skipped"
+if [ -x "$bin/ofbtune-mpi" ] && part 2; then
   measure "ofbtune-mpi, 1 rank x 1 thread" 400 "${mpirun[@]}" -n 1 "$bin/ofbtune-mpi" sweep "$work/row2.toml" --threads 1
   one=$(cat "$work/last")
   measure "ofbtune-mpi, 2 ranks x 1 thread" 400 "${mpirun[@]}" -n 2 "$bin/ofbtune-mpi" sweep "$work/row2.toml" --threads 1
   two=$(cat "$work/last")
   printf "%-52s %8.2f x\n" "scaling 1 -> 2 ranks" "$(echo "$one / $two" | bc -l)"
+fi
+if [ -x "$bin/ofbtune-mpi" ] && part 3; then
   campaign tiny 2000 0.001
   campaign single 4 0.001
   measure "in-process, 2000 x 1 ms runs, 1 thread" 2000 "$bin/ofbtune" sweep "$work/tiny.toml" --threads 1
