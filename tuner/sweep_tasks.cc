@@ -238,7 +238,7 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
   const SearchReport& worst = search == FalsifySearch::kBoth ? WorstSearch(nlopt, random, &found_by)
                               : search == FalsifySearch::kNlopt ? nlopt : random;
   if (found_by.empty()) found_by = worst.method;
-  out.figures["falsified"] = nlopt.falsified || random.falsified ? 1.0 : 0.0;
+  out.figures["falsified"] = nlopt.falsified || random.falsified ? 1.0 : 0.0;  // the search's verdict
   out.figures["simulations"] = nlopt.simulations + random.simulations;
   out.figures["invalid_runs"] = nlopt.invalid_runs + random.invalid_runs;
   if (!worst.have_worst) {  // every run an integrator failure: nothing to rank
@@ -246,7 +246,27 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
     out.message = "no valid run among " + std::to_string(nlopt.simulations + random.simulations) + " simulations";
     return out;
   }
-  const FalsificationCase& w = worst.worst;
+  FalsificationCase w = worst.worst;
+  const bool falsified = nlopt.falsified || random.falsified;
+  out.message = (falsified ? "violates " : "not falsified: ") + problem.options().requirement.Describe() +
+                " (" + found_by + ")";
+  if (falsified && campaign_.write_worst) {
+    // Written before the row (a row that says falsified has its file), re-read and re-simulated
+    // as `ofbverify falsify` does: the figures of the row are those of the file.
+    const std::string path = results_dir_ + "/worst/point-" + std::to_string(point.index) + ".toml";
+    const std::string text = WorstCaseText(point, s, problem, w, found_by);
+    Scenario again = ParseScenario(text, path);
+    SetFixedUncertaintyPlant(&again);
+    const bool violated = w.robustness.violated;
+    w.run = ofbtune::Simulate(again, problem.RunOptions(nullptr));
+    w.robustness = Evaluate(problem.options().requirement, w.run, again);
+    if (w.robustness.valid && w.robustness.violated != violated)
+      out.message += "; its file re-simulated does not violate (robustness " + FormatNumber(w.robustness.robustness) +
+                     "): on the threshold to rounding, the verdict is the search's";
+    std::error_code ec;  // several threads may create it at once: fine
+    std::filesystem::create_directories(results_dir_ + "/worst", ec);
+    WriteFileAtomically(path, text);
+  }
   out.figures["robustness"] = w.robustness.robustness;
   if (std::isfinite(w.robustness.value)) out.figures["worst_value"] = w.robustness.value;  // void when diverged
   out.figures["diverged"] = w.run.diverged ? 1.0 : 0.0;
@@ -257,27 +277,20 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
     PerJoint(out.figures, "peak_tracking_deg", w.run.peak_tracking_deg);
     PerJoint(out.figures, "peak_torque_Nm", w.run.peak_torque_Nm);
   }
-  const bool falsified = out.figures["falsified"] == 1.0;
-  out.message = (falsified ? "violates " : "not falsified: ") + problem.options().requirement.Describe() +
-                " (" + found_by + ")";
-  if (falsified && campaign_.write_worst) {
-    // The worst case as a scenario file (as `ofbverify falsify --write-scenario`), written
-    // before the row: a row that says falsified always has its file.
-    std::ostringstream comment;
-    comment << "Worst case of point " << point.index << " of campaign " << campaign_.source << "\nviolates: "
-            << problem.options().requirement.Describe() << "\nadmissible set: " << problem.spec().Describe()
-            << "\nfound by " << found_by << ", seed " << o.seed;
-    if (s.plant_perturbation) comment << "\nits plant is the [uncertainty] values: ofbtune simulate FILE --sample 0";
-    const std::string point_text =
-        ScenarioTomlWithOverrides(campaign_.scenario_texts[point.base], campaign_.scenario_files[point.base],
-                                  PointOverrides(campaign_, point));
-    const std::string text = RewriteScenarioToml(point_text, campaign_.scenario_files[point.base], w.signals.controller,
-                                                 w.signals.plant, s.gains, comment.str());
-    std::error_code ec;  // several threads may create it at once: fine
-    std::filesystem::create_directories(results_dir_ + "/worst", ec);
-    WriteFileAtomically(results_dir_ + "/worst/point-" + std::to_string(point.index) + ".toml", text);
-  }
   return out;
+}
+
+std::string SweepTasks::WorstCaseText(const Point& point, const Scenario& s, const FalsificationProblem& problem,
+                                      const FalsificationCase& worst, const std::string& found_by) const {
+  std::ostringstream comment;
+  comment << "Worst case of point " << point.index << " of campaign " << campaign_.source << "\nviolates: "
+          << problem.options().requirement.Describe() << "\nadmissible set: " << problem.spec().Describe()
+          << "\nfound by " << found_by << ", seed " << problem.options().seed;
+  if (s.plant_perturbation) comment << "\nits plant is the [uncertainty] values: ofbtune simulate FILE --sample 0";
+  const std::string point_text = ScenarioTomlWithOverrides(
+      campaign_.scenario_texts[point.base], campaign_.scenario_files[point.base], PointOverrides(campaign_, point));
+  return RewriteScenarioToml(point_text, campaign_.scenario_files[point.base], worst.signals.controller,
+                             worst.signals.plant, s.gains, comment.str());
 }
 
 }  // namespace ofbtune

@@ -9,6 +9,7 @@
 
 #include "ofbtune/campaign/campaign.h"
 #include "ofbtune/campaign/runner.h"
+#include "ofbtune/falsification/problem.h"
 #include "ofbtune/model/scenario.h"
 #include "ofbtune/tuning/options.h"
 
@@ -32,6 +33,9 @@ class SweepTasks {
   PointResult Certify(const Scenario& s) const;
   PointResult Tune(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
   PointResult Falsify(const Point& point, const Scenario& s, const std::atomic<bool>* cancel) const;
+  /// The point's scenario file with the worst case's delays (RewriteScenarioToml), commented.
+  std::string WorstCaseText(const Point& point, const Scenario& s, const FalsificationProblem& problem,
+                            const FalsificationCase& worst, const std::string& found_by) const;
   /// The checks of a valid point's scenario beyond the reader's (task options that depend on it).
   void CheckPoint(const Point& point, const Scenario& s) const;
 

@@ -197,13 +197,18 @@ std::vector<KeyOverride> PointOverrides(const Campaign& c, const Point& p) {
   return out;
 }
 
+void SetFixedUncertaintyPlant(Scenario* s) {
+  // A point is one true plant: an [uncertainty] of fixed values (e.g. set by axes) is its draw,
+  // integrated while the controller keeps the nominal M_hat (design.md §1).
+  if (s->uncertainty && s->uncertainty->dimensions() == 0)
+    s->plant_perturbation = SamplePlantPerturbations(*s->uncertainty).front();
+}
+
 Scenario PointScenario(const Campaign& c, const Point& p) {
   try {
     Scenario s = ParseScenarioWithOverrides(c.scenario_texts[p.base], c.scenario_files[p.base], PointOverrides(c, p));
     s.name = c.name + "#" + std::to_string(p.index);
-    // A point is one true plant: an [uncertainty] of fixed values (e.g. set by axes) is its
-    // draw, integrated while the controller keeps the nominal M_hat (design.md §1).
-    if (s.uncertainty && s.uncertainty->dimensions() == 0) s.plant_perturbation = SamplePlantPerturbations(*s.uncertainty).front();
+    SetFixedUncertaintyPlant(&s);
     return s;
   } catch (const InputError& e) {
     std::string where = c.source + ": point " + std::to_string(p.index) + " (";

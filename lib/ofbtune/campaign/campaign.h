@@ -124,9 +124,13 @@ std::vector<Point> ExpandPoints(const Campaign& campaign);
 /// The overrides that make a point's scenario (axes, then relative axes, then seed keys).
 std::vector<KeyOverride> PointOverrides(const Campaign& campaign, const Point& point);
 
-/// The point's scenario (ParseScenarioWithOverrides on its base); InputError names the point.
-/// When its [uncertainty] has fixed values only, their draw is the point's plant_perturbation.
+/// The point's scenario (ParseScenarioWithOverrides on its base, then SetFixedUncertaintyPlant);
+/// InputError names the point.
 Scenario PointScenario(const Campaign& campaign, const Point& point);
+
+/// When the scenario's [uncertainty] has fixed values only, their draw becomes its
+/// plant_perturbation (the true plant; the controller keeps [plant]); otherwise nothing changes.
+void SetFixedUncertaintyPlant(Scenario* scenario);
 
 }  // namespace ofbtune
 
