@@ -131,8 +131,7 @@ ofbtune::Scenario RandomScenario(FuzzedDataProvider& in) {
     // again and again. Measured in Release: 0.6 s CPU for 0.2 s of a quantized pendulum, 1.0 s
     // for 0.94 s of a diverging arm at k = 1182; a 600 s run stopped on a 0.2 s stiff input over
     // 1 s under ASan. No quantization, a slower sensor, 0.1 s and N <= 4 bound one input's work,
-    // and CvodeBudget below stops what is left (a looser rtol, 1e-5, let the weights overshoot
-    // their bound by 0.4 %, beyond the integration-error slack of CheckFigures).
+    // and CvodeBudget below stops what is left.
     s.integrator.method = ofbtune::IntegratorMethod::kCvode;
     s.sensor.quantization_rad = 0.0;
     s.sensor.rate_hz = std::min(s.sensor.rate_hz, 200.0);
@@ -154,11 +153,11 @@ void CheckFigures(const ofbtune::Scenario& s, const ofbtune::SimulationSummary& 
   // weights within their bounds (Assumption 4).
   for (size_t j = 0; j < s.plant.torque_limit.size(); ++j)
     if (r.peak_torque_Nm[j] > s.plant.torque_limit[j] * (1 + 1e-12)) ofbtune_fuzz::Fail("peak torque above the limit");
-  // RK4 clamps onto the ball at every stage; CVODE's smooth projection holds the bound up to its
-  // global integration error, which rtol (1e-6 by default) does not bound: measured up to
-  // 2.1e-4 relative (weight bound 0.1, Gamma 1e4-1e5, regression-weight-overshoot-rtol), hence
-  // 1000 rtol.
-  const double slack = s.integrator.method == ofbtune::IntegratorMethod::kRk4 ? 1e-9 : 1000 * s.integrator.rtol;
+  // Both integrators clamp the weights onto their balls wherever the network uses them (RK4 at
+  // every stage and step, CVODE in its right-hand side and at every step and sample), so the
+  // norms hold to rounding (an unclamped CVODE ended 1.4e-3 relative over at rtol 1e-6, Gamma
+  // 1e4-1e5: regression-cvode-weight-overshoot).
+  const double slack = 1e-9;
   for (size_t i = 0; i < r.max_weight_norms.size(); ++i)
     if (!std::isfinite(r.max_weight_norms[i]) || r.max_weight_norms[i] > s.observer.weight_bound[i] * (1 + slack))
       ofbtune_fuzz::Fail("weight norm " + ofbtune::FormatNumber(r.max_weight_norms[i]) + " beyond its bound " +

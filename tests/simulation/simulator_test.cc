@@ -152,6 +152,44 @@ TEST_CASE("projection keeps the weights within small bounds under huge adaptatio
   for (double v : Figures(r)) CHECK(std::isfinite(v));
 }
 
+TEST_CASE("CVODE holds the weights within their bounds to rounding, not to its integration error",
+          "[simulator][projection][cvode]") {
+  // fuzz_simulate_property (regression-cvode-weight-overshoot): under Gamma 1e4-1e5 the smooth
+  // projection is stiff near a small bound, and CVODE's iterate left the ball by its global error
+  // (|V2| = 0.100139 over 0.1 at the default rtol 1e-6), which rtol does not bound.
+  Scenario s;
+  s.name = s.source = "cvode-weight-bound";
+  s.plant.model = "two_link_arm";
+  s.plant.parameters = {{"p", {1.94, 0.5, 0.0484}}, {"friction", {0.0, 0.0}}, {"disturbance_amplitude", {1.0, 0.8}},
+                        {"disturbance_frequency", {0.0}}};
+  s.plant.initial_position = {0.402, 0.402};
+  s.plant.initial_velocity = {0.402, -0.5};
+  s.trajectory.kind = TrajectoryKind::kSinusoid;
+  s.trajectory.amplitude_rad = {0.0, 0.0};
+  s.duration_s = 0.1;
+  s.sample_rate_hz = 1800.0;
+  s.gains.alpha = 111.15;
+  s.gains.k1 = 738.9;
+  s.gains.k2 = 39.17;
+  s.gains.k3 = 333.46;
+  s.gains.gamma_w = {1e5};
+  s.gains.gamma_v1 = {1e4};
+  s.gains.gamma_v2 = {1e4};
+  s.observer.hidden_neurons = 1;
+  s.observer.activation = Activation::kSigmoid;
+  s.observer.seed = 58988;
+  s.observer.weight_bound = {78.5, 0.1, 0.1};
+  s.delay_controller = DelayProfile::Constant(23.7e-3);
+  s.delay_plant = DelayProfile::Constant(1e-3);
+  s.sensor.rate_hz = 100.0;
+  s.integrator.method = IntegratorMethod::kCvode;
+  s.Validate();
+  auto r = Simulate(s);
+  REQUIRE(r.status == SimulationStatus::kCompleted);
+  for (int b = 0; b < 3; ++b) CHECK(r.max_weight_norms[b] <= s.observer.weight_bound[b] * (1 + 1e-12));
+  CHECK(r.max_weight_norms[2] > 0.99 * s.observer.weight_bound[2]);  // the bound was actually reached
+}
+
 TEST_CASE("initial weights outside the projection bounds start on them, with either integrator",
           "[simulator][projection]") {
   // fuzz_simulate_property: with weight_bound 0.1 and V1(0), V2(0) drawn in [-1, 1], CVODE

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace ofbtune {
 namespace {
@@ -55,15 +56,24 @@ struct CvodeWorkspace {
 struct RhsData {
   ClosedLoop* loop;
   const InputHistory* history;
+  std::vector<double> clamped;  ///< the state with its weights on their projection balls
   long evaluations = 0;
 };
 
+// The right-hand side at the state with its weights clamped onto their balls (the weights the
+// observer uses; the same safeguard as RK4's stages): CVODE's iterate may leave a ball by its
+// integration error (rtol does not bound it: 1.4e-3 relative at rtol 1e-6 with Gamma 1e4), the
+// network never sees that. A no-op while the weights are inside.
 int Rhs(realtype t, N_Vector y, N_Vector dy, void* user) {
   auto* data = static_cast<RhsData*>(user);
+  const double* y_in = N_VGetArrayPointer(y);
+  std::copy(y_in, y_in + data->loop->state_size(), data->clamped.begin());
+  WeightNorms norms;
+  data->loop->ClampWeights(data->clamped.data(), &norms);
   TimeTerms tt;
   data->loop->ComputeTimeTerms(t, *data->history, &tt);
   LoopOutputs out;
-  data->loop->Derivative(N_VGetArrayPointer(y), tt, N_VGetArrayPointer(dy), &out);
+  data->loop->Derivative(data->clamped.data(), tt, norms, N_VGetArrayPointer(dy), &out);
   ++data->evaluations;
   const double* d = N_VGetArrayPointer(dy);
   for (int i = 0; i < data->loop->state_size(); ++i)
@@ -104,7 +114,7 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
   thread_local std::unique_ptr<CvodeWorkspace> workspace;
   if (!workspace || workspace->size != m) workspace = std::make_unique<CvodeWorkspace>(m);
   CvodeWorkspace& ws = *workspace;
-  RhsData data{&loop, &history};
+  RhsData data{&loop, &history, std::vector<double>(m)};
 
   double* y = N_VGetArrayPointer(ws.y);
   loop.InitialState(y);
@@ -156,7 +166,11 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
     }
     t = t_reached;
     ++result.steps;
-    recorder.Step(y);
+    // Every output (the weight norms, samples, history, a restart) is of the clamped state, the
+    // one Rhs above evaluates: in CV_ONE_STEP mode ws.y is CVODE's output copy, not its history.
+    WeightNorms norms;
+    loop.ClampWeights(y, &norms);
+    recorder.Step(norms);
     if (!loop.WithinBounds(y)) {
       result.status = SimulationStatus::kDiverged;
       result.diverged_at_s = t;
@@ -181,6 +195,7 @@ IntegrationResult IntegrateCvode(ClosedLoop& loop, double T, double max_step_s, 
     while (recorder.pending() && recorder.next_time() <= t + 1e-12) {
       double ts = std::min(recorder.next_time(), t);
       if (CVodeGetDky(ws.memory, ts, 0, ws.dky) != CV_SUCCESS) N_VScale(1.0, ws.y, ws.dky);
+      loop.ClampWeights(N_VGetArrayPointer(ws.dky));
       recorder.Record(N_VGetArrayPointer(ws.dky), history);
     }
     if (flag == CV_TSTOP_RETURN && next_stop + 1 < stops.size()) {
