@@ -1,5 +1,6 @@
 // URDF plants (model/urdf_plant.h): the KDL dynamics against closed forms and the built-in arm,
 // payload and fixed-joint folding, joint limits, effort limits, and every bad input.
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
+#include "ofbtune/model/detail/urdf_robot.h"
 #include "ofbtune/model/urdf_plant.h"
 #include "ofbtune/io/scenario_rewrite.h"
 #include "ofbtune/simulation/simulator.h"
@@ -322,6 +324,30 @@ TEST_CASE("urdf plant: bad files, links, joints and inertias are InputErrors nam
                       "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>"
                       "<axis xyz=\"0 0 1\"/></joint></robot>";
   CHECK_THAT(BindError(WriteUrdf("point.urdf", point), "a", "b"), Contains("not positive definite"));
+}
+
+TEST_CASE("urdf reader: text that is not UTF-8 is an InputError naming its line, and nothing past its end is read") {
+  using Catch::Matchers::Contains;
+  const std::string three = ThreeLinkText();
+  // tinyxml (2.6.2, under urdfdom) steps over a UTF-8 character by its lead byte's length, past
+  // the terminating NUL when the character is cut short (found by fuzz_urdf_robot: a heap
+  // over-read). Here the text ends in a cut character and the bytes after its NUL, still inside
+  // the string's buffer, hold the rest of a valid robot: read past the end, they would parse.
+  const size_t quote = three.find('"', three.find("<robot name=\"") + 13);
+  std::string text = three.substr(0, quote) + "\xf1" + "?xx" + three.substr(quote);
+  text.resize(quote + 1);  // the NUL lands on '?'; "xx" and the rest stay in the buffer
+  CHECK_THROWS_WITH(ReadUrdfRobot(text, "cut.urdf", "base_link", "link3", 8),
+                    Contains("cut.urdf: line 10: byte 0xF1 is not UTF-8"));
+  CHECK_THROWS_WITH(ReadUrdfRobot(three + std::string(1, '\0'), "nul.urdf", "base_link", "link3", 8),
+                    Contains("nul.urdf: line " + std::to_string(std::count(three.begin(), three.end(), '\n') + 1) +
+                             ": byte 0x00 is not UTF-8"));
+  CHECK_THROWS_WITH(ReadUrdfRobot("<robot name=\"r\xc3\x28\"/>", "bad.urdf", "a", "b", 8),
+                    Contains("bad.urdf: line 1: byte 0xC3 is not UTF-8"));
+  // Well-formed multi-byte characters are fine (a comment and a link name in UTF-8).
+  const std::string accented = testing::Replace(three, "<robot name=\"three_link_vertical\">",
+                                                "<!-- \xc3\xa9t\xc3\xa9 \xf0\x9f\xa4\x96 --><robot name=\"three_link_vertical\">");
+  REQUIRE(accented != three);
+  CHECK(ReadUrdfRobot(accented, "utf8.urdf", "base_link", "link3", 8).links.size() == 3);
 }
 
 TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {

@@ -1,6 +1,8 @@
 #include "ofbtune/model/detail/urdf_robot.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include <Eigen/Eigenvalues>
@@ -23,7 +25,56 @@ class CollectingHandler : public console_bridge::OutputHandler {
   std::string messages;
 };
 
+// The offset of the first byte where `text` is not UTF-8 (RFC 3629: no overlong forms, no
+// surrogates, nothing above U+10FFFF), a NUL counting as not; npos if it all is.
+size_t FirstNonUtf8(const std::string& text) {
+  size_t i = 0;
+  while (i < text.size()) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x01 && c <= 0x7f) {
+      ++i;
+      continue;
+    }
+    size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xbf;  // the range of the second byte
+    if (c >= 0xc2 && c <= 0xdf) {
+      length = 2;
+    } else if (c >= 0xe0 && c <= 0xef) {
+      length = 3;
+      lo = c == 0xe0 ? 0xa0 : lo;
+      hi = c == 0xed ? 0x9f : hi;
+    } else if (c >= 0xf0 && c <= 0xf4) {
+      length = 4;
+      lo = c == 0xf0 ? 0x90 : lo;
+      hi = c == 0xf4 ? 0x8f : hi;
+    } else {
+      return i;
+    }
+    if (i + length > text.size()) return i;
+    for (size_t k = 1; k < length; ++k) {
+      const unsigned char b = static_cast<unsigned char>(text[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xbf)) return i;
+    }
+    i += length;
+  }
+  return std::string::npos;
+}
+
+// tinyxml (under urdfdom) steps over a UTF-8 character by its lead byte's length, past the
+// terminating NUL when the character is cut short, and stops at an embedded NUL: so the text
+// must be UTF-8 without NUL bytes before it parses.
+void RequireUtf8(const std::string& xml, const std::string& file) {
+  const size_t at = FirstNonUtf8(xml);
+  if (at == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned>(static_cast<unsigned char>(xml[at])));
+  const auto line = 1 + std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  throw InputError(file + ": line " + std::to_string(line) + ": byte " + byte +
+                   " is not UTF-8 (a URDF file must be UTF-8 text without NUL bytes)");
+}
+
 urdf::ModelInterfaceSharedPtr ParseUrdfText(const std::string& xml, const std::string& file) {
+  RequireUtf8(xml, file);
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
   CollectingHandler handler;

@@ -35,7 +35,8 @@ struct UrdfRobot {
 };
 
 /// Reads the chain root_link -> tip_link of the URDF text `xml` (from `file`, for messages).
-/// Throws InputError naming the file, the link or joint and the rule: a syntax error, an unknown
+/// Throws InputError naming the file, the link or joint and the rule: text that is not UTF-8 or
+/// holds a NUL byte (with its line), a syntax error, an unknown
 /// link, no chain between them, a prismatic / floating / planar joint (revolute and continuous
 /// only), a negative or non-positive-definite inertia, a massless moving link, or more than
 /// `max_joints` moving joints.
