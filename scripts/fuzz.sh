@@ -14,11 +14,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario_toml gains_json bounds_json tune_options delay_spec number_list grid_axis simulate_property urdf_robot)
 mode=fuzz time_s=600 jobs=2 selected=() seed_arg=
-# Targets with an open finding (README "Reliability"): --ci replays their corpus but does not fuzz
-# them, and says so, until the finding is fixed. simulate_property: CVODE's weight norm ends
-# 0.16 % over its bound (fuzz/open/). urdf_robot: a heap-buffer-overflow in memcpy under urdfdom
-# that did not reproduce on replay of its input (first seen 2026-12-14).
-ci_quarantine=(simulate_property urdf_robot)
 # CI fuzzes from a fixed libFuzzer seed: the same mutations in every CI run (a fresh clone starts
 # from the seed corpus alone), so a CI result is reproducible; by hand each run explores anew.
 while [ $# -gt 0 ]; do
@@ -90,12 +85,6 @@ if [ "$mode" = ci ]; then
     if replay "$t"; then echo "replay $t: $(ls fuzz/corpus/"$t" | wc -l) inputs ok"
     else echo "replay $t: FINDING (build-fuzz/logs/$t.replay.log)"; tail -40 "$log_dir/$t.replay.log" >&2; failed=1; fi
   done
-  fuzzed=()
-  for t in "${selected[@]}"; do
-    if [[ " ${ci_quarantine[*]} " == *" $t "* ]]; then echo "fuzz $t: NOT fuzzed in CI (open finding, see ci_quarantine in $0)"
-    else fuzzed+=("$t"); fi
-  done
-  selected=("${fuzzed[@]}")
 fi
 start=$(date +%s)
 # Two targets at a time (-jobs); each writes its own log.
