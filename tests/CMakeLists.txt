@@ -16,7 +16,9 @@ function(ofbtune_add_test dir)
   target_compile_definitions(${name} PRIVATE
     OFBTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OFBTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   ofbtune_set_warnings(${name})
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT 600)
+  # --warn NoTests: a ctest entry whose name matches no test case fails instead of passing empty
+  # (catch_discover_tests splits a name at each ';' into entries that match nothing).
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 600)
 endfunction()
 
 ofbtune_add_test(model ofbtune::core)

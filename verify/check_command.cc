@@ -52,7 +52,7 @@ int RunCheck(const CheckArgs& a) {
   std::optional<ofbtune::UltimateBoundInputs> bounds;
   if (!a.bounds_file.empty()) bounds = ofbtune::ReadBoundsFile(a.bounds_file);
   ofbtune::CertificateOptions options;
-  options.omega_start = gains.omega;  // the gains file's omega, psi are the start (issue 3)
+  options.omega_start = gains.omega;  // the gains file's omega, psi are the start
   options.psi_start = gains.psi;
   if (a.omega_fixed) options.omega_fixed = gains.omega;
   const ofbtune::CertificateSummary c = ofbtune::Certify(gains, set, options, bounds);

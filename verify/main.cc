@@ -1,5 +1,5 @@
-// ofbverify: certify Theorem 1's sufficient condition (21) over a delay set (issue 3), and
-// falsify gains by simulation over a delay spec (issue 10).
+// ofbverify: certify Theorem 1's sufficient condition (21) over a delay set, and
+// falsify gains by simulation over a delay spec.
 // Exit status: 0 certified / not falsified, 1 not certified / falsified, 2 bad input or solver
 // failure, 70 internal error, 130 interrupted.
 #include <iostream>

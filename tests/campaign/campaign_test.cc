@@ -48,7 +48,7 @@ scale = "log"
   CHECK(PointScenario(c, points[4]).delay_controller.offset_s() == Approx(10e-3));
 }
 
-TEST_CASE("campaign: samples come from (seed, index) only, inside their ranges; the seed changes them", "[campaign]") {
+TEST_CASE("campaign: samples come from (seed, index) only, inside their ranges, the seed changes them", "[campaign]") {
   for (const char* method : {"sobol", "random"}) {
     const std::string body = std::string("kind = 'samples'\nsamples = 64\nmethod = '") + method + "'\nseed = 7\n" + R"(
 [[axis]]
@@ -106,7 +106,7 @@ values = [3]
   CHECK(s.observer.hidden_neurons == 3);
 }
 
-TEST_CASE("campaign: bad files name the key and line; a bad axis value names the point and the key", "[campaign]") {
+TEST_CASE("campaign: bad files name the key and line, a bad axis value names the point and the key", "[campaign]") {
   auto message = [](const std::string& body) {
     try {
       Parse(body);
@@ -132,7 +132,7 @@ TEST_CASE("campaign: bad files name the key and line; a bad axis value names the
   CHECK_THROWS_WITH(PointScenario(t, ExpandPoints(t).at(0)), Catch::Contains("names a table"));
 }
 
-TEST_CASE("results store: a torn last row is dropped on resume; damage inside or a changed campaign refuses", "[campaign]") {
+TEST_CASE("results store: a torn last row is dropped on resume, damage inside or a changed campaign refuses", "[campaign]") {
   const std::string dir = ScratchPath("store");
   const std::vector<std::string> header{"point", "x", "check"};
   {
@@ -159,7 +159,7 @@ TEST_CASE("results store: a torn last row is dropped on resume; damage inside or
   CHECK_THROWS_WITH(ResultsStore(dir, header, "fp1", true), Catch::Contains("damaged row before the last"));
 }
 
-TEST_CASE("baseline: tolerances pass small changes; a changed figure, a new divergence, a lost figure regress", "[campaign]") {
+TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new divergence, a lost figure regress", "[campaign]") {
   FigureRecord a{"0", "ok", {{"rms_1", 1.0}, {"margin", 0.5}}};
   FigureRecord b = a;
   auto tol = [](const std::string& f) { return f == "margin" ? Tolerance{0.1, 0.0} : Tolerance{0.0, 1e-3}; };

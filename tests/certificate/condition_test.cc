@@ -1,4 +1,4 @@
-// Condition (21) model, delay sets and the fast evaluator (solver-free parts of issue 3).
+// Condition (21) model, delay sets and the fast evaluator (the solver-free parts of the certificate).
 #include <catch2/catch.hpp>
 
 #include <cmath>

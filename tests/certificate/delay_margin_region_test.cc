@@ -36,7 +36,7 @@ TEST_CASE("delay margin is consistent: the certifier certifies just below phi1*,
   }
 }
 
-TEST_CASE("delay margin: none when (21) fails without delay; phi2 >= 1/3 rejected") {
+TEST_CASE("delay margin: none when (21) fails without delay, phi2 >= 1/3 rejected") {
   // alpha = 10, k1 = 30, k2 = 10, k3 = 5 (K = 55): zeta1^2 + zeta3^2 = (98^2 + 2) + (98^2 + 500 + 2)
   // = 19712, rhs = 19712/(4*10) = 492.8. At phi1 = 0: T1 = k1 - K/2 = 30 - 27.5 = 2.5, T2 -> 10,
   // T3 = +inf, so margin = 2.5/2 - 492.8 = -491.55: never certified.
@@ -51,7 +51,7 @@ TEST_CASE("delay margin: none when (21) fails without delay; phi2 >= 1/3 rejecte
 
 TEST_CASE("delay margin: terminates when no phi1 > 0 certifies although phi1 = 0 does") {
   // K = 4e200: K^2 overflows, so T1 = -inf at every phi1 > 0 while phi1 = 0 certifies (margin
-  // 0.5). The bisection used to halve hi down to the smallest denormal and then loop forever.
+  // 0.5). A bisection that only halves hi would reach the smallest denormal and then loop forever.
   const DelayMarginResult r = ComputeDelayMargin(MakeGains(1.0, 3e200, 1e200, 1.0), DelayMarginOptions{});
   CHECK(r.margin_at_zero > 0.0);
   CHECK(r.phi1_star_s == 0.0);  // no positive delay margin is claimed
@@ -110,7 +110,7 @@ TEST_CASE("grid axes: parse, reject empty and malformed grids") {
   CHECK_THROWS_WITH(GridAxis::Parse("1:2:-3e9", "--k"), Catch::Contains("malformed"));
 }
 
-TEST_CASE("grid axes near 1e308 stay finite and end at HI; a grid of more than 1e6 points is refused", "[region][limits]") {
+TEST_CASE("grid axes near 1e308 stay finite and end at HI, a grid of more than 1e6 points is refused", "[region][limits]") {
   const ofbtune::GridAxis axis{1e308, 1.7e308, 5};
   const std::vector<double> v = axis.Values();
   REQUIRE(v.size() == 5);

@@ -1,5 +1,5 @@
 // The delay set of a certificate is the profile's whole range, never a run's window (design.md
-// §3), and a sinusoid's curve is certified exactly, not only at its samples (issue 7 §1, §6).
+// §3), and a sinusoid's curve is certified exactly, not only at its samples.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -16,9 +16,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The gains of issue 7 §1: certified over the 11.68 ms a 10 s run of 2 sin(t/10) + 10 ms
+// Gains that a window-based certificate passed: certified over the 11.68 ms a 10 s run of 2 sin(t/10) + 10 ms
 // reaches, not over the 12 ms the delay reaches later.
-Gains IssueGains() { return MakeGains(2.97, 1497.7, 379.2, 18.96); }
+Gains WindowCertifiedGains() { return MakeGains(2.97, 1497.7, 379.2, 18.96); }
 
 const DelayProfile kRow2 = DelayProfile::Sinusoid(2e-3, 0.1, 10e-3);  // 2 sin(t/10) + 10 ms
 
@@ -34,7 +34,7 @@ double DenseMaxT1Line(const DelayProfile& p, double t0, double t1, double x, int
 
 }  // namespace
 
-TEST_CASE("profile range: sinusoid c + |A|, |A w| whatever the run; table with its hold; constant") {
+TEST_CASE("profile range: sinusoid c + |A|, |A w| whatever the run, table with its hold, constant") {
   // Period 62.8 s, longer than a 10 s run: the run reaches 2 sin(1) + 10 ms only.
   CHECK(kRow2.MaxValue(10.0) == Approx(10e-3 + 2e-3 * std::sin(1.0)));
   CHECK(kRow2.RangeMaxValue() == Approx(12e-3));
@@ -53,23 +53,23 @@ TEST_CASE("profile range: sinusoid c + |A|, |A w| whatever the run; table with i
   CHECK(DelayProfile::Constant(7e-3).RangeMaxAbsRate() == 0.0);
 }
 
-TEST_CASE("profile range: the 10 s case of issue 7 is certified over 12 ms, and fails there") {
+TEST_CASE("profile range: gains certified over a 10 s run's 11.68 ms are checked over 12 ms, and fail there") {
   const DelaySet range = DelaySet::ProfileBox(kRow2);
   CHECK(range.phi1_s == Approx(12e-3));
   CHECK(range.phi2 == Approx(2e-4));
   CHECK(range.source == DelaySet::Source::kProfileRange);
   CHECK(SourceName(range.source) == "profile range");
-  const CertificateSummary c = Certify(IssueGains(), range);
+  const CertificateSummary c = Certify(WindowCertifiedGains(), range);
   CHECK(c.status == CertificateSummary::Status::kNotCertified);
   CHECK(c.margin == Approx(-0.00588).margin(2e-4));
-  const CertificateSummary curve = Certify(IssueGains(), DelaySet::ProfileCurve(kRow2));
+  const CertificateSummary curve = Certify(WindowCertifiedGains(), DelaySet::ProfileCurve(kRow2));
   CHECK(curve.status == CertificateSummary::Status::kNotCertified);
   CHECK(DelaySet::ProfileCurve(kRow2).phi1_s == Approx(12e-3));
   // Only when asked for: the first 10 s, said so.
   const DelaySet window = DelaySet::ProfileBox(kRow2, 10.0);
   CHECK(window.phi1_s == Approx(10e-3 + 2e-3 * std::sin(1.0)));
   CHECK(window.source == DelaySet::Source::kRunWindow);
-  const CertificateSummary w = Certify(IssueGains(), window);
+  const CertificateSummary w = Certify(WindowCertifiedGains(), window);
   CHECK(w.certified());
   CHECK(w.reason.find("certified over the first 10 s only") != std::string::npos);
   CHECK(window.Describe().find("the first 10 s of the run only") != std::string::npos);
@@ -160,20 +160,20 @@ TEST_CASE("binding term: an infinite T1 ties with no finite term") {
   CHECK(ActiveTermsName(t.active_mask) == "T1");
 }
 
-TEST_CASE("certifier: no beta on a solver failure; the exchange method is reported") {
+TEST_CASE("certifier: no beta on a solver failure, the exchange method is reported") {
   IpoptSettings stop;
   stop.max_iter = 0;  // Ipopt stops at once: Maximum_Iterations_Exceeded
-  const CertificateSummary failed = CertifyWithSettings(IssueGains(), DelaySet::Box(12e-3, 2e-4), {}, {}, stop);
+  const CertificateSummary failed = CertifyWithSettings(WindowCertifiedGains(), DelaySet::Box(12e-3, 2e-4), {}, {}, stop);
   REQUIRE(failed.status == CertificateSummary::Status::kSolverFailed);
   CHECK(std::isnan(failed.beta));
   CHECK(std::isnan(failed.beta2));
   CHECK(failed.FullReport().find("none (no certificate)") != std::string::npos);
   // A long curve (hundreds of T1 candidates) solved by the exchange method, with no rounds allowed.
   const DelaySet curve = DelaySet::ProfileCurve(kRow2);
-  const CertificateSummary normal = Certify(IssueGains(), curve);
+  const CertificateSummary normal = Certify(WindowCertifiedGains(), curve);
   CHECK(normal.solve_note.find("exchange method: 1 round(s)") != std::string::npos);
   CHECK(normal.FullReport().find("exchange method:") != std::string::npos);
   IpoptSettings bad;
   bad.exchange_max_rounds = -1;
-  CHECK_THROWS_WITH(CertifyWithSettings(IssueGains(), curve, {}, {}, bad), Catch::Contains("exchange_max_rounds"));
+  CHECK_THROWS_WITH(CertifyWithSettings(WindowCertifiedGains(), curve, {}, {}, bad), Catch::Contains("exchange_max_rounds"));
 }

@@ -13,7 +13,7 @@ namespace {
 std::string Robot(const std::string& name) { return SourcePath("scenarios/robots/" + name + ".toml"); }
 }  // namespace
 
-TEST_CASE("simulate runs every robot scenario; JSON has one figure per joint", "[cli]") {
+TEST_CASE("simulate runs every robot scenario, JSON has one figure per joint", "[cli]") {
   const std::pair<const char*, size_t> robots[] = {{"two_link_arm", 2}, {"three_link_vertical", 3}, {"puma560", 6}};
   for (const auto& [name, joints] : robots) {
     INFO(name);

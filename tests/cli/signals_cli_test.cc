@@ -66,7 +66,7 @@ std::string Row2(const std::string& name, double duration_s, const std::string& 
 
 }  // namespace
 
-TEST_CASE("simulate: a long accepted run shows progress; SIGINT or SIGTERM stop it, nothing is written", "[cli][signals]") {
+TEST_CASE("simulate: a long accepted run shows progress, SIGINT or SIGTERM stop it, nothing is written", "[cli][signals]") {
   // 1.6e7 steps: accepted, minutes of work; sampled at 1 Hz so that the recorded series stays small.
   const std::string scenario =
       WriteScratch("long-sim.toml", Replace(Replace(ScenarioText(), "duration_s = 20.0", "duration_s = 1e5"),
@@ -166,7 +166,7 @@ TEST_CASE("tune: a fixed RK4 step too long for the bounds is decided before the 
   CHECK(fine.err.find("note: the fixed RK4 step") == std::string::npos);
 }
 
-TEST_CASE("ofbverify region: a large grid shows progress; Ctrl-C stops it, nothing is written", "[cli][signals][verify]") {
+TEST_CASE("ofbverify region: a large grid shows progress, Ctrl-C stops it, nothing is written", "[cli][signals][verify]") {
   const std::string csv = ScratchPath("region-interrupted.csv");
   std::remove(csv.c_str());
   Child c = Spawn({BinaryPath("ofbverify"), "region", "--delay-max-ms", "12", "--delay-rate-max", "2e-4", "--alpha",

@@ -68,7 +68,7 @@ values = [12]
 
 }  // namespace
 
-TEST_CASE("sweep: the smoke campaign runs 12 points; 1 and 2 threads give the same results", "[cli][sweep]") {
+TEST_CASE("sweep: the smoke campaign runs 12 points, 1 and 2 threads give the same results", "[cli][sweep]") {
   const std::string smoke = SourcePath("scenarios/campaigns/smoke.toml");
   const auto one = RunCommand(Sweep(smoke + " -o " + ScratchPath("smoke1") + " --threads 1 --no-plot"));
   INFO(one.err);
@@ -91,7 +91,7 @@ TEST_CASE("sweep: the smoke campaign runs 12 points; 1 and 2 threads give the sa
   CHECK(j["figures"]["rms_tracking_deg_1"]["min"].get<double>() < j["figures"]["rms_tracking_deg_1"]["max"].get<double>());
 }
 
-TEST_CASE("sweep: a SIGKILL mid-campaign, then --resume, completes it; nothing lost or counted twice", "[cli][sweep][signals]") {
+TEST_CASE("sweep: a SIGKILL mid-campaign, then --resume, completes it, nothing lost or counted twice", "[cli][sweep][signals]") {
   const std::string c = Campaign("slow", kSlowGrid);
   const std::string ref = ScratchPath("slow-ref"), killed = ScratchPath("slow-killed");
   REQUIRE(RunCommand(Sweep(c + " -o " + ref + " --threads 2 -q --no-plot")).status == 0);
@@ -145,7 +145,7 @@ TEST_CASE("sweep: a torn last row (power cut mid-write) is dropped and its point
   CHECK_THAT(refused.err, Catch::Contains("use --resume"));
 }
 
-TEST_CASE("sweep: bad campaign files exit 2 naming the key and line; nothing is written", "[cli][sweep]") {
+TEST_CASE("sweep: bad campaign files exit 2 naming the key and line, nothing is written", "[cli][sweep]") {
   struct Case {
     std::string body, expected;
   };
@@ -166,7 +166,7 @@ TEST_CASE("sweep: bad campaign files exit 2 naming the key and line; nothing is 
   }
 }
 
-TEST_CASE("sweep: a task failing on one point is recorded with its message; the others run", "[cli][sweep]") {
+TEST_CASE("sweep: a task failing on one point is recorded with its message, the others run", "[cli][sweep]") {
   // certify: at frequency 200 rad/s the 2 ms amplitude gives |tau_dot| = 0.4 >= 1/3 (Assumption 3).
   const std::string c = Campaign("fail", R"(
 [task]
@@ -209,7 +209,7 @@ values = [0.1, 200]
   }
 }
 
-TEST_CASE("sweep --baseline: an unchanged run passes; a changed figure and a new divergence are regressions (exit 1)",
+TEST_CASE("sweep --baseline: an unchanged run passes, a changed figure and a new divergence are regressions (exit 1)",
           "[cli][sweep]") {
   const std::string grid = "[[axis]]\nname = 'offset_ms'\nshortcut = 'delay_offset_ms'\nvalues = [5, 10]\n"
                            "[[axis]]\nname = 'duration_s'\nkey = 'scenario.duration_s'\nvalues = [3]\n";

@@ -1,4 +1,4 @@
-// `ofbtune tune` end to end (issue 4): bad input (exit 2, nothing written), export ->
+// `ofbtune tune` end to end: bad input (exit 2, nothing written), export ->
 // `ofbtune simulate --gains` and `ofbverify check` reproduce the exported figures, the TOML
 // table, history, plot, JSON summary and SIGINT.
 #include <signal.h>
@@ -88,7 +88,7 @@ TEST_CASE("tune CLI: bad input exits 2 with a clear message and writes nothing",
   CHECK(r.out.empty());  // checked before the search: no table was printed
 }
 
-TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exactly; -> ofbverify check "
+TEST_CASE("tune CLI: export -> simulate --gains reproduces the RMS figures exactly, -> ofbverify check "
           "reproduces the certificate",
           "[tune][cli][e2e]") {
   const std::string scenario = ShortRow2(4.0);

@@ -1,5 +1,5 @@
 // The ofbverify executable: subcommands, --help, JSON fields, exit status 0 / 1 / 2, and every
-// bad input of issue 3 (each a clear message and exit 2).
+// bad input (each a clear message and exit 2).
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -221,10 +221,10 @@ TEST_CASE("ofbverify bad input: each a clear message and exit 2") {
   }
 }
 
-TEST_CASE("ofbverify: a scenario's delay set is the profile's whole range, not the run (issue 7)") {
-  // The gains tune --certify used to export for a 10 s run of 2 sin(t/10) + 10 ms: certified over
+TEST_CASE("ofbverify: a scenario's delay set is the profile's whole range, not the run's window") {
+  // Gains a window-based certificate passes for a 10 s run of 2 sin(t/10) + 10 ms: certified over
   // the 11.68 ms that 10 s reach, not over the 12 ms the delay reaches at t = 5 pi s.
-  const std::string gains = WriteScratch("issue7.json", R"({"alpha": 2.97, "k1": 1497.7, "k2": 379.2, "k3": 18.96,
+  const std::string gains = WriteScratch("window-certified.json", R"({"alpha": 2.97, "k1": 1497.7, "k2": 379.2, "k3": 18.96,
       "omega": 0.1, "psi": 1, "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
   const std::string scenario =
       WriteScratch("ten.toml", "[scenario]\nname = \"ten\"\nduration_s = 10.0\n\n[delay.controller]\n"

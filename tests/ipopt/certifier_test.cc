@@ -1,4 +1,4 @@
-// The Ipopt certifier of condition (21) (issue 3): agreement with the fast evaluator, derivative
+// The Ipopt certifier of condition (21): agreement with the fast evaluator, derivative
 // checker, worst case at the box corner, fixed omega, profile vs box, monotonicity.
 #include <catch2/catch.hpp>
 
@@ -131,7 +131,7 @@ TEST_CASE("Ipopt's derivative checker passes on the certifier NLP (first and sec
     }
 }
 
-TEST_CASE("fixed omega reproduces the hand evaluation; free omega is never smaller") {
+TEST_CASE("fixed omega reproduces the hand evaluation, free omega is never smaller") {
   // Hand (see condition_test.cc): alpha = 2, k1 = 110, k2 = 38, k3 = 2, omega = 0.05, box 12 ms / 2e-4:
   // d = 0.05*0.9998/0.024 - 2, psi^2 = -d + sqrt(d^2 + 1), margin = (2 - psi^2/2)/2 - 32/152.
   CertificateOptions fixed;

@@ -54,7 +54,7 @@ TEST_CASE("Table II mismatch scales magnitude and offset", "[delay]") {
   CHECK(d.frequency_rad_s() == Approx(0.1));
 }
 
-TEST_CASE("a sinusoid without amplitude or frequency is a constant; huge frequencies answer at once", "[delay]") {
+TEST_CASE("a sinusoid without amplitude or frequency is a constant, huge frequencies answer at once", "[delay]") {
   for (const auto& p : {ofbtune::DelayProfile::Sinusoid(0.0, 1e300, 0.01), ofbtune::DelayProfile::Sinusoid(0.002, 0.0, 0.01)}) {
     CHECK(p.kind() == ofbtune::DelayProfile::Kind::kConstant);
     CHECK(p.Value(3.0) == 0.01);

@@ -24,7 +24,7 @@ PlantSpec Model(const std::string& name) {
 }
 }  // namespace
 
-TEST_CASE("two_link_arm: one common mass and inertia factor scales M exactly; friction per joint", "[perturbation]") {
+TEST_CASE("two_link_arm: one common mass and inertia factor scales M exactly, friction per joint", "[perturbation]") {
   const PlantSpec arm = Model("two_link_arm");
   PlantPerturbation d;
   d.mass_scale = {1.25};

@@ -62,7 +62,7 @@ TEST_CASE("Sobol: every dimension's first 2^m points are the multiples of 2^-m, 
     }
 }
 
-TEST_CASE("draws map the unit cube onto the ranges in order; corners are every corner", "[uncertainty]") {
+TEST_CASE("draws map the unit cube onto the ranges in order, corners are every corner", "[uncertainty]") {
   UncertaintySpec spec;
   spec.payload_mass_kg = UncertainRange{0.0, 2.0};
   spec.payload_offset_m = {{0.1, 0.1}, {-0.2, 0.2}, {0.0, 0.0}};  // only y varies

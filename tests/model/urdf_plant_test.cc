@@ -126,7 +126,7 @@ void GravityClosedForm(const double* q, double* G) {
   G[0] = g * (m[0] * lc[0] * c1 + m[1] * (l[0] * c1 + lc[1] * c12) + m[2] * (l[0] * c1 + l[1] * c12 + lc[2] * c123));
 }
 
-TEST_CASE("urdf three-link vertical arm: G(q) equals the closed form; energy is conserved without friction") {
+TEST_CASE("urdf three-link vertical arm: G(q) equals the closed form, energy is conserved without friction") {
   const PlantParameters no_friction{{"gravity", {0.0, -9.81, 0.0}}, {"viscous", {0, 0, 0}}, {"coulomb", {0, 0, 0}}};
   auto plant = MakePlant(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3", no_friction));
   REQUIRE(plant->dof() == 3);
@@ -180,7 +180,7 @@ TEST_CASE("urdf plant: the right-hand side allocates nothing") {
   REQUIRE(g_allocations.load() == before);
 }
 
-TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial; fixed joints fold in") {
+TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial, fixed joints fold in") {
   const std::string text = ThreeLinkText();
   // link3's inertial: mass 2 at (0.15, 0, 0); a payload of 0.5 kg there makes it 2.5 kg.
   const std::string heavier = testing::Replace(text, "<mass value=\"2.0\"/>", "<mass value=\"2.5\"/>");

@@ -1,4 +1,4 @@
-// Regression per Table I row (issue 4): `ofbtune tune` on a short budget must reach a cost no
+// Regression per Table I row: `ofbtune tune` on a short budget must reach a cost no
 // worse than the golden value (tests/nlopt/golden_costs.json, written by
 // tests/nlopt/make_golden.sh with the same command line) times (1 + rel_tol). A change that
 // worsens the tuner fails here; one that improves it by more than the tolerance is reported so

@@ -1,4 +1,4 @@
-// The NLopt adapter on the tuning problem (issue 4): improvement, reproducibility across thread
+// The NLopt adapter on the tuning problem: improvement, reproducibility across thread
 // counts, certified mode confirmed by Ipopt, impossible specs, interruption.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -193,7 +193,7 @@ TEST_CASE("tune: a stop request ends the search with the best so far, marked int
   CHECK(s.GainsFileJson()["metadata"]["interrupted"] == true);
 }
 
-TEST_CASE("tune: every algorithm runs; constraint-refusing ones are AUGLAG-wrapped when certifying",
+TEST_CASE("tune: every algorithm runs, constraint-refusing ones are AUGLAG-wrapped when certifying",
           "[tune][nlopt]") {
   for (const auto& a : TuningAlgorithms()) {
     TuningOptions o = Small(8, 2);

@@ -318,7 +318,7 @@ TEST_CASE("explicit steps that break the delay or stability rule are refused", "
   CHECK(Simulate(s).step_s * (s.gains.k() + 3 * s.gains.alpha) <= 0.5 + 1e-12);
 }
 
-TEST_CASE("run size limits are checked before a run; the cancel flag stops a run, progress reports", "[simulator][limits]") {
+TEST_CASE("run size limits are checked before a run, the cancel flag stops a run, progress reports", "[simulator][limits]") {
   Scenario s = PaperScenario();
   s.duration_s = 1e9;
   CHECK_THROWS_WITH(Simulate(s), Catch::Contains("integration steps") && Catch::Contains("--allow-long-runs"));

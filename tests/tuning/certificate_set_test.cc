@@ -1,6 +1,6 @@
 // The tuner's certificate: the delay set it certifies (the profile's whole range), the same best
-// split and default k3 as `ofbverify region`, delays compared exactly, and the report (issue 7).
-// region.h and problem.h are included together on purpose: they used to clash (BestSplit).
+// split and default k3 as `ofbverify region`, delays compared exactly, and the report.
+// region.h and problem.h are included together on purpose: a function and a struct named BestSplit would clash.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-// Tuning options, scenario set, cost and best-margin split (issue 4): the solver-free parts.
+// Tuning options, scenario set, cost and best-margin split: the solver-free parts of the tuner.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -102,7 +102,7 @@ TEST_CASE("delay spec parsing", "[tune][problem]") {
   RequireInputError([] { ParseDelaySpec("constant:x"); }, {"not a number"});
 }
 
-TEST_CASE("cost: weighted RMS sums; divergence penalty finite and larger the earlier", "[tune][problem]") {
+TEST_CASE("cost: weighted RMS sums, divergence penalty finite and larger the earlier", "[tune][problem]") {
   TuningOptions o;
   o.weight_estimation = 0.5;
   o.weight_torque = 0.1;

@@ -116,7 +116,7 @@ struct CertificateOptions {
   std::optional<double> omega_fixed;  ///< fix omega (else it is optimised with psi)
   double L1 = 0.0;                    ///< optional additions to zeta1, zeta3 (design.md §3)
   double L3 = 0.0;
-  // --- Added by issue 3 (defaults documented; Validate() names field, value and rule). ---
+  // --- Solver settings (defaults documented; Validate() names field, value and rule). ---
   /// Search range of omega (both evaluators use the same range, so they agree). Default
   /// [1e-9, 1e9]: the sup over omega > 0 is attained inside it for every delay > 0.
   double omega_min = 1.0e-9;

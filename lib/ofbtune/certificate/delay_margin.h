@@ -1,5 +1,5 @@
 #pragma once
-// The delay margin of a gain set (issue 3): the largest phi1 (max delay) for which some
+// The delay margin of a gain set: the largest phi1 (max delay) for which some
 // (omega, psi) satisfies condition (21) over the box {0 <= tau <= phi1, |tau_dot| <= phi2}.
 // Computed by BISECTION ON phi1 WITH THE FAST EVALUATOR (ComputeBestMargin, which agrees with
 // the Ipopt certifier to 1e-6, see tests/ipopt); `ofbverify margin` then confirms the bracket

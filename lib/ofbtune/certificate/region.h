@@ -1,5 +1,5 @@
 #pragma once
-// The certified region (issue 3): over a grid of (alpha, k), the best margin of condition (21)
+// The certified region: over a grid of (alpha, k), the best margin of condition (21)
 // with the split k = k1 + k2 + k3 chosen to maximise it, over a delay box. k3 enters (21) only
 // through k, and costs margin (it is taken from k1 or k2), so k3 is held at a small fixed fraction
 // of k (it must stay > 0: lambda = (zeta2^2 + zeta4^2)/(4 k3) of (31)); the k1 : k2 split is then

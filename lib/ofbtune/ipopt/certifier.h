@@ -1,5 +1,5 @@
 #pragma once
-// The Ipopt certifier (issue 3): maximises the margin of (21) over (omega, psi) with the infima
+// The Ipopt certifier: maximises the margin of (21) over (omega, psi) with the infima
 // in epigraph form. No Ipopt header here: the adapter's .cc files include them.
 // INTERFACE CONTRACT shared by ofbverify and ofbtune tune: extend, do not rename.
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// The NLopt adapter of `ofbtune tune` (issue 4): a global derivative-free stage, then a local
+// The NLopt adapter of `ofbtune tune`: a global derivative-free stage, then a local
 // polish, on a TuningProblem; in certified mode with the constraint best-margin(21) >= min_margin
 // (ISRES / COBYLA take it directly, other algorithms are wrapped in AUGLAG). No NLopt header
 // here: only the .cc includes <nlopt.hpp>.

@@ -1,5 +1,5 @@
 #pragma once
-// Options of `ofbtune tune` (issue 4), Ceres-style: one plain struct, every field with its
+// Options of `ofbtune tune`, Ceres-style: one plain struct, every field with its
 // default in place and documented, and Validate() that names the field, its value and the rule.
 // Solver-free: the algorithm names are strings here; the NLopt adapter maps them.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The tuning problem of `ofbtune tune` (issue 4), independent of any optimiser:
+// The tuning problem of `ofbtune tune`, independent of any optimiser:
 //  - the decision vector x = [ln alpha, ln k, (ln Gamma_w, ln Gamma_v1, ln Gamma_v2)] with bounds;
 //  - the gains a point stands for: k split into k1, k2, k3 and (omega, psi) chosen to maximise
 //    the margin of (21) (they do not change the simulation, only the certificate);

@@ -1,5 +1,5 @@
 #pragma once
-// The result of `ofbtune tune` (issue 4), Ceres-style: why it stopped, what it found, the before /
+// The result of `ofbtune tune`, Ceres-style: why it stopped, what it found, the before /
 // after figures of every scenario and the certificate, with a one-line and a full report, and
 // the gains file (JSON with metadata) it exports.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The certifier's NLP (issue 3), solver-independent (ifopt style: the problem is defined here,
+// The certifier's NLP, solver-independent (ifopt style: the problem is defined here,
 // the thin Ipopt adapter is ipopt_solve.h/.cc). Epigraph form of the max-min (21):
 //
 //   maximise m  over y = (log omega, log psi) [log omega absent when omega is fixed], m
