@@ -73,6 +73,22 @@ function(ofbtune_set_warnings target)
   target_compile_features(${target} PUBLIC cxx_std_17)
 endfunction()
 
+# ofbtune_add_program(PROGRAM COMMANDS TYPE DEPENDENCY...): in the calling folder (tuner/, verify/),
+# every *.cc but main.cc is the library COMMANDS (OBJECT or STATIC), linking DEPENDENCY... and
+# exporting the folder as its include directory (the tests link the commands into a program
+# with a test plant registered, tests/cli/chain_program.cc); PROGRAM is main.cc on top of it.
+function(ofbtune_add_program program commands type)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
+  add_library(${commands} ${type} ${sources})
+  target_include_directories(${commands} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${commands} PUBLIC ${ARGN})
+  ofbtune_set_warnings(${commands})
+  add_executable(${program} main.cc)
+  target_link_libraries(${program} PRIVATE ${commands})
+  ofbtune_set_warnings(${program})
+endfunction()
+
 add_subdirectory(lib)
 add_subdirectory(tuner)
 add_subdirectory(verify)

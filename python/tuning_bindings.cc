@@ -11,6 +11,8 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <type_traits>
+#include <utility>
 
 #include "bindings.h"
 #include "ofbtune/error.h"
@@ -25,56 +27,81 @@ namespace ofbtune::python {
 namespace {
 
 using Setter = std::function<void(TuningOptions&, const py::handle&)>;
+using NamedSetter = std::pair<const std::string, Setter>;
 
-ParameterBounds Bounds(const py::handle& v) {
-  const auto pair = v.cast<std::pair<double, double>>();
-  return ParameterBounds{pair.first, pair.second};
+template <class T>
+struct ValueOf {
+  using type = T;
+};
+template <class T>
+struct ValueOf<std::optional<T>> {  // an optional field is set, never reset (None is refused)
+  using type = T;
+};
+
+/// Sets the field `member` from a Python value of its type; bounds are a (lo, hi) pair.
+template <class T>
+NamedSetter Field(const char* name, T TuningOptions::*member) {
+  return {name, [member](TuningOptions& o, const py::handle& v) {
+            if constexpr (std::is_same_v<T, ParameterBounds>) {
+              const auto pair = v.cast<std::pair<double, double>>();
+              o.*member = ParameterBounds{pair.first, pair.second};
+            } else {
+              o.*member = v.cast<typename ValueOf<T>::type>();
+            }
+          }};
+}
+
+/// Sets the enum field `member` from its name, through the library's one parser of it.
+template <class T, class E>
+NamedSetter Parsed(const char* name, T TuningOptions::*member, E (*parse)(const std::string&, const std::string&)) {
+  return {name, [name, member, parse](TuningOptions& o, const py::handle& v) {
+            o.*member = parse(v.cast<std::string>(), std::string("tune(") + name + ")");
+          }};
 }
 
 /// The keyword options of tune() beyond its named arguments: TuningOptions fields by name
 /// (options.h documents each; TuningOptions::Validate checks them).
 const std::map<std::string, Setter>& OptionSetters() {
+  using O = TuningOptions;
   static const std::map<std::string, Setter> setters = {
-      {"alpha", [](TuningOptions& o, const py::handle& v) { o.alpha = Bounds(v); }},
-      {"k", [](TuningOptions& o, const py::handle& v) { o.k = Bounds(v); }},
-      {"tune_adaptation", [](TuningOptions& o, const py::handle& v) { o.tune_adaptation = v.cast<bool>(); }},
-      {"gamma_w", [](TuningOptions& o, const py::handle& v) { o.gamma_w = Bounds(v); }},
-      {"gamma_v", [](TuningOptions& o, const py::handle& v) { o.gamma_v = Bounds(v); }},
-      {"k3_fraction", [](TuningOptions& o, const py::handle& v) { o.k3_fraction = v.cast<double>(); }},
-      {"magnitude_variants", [](TuningOptions& o, const py::handle& v) { o.magnitude_variants = v.cast<std::vector<double>>(); }},
-      {"offset_variants", [](TuningOptions& o, const py::handle& v) { o.offset_variants = v.cast<std::vector<double>>(); }},
-      {"duration_s", [](TuningOptions& o, const py::handle& v) { o.duration_s = v.cast<double>(); }},
-      {"search_duration_s", [](TuningOptions& o, const py::handle& v) { o.search_duration_s = v.cast<double>(); }},
-      {"divergence_probe_fraction", [](TuningOptions& o, const py::handle& v) { o.divergence_probe_fraction = v.cast<double>(); }},
-      {"long_run_factor", [](TuningOptions& o, const py::handle& v) { o.long_run_factor = v.cast<double>(); }},
-      {"allow_plant_variants", [](TuningOptions& o, const py::handle& v) { o.allow_plant_variants = v.cast<bool>(); }},
-      {"weight_estimation", [](TuningOptions& o, const py::handle& v) { o.weight_estimation = v.cast<double>(); }},
-      {"weight_torque", [](TuningOptions& o, const py::handle& v) { o.weight_torque = v.cast<double>(); }},
-      {"aggregation", [](TuningOptions& o, const py::handle& v) { o.aggregation = ParseAggregation(v.cast<std::string>(), "tune(aggregation)"); }},
-      {"cvar_level", [](TuningOptions& o, const py::handle& v) { o.cvar_level = v.cast<double>(); }},
-      {"plant_uncertainty", [](TuningOptions& o, const py::handle& v) { o.plant_uncertainty = v.cast<bool>(); }},
-      {"uncertainty_samples", [](TuningOptions& o, const py::handle& v) { o.uncertainty_samples = v.cast<int>(); }},
-      {"uncertainty_sampling", [](TuningOptions& o, const py::handle& v) {
-         o.uncertainty_sampling = ParseUncertaintySampling(v.cast<std::string>(), "tune(uncertainty_sampling)");
-       }},
-      {"uncertainty_seed", [](TuningOptions& o, const py::handle& v) { o.uncertainty_seed = v.cast<std::uint64_t>(); }},
-      {"max_torque_Nm", [](TuningOptions& o, const py::handle& v) { o.max_torque_Nm = v.cast<double>(); }},
-      {"min_margin", [](TuningOptions& o, const py::handle& v) { o.min_margin = v.cast<double>(); }},
-      {"delay_set", [](TuningOptions& o, const py::handle& v) { o.delay_set = ParseDelaySetKind(v.cast<std::string>(), "tune(delay_set)"); }},
-      {"certify_run_window_only", [](TuningOptions& o, const py::handle& v) { o.certify_run_window_only = v.cast<bool>(); }},
-      {"certificate_scan_points", [](TuningOptions& o, const py::handle& v) { o.certificate_scan_points = v.cast<int>(); }},
-      {"divergence_penalty", [](TuningOptions& o, const py::handle& v) { o.divergence_penalty = v.cast<double>(); }},
-      {"torque_penalty", [](TuningOptions& o, const py::handle& v) { o.torque_penalty = v.cast<double>(); }},
-      {"local_step", [](TuningOptions& o, const py::handle& v) { o.local_step = v.cast<double>(); }},
-      {"L1", [](TuningOptions& o, const py::handle& v) { o.L1 = v.cast<double>(); }},
-      {"L3", [](TuningOptions& o, const py::handle& v) { o.L3 = v.cast<double>(); }},
-      {"phi1_s", [](TuningOptions& o, const py::handle& v) { o.phi1_s = v.cast<double>(); }},
-      {"phi2", [](TuningOptions& o, const py::handle& v) { o.phi2 = v.cast<double>(); }},
-      {"algorithm", [](TuningOptions& o, const py::handle& v) { o.algorithm = v.cast<std::string>(); }},
-      {"local_algorithm", [](TuningOptions& o, const py::handle& v) { o.local_algorithm = v.cast<std::string>(); }},
-      {"max_time_s", [](TuningOptions& o, const py::handle& v) { o.max_time_s = v.cast<double>(); }},
-      {"global_fraction", [](TuningOptions& o, const py::handle& v) { o.global_fraction = v.cast<double>(); }},
-      {"population", [](TuningOptions& o, const py::handle& v) { o.population = v.cast<int>(); }},
+      Field("alpha", &O::alpha),
+      Field("k", &O::k),
+      Field("tune_adaptation", &O::tune_adaptation),
+      Field("gamma_w", &O::gamma_w),
+      Field("gamma_v", &O::gamma_v),
+      Field("k3_fraction", &O::k3_fraction),
+      Field("magnitude_variants", &O::magnitude_variants),
+      Field("offset_variants", &O::offset_variants),
+      Field("duration_s", &O::duration_s),
+      Field("search_duration_s", &O::search_duration_s),
+      Field("divergence_probe_fraction", &O::divergence_probe_fraction),
+      Field("long_run_factor", &O::long_run_factor),
+      Field("allow_plant_variants", &O::allow_plant_variants),
+      Field("weight_estimation", &O::weight_estimation),
+      Field("weight_torque", &O::weight_torque),
+      Parsed("aggregation", &O::aggregation, &ParseAggregation),
+      Field("cvar_level", &O::cvar_level),
+      Field("plant_uncertainty", &O::plant_uncertainty),
+      Field("uncertainty_samples", &O::uncertainty_samples),
+      Parsed("uncertainty_sampling", &O::uncertainty_sampling, &ParseUncertaintySampling),
+      Field("uncertainty_seed", &O::uncertainty_seed),
+      Field("max_torque_Nm", &O::max_torque_Nm),
+      Field("min_margin", &O::min_margin),
+      Parsed("delay_set", &O::delay_set, &ParseDelaySetKind),
+      Field("certify_run_window_only", &O::certify_run_window_only),
+      Field("certificate_scan_points", &O::certificate_scan_points),
+      Field("divergence_penalty", &O::divergence_penalty),
+      Field("torque_penalty", &O::torque_penalty),
+      Field("local_step", &O::local_step),
+      Field("L1", &O::L1),
+      Field("L3", &O::L3),
+      Field("phi1_s", &O::phi1_s),
+      Field("phi2", &O::phi2),
+      Field("algorithm", &O::algorithm),
+      Field("local_algorithm", &O::local_algorithm),
+      Field("max_time_s", &O::max_time_s),
+      Field("global_fraction", &O::global_fraction),
+      Field("population", &O::population),
   };
   return setters;
 }

@@ -2,8 +2,10 @@
 # Runs the tests under sanitizers (README "Reliability"):
 #   1. AddressSanitizer + UndefinedBehaviorSanitizer (gcc; UBSan plus float-cast-overflow, which
 #      -fsanitize=undefined leaves out): the whole project in ./build-asan, the WHOLE ctest suite.
-#   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — SimulateBatch and every test
-#      that tunes on 2 threads (the tuning problem, the NLopt tuner, `ofbtune tune --threads 2`).
+#   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — SimulateBatch, every test that
+#      tunes on 2 threads (the tuning problem, the NLopt tuner, `ofbtune tune --threads 2`), the
+#      falsifier and the empirical margins on 2 threads, the campaign runner (`ofbtune sweep`, 1
+#      vs 2 threads) and the plant-uncertainty batch (`simulate --uncertainty --threads 2`).
 # The Python module is left out of these builds (an extension module cannot load the sanitizer
 # runtimes into /usr/bin/python3); its tests run in the normal build. Any report fails the run
 # (-fno-sanitize-recover=all, halt_on_error). Uses ccache if present.
@@ -15,7 +17,7 @@ case "${1:-}" in
   "") ;;
   --asan-only) run_tsan=0 ;;
   --tsan-only) run_asan=0 ;;
-  -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
   *) echo "sanitize.sh: unknown option '$1' (allowed: --asan-only, --tsan-only)" >&2; exit 2 ;;
 esac
 launcher=()
@@ -54,13 +56,16 @@ fi
 if [ $run_tsan -eq 1 ]; then
   t0=$(date +%s)
   configure_build build-tsan "-fsanitize=thread -fno-omit-frame-pointer" \
-    --target simulation_tests tuning_tests nlopt_tests cli_tests ofbtune ofbverify
+    --target simulation_tests tuning_tests nlopt_tests falsification_tests cli_tests ofbtune ofbverify
   echo "sanitize: TSan build ok ($(( $(date +%s) - t0 )) s)"
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
-  # The tests that run code on several threads: SimulateBatch, and tuning (threads = 0 means all
-  # cores, 2 here) in tests/tuning and tests/nlopt, and the CLI runs with --threads 2.
+  # The tests that run code on several threads: SimulateBatch, tuning (threads = 0 means all
+  # cores, 2 here) in tests/tuning and tests/nlopt, the falsifier and empirical margins in
+  # tests/falsification, and the CLI runs with --threads 2: tune, sweep (the campaign runner) and
+  # simulate --uncertainty (the n-joint test program).
   (cd build-tsan && ctest -j2 --output-on-failure --timeout 1500 \
-     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|cli_tests:tune CLI: export)') > build-tsan/ctest.log 2>&1 || {
+     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|falsification_tests:|cli_tests:(tune CLI: export|sweep: the smoke campaign|simulate --uncertainty))') \
+     > build-tsan/ctest.log 2>&1 || {
     grep -E 'tests passed|Failed|\*\*\*' build-tsan/ctest.log | tail -30; echo "sanitize: TSan FAILED (build-tsan/ctest.log)"; exit 1; }
   echo "sanitize: TSan: $(grep 'tests passed' build-tsan/ctest.log)"
 fi

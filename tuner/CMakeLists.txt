@@ -1,14 +1,6 @@
-# The commands, shared by `ofbtune`, (with MPI) `ofbtune-mpi` and the tests' program with a test
-# plant registered (tests/cli/chain_program.cc).
-file(GLOB OFBTUNE_TUNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(REMOVE_ITEM OFBTUNE_TUNER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
-add_library(ofbtune_commands OBJECT ${OFBTUNE_TUNER_SOURCES})
-target_include_directories(ofbtune_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ofbtune_commands PUBLIC ofbtune::core ofbtune::nlopt ofbtune::ipopt ofbtune_cli CLI11::CLI11)
-ofbtune_set_warnings(ofbtune_commands)
-add_executable(ofbtune main.cc)
-target_link_libraries(ofbtune PRIVATE ofbtune_commands)
-ofbtune_set_warnings(ofbtune)
+# ofbtune: simulate, tune, sweep. The commands are shared by `ofbtune`, (with MPI) `ofbtune-mpi`
+# and the tests' program with a test plant registered (tests/cli/chain_program.cc).
+ofbtune_add_program(ofbtune ofbtune_commands OBJECT ofbtune::core ofbtune::nlopt ofbtune::ipopt ofbtune_cli CLI11::CLI11)
 # `mpirun -n R ofbtune-mpi sweep ...`: its own executable, so that `ofbtune` never links MPI.
 if(OFBTUNE_MPI_FOUND)
   add_executable(ofbtune-mpi mpi/main.cc)
