@@ -73,18 +73,18 @@ function(ofbtune_set_warnings target)
   target_compile_features(${target} PUBLIC cxx_std_17)
 endfunction()
 
-# ofbtune_add_program(PROGRAM COMMANDS TYPE DEPENDENCY...): in the calling folder (tuner/, verify/),
-# every *.cc but main.cc is the library COMMANDS (OBJECT or STATIC), linking DEPENDENCY... and
-# exporting the folder as its include directory (the tests link the commands into a program
-# with a test plant registered, tests/cli/chain_program.cc); PROGRAM is main.cc on top of it.
-function(ofbtune_add_program program commands type)
+# ofbtune_add_program(PROGRAM COMMANDS TYPE ENTRY DEPENDENCY...): in the calling folder (tuner/,
+# verify/), every *.cc but ENTRY is the library COMMANDS (OBJECT or STATIC), linking DEPENDENCY...
+# and exporting the folder as its include directory (the tests link the commands into a program
+# with a test plant registered, tests/cli/chain_program.cc); PROGRAM is ENTRY (main()) on top.
+function(ofbtune_add_program program commands type entry)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-  list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
+  list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/${entry})
   add_library(${commands} ${type} ${sources})
   target_include_directories(${commands} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${commands} PUBLIC ${ARGN})
   ofbtune_set_warnings(${commands})
-  add_executable(${program} main.cc)
+  add_executable(${program} ${entry})
   target_link_libraries(${program} PRIVATE ${commands})
   ofbtune_set_warnings(${program})
 endfunction()

@@ -12,6 +12,10 @@
 
 namespace ofbverify {
 
+/// The program `ofbverify` given its argv (argv[1] is the subcommand): parses the command line,
+/// runs the subcommand and returns the exit status (InputError -> 2, internal error -> 70).
+int RunOfbverify(int argc, char** argv);
+
 constexpr int kExitCertified = 0;
 constexpr int kExitNotCertified = 1;
 constexpr int kExitError = 2;  ///< bad input or solver failure

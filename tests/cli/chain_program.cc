@@ -1,9 +1,9 @@
-// `ofbtune-test-chain simulate|tune ...` and `ofbtune-test-chain check GAINS.json SCENARIO.toml
-// [--json]`: the commands of ofbtune and ofbverify with the n-joint test plants of
-// tests/chain_plant.h registered (a program's own plant, as README "Install and use as a
-// library" describes), for the end-to-end n-joint tests.
-#include <cstring>
+// `ofbtune-test-chain simulate|tune ...` and `ofbtune-test-chain check|margin|region|falsify ...`:
+// the commands of ofbtune and ofbverify, parsed as the programs parse them, with the n-joint test
+// plants of tests/chain_plant.h registered (a program's own plant, as README "Install and use as
+// a library" describes), for the end-to-end n-joint tests.
 #include <iostream>
+#include <string>
 
 #include "../chain_plant.h"
 #include "commands.h"
@@ -13,22 +13,15 @@
 
 int main(int argc, char** argv) {
   ofbtune::testing::RegisterChainPlants();
-  if (argc < 2) {
-    std::cerr << "usage: ofbtune-test-chain simulate|tune ARGS... | check GAINS.json SCENARIO.toml [--json]\n";
+  const std::string command = argc >= 2 ? argv[1] : "";
+  if (command == "check" || command == "margin" || command == "region" || command == "falsify")
+    return ofbverify::RunOfbverify(argc, argv);
+  if (command != "simulate" && command != "tune") {
+    std::cerr << "usage: ofbtune-test-chain simulate|tune|check|margin|region|falsify ARGS... (as ofbtune and "
+                 "ofbverify take them)\n";
     return 2;
   }
-  const std::string command = argv[1];
   return ofbtune::RunGuarded("ofbtune-test-chain " + command, [&]() -> int {
-    if (command == "simulate") return ofbtune::RunSimulate(argc - 1, argv + 1);
-    if (command == "tune") return ofbtune::RunTune(argc - 1, argv + 1);
-    if (command == "check" && argc >= 4) {
-      ofbverify::CheckArgs args;
-      args.gains_file = argv[2];
-      args.scenario_file = argv[3];
-      args.json = argc > 4 && !std::strcmp(argv[4], "--json");
-      return ofbverify::RunCheck(args);
-    }
-    std::cerr << "ofbtune-test-chain: unknown command '" << command << "'\n";
-    return 2;
+    return command == "simulate" ? ofbtune::RunSimulate(argc - 1, argv + 1) : ofbtune::RunTune(argc - 1, argv + 1);
   });
 }

@@ -85,7 +85,7 @@ TEST_CASE("a 7-joint plant runs through tune and check --scenario, which says (2
   auto metadata = nlohmann::json::parse(Slurp(gains))["metadata"];
   CHECK(metadata["joints"] == 7);
   CHECK(metadata["scenarios"][0]["rms_tracking_deg"].size() == 7);
-  CommandResult c = RunCommand(Chain() + " check " + gains + " " + scenario);
+  CommandResult c = RunCommand(Chain() + " check " + gains + " --scenario " + scenario);
   CHECK((c.status == 0 || c.status == 1));
   CHECK_THAT(c.out, Catch::Contains("condition (21) does not depend on the number of joints (n = 7 in"));
   CHECK_THAT(c.out, Catch::Contains("does not cover the scenario's [uncertainty] plant samples"));

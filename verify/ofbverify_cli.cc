@@ -1,5 +1,6 @@
-// ofbverify: certify Theorem 1's sufficient condition (21) over a delay set, and
-// falsify gains by simulation over a delay spec.
+// ofbverify's command line: certify Theorem 1's sufficient condition (21) over a delay set, and
+// falsify gains by simulation over a delay spec. RunOfbverify (commands.h) is the whole program
+// but main(), so that the tests' program with a test plant registered parses the same way.
 // Exit status: 0 certified / not falsified, 1 not certified / falsified, 2 bad input or solver
 // failure, 70 internal error, 130 interrupted.
 #include <iostream>
@@ -10,7 +11,7 @@
 #include "ofbtune/error.h"
 #include "ofbtune_cli/exit_status.h"
 
-int main(int argc, char** argv) {
+int ofbverify::RunOfbverify(int argc, char** argv) {
   using namespace ofbverify;
   CLI::App app{
       "ofbverify: certify Theorem 1's sufficient condition (21) of the delayed output-feedback controller over a "
