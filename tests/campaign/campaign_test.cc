@@ -200,7 +200,7 @@ TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new dive
   CHECK_THROWS_WITH(ParseBaselineJson("{}", "b.json"), Catch::Contains("b.json: not a baseline"));
 }
 
-TEST_CASE("campaign: the certify modes of one coordinate share its seed; other coordinates do not", "[campaign]") {
+TEST_CASE("campaign: the certify modes of one coordinate share its seed, other coordinates do not", "[campaign]") {
   const Campaign c = Parse(R"(
 [task]
 kind = "tune"
