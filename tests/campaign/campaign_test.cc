@@ -55,7 +55,7 @@ scale = "log"
   CHECK(PointScenario(c, points[4]).delay_controller.offset_s() == Approx(10e-3));
 }
 
-TEST_CASE("campaign: samples come from (seed, index) only, inside their ranges; the seed changes them", "[campaign]") {
+TEST_CASE("campaign: samples come from (seed, index) only, inside their ranges, the seed changes them", "[campaign]") {
   for (const char* method : {"sobol", "random"}) {
     const std::string body = std::string("kind = 'samples'\nsamples = 64\nmethod = '") + method + "'\nseed = 7\n" + R"(
 [[axis]]
@@ -198,7 +198,7 @@ TEST_CASE("campaign: a bad axis value names the point and the key", "[campaign]"
   CHECK_THROWS_WITH(PointScenario(t, ExpandPoints(t).at(0)), Catch::Contains("names a table"));
 }
 
-TEST_CASE("campaign: an axis over an [uncertainty] key makes the point's true plant; the controller keeps M_hat",
+TEST_CASE("campaign: an axis over an [uncertainty] key makes the point's true plant, the controller keeps M_hat",
           "[campaign]") {
   const Campaign c = Parse("[[axis]]\nname = 's'\nkey = 'uncertainty.scale'\nvalues = [1.3]\n"
                            "[[axis]]\nname = 'f'\nkey = 'uncertainty.friction_scale'\nvalues = [0.5]\n");
@@ -219,7 +219,7 @@ TEST_CASE("campaign: an axis over an [uncertainty] key makes the point's true pl
   CHECK_THROWS_WITH(PointScenario(payload, ExpandPoints(payload).at(0)), Catch::Contains("point 0 (m = 0.5)"));
 }
 
-TEST_CASE("results store: a torn last row is dropped on resume; damage inside or a changed campaign refuses", "[campaign]") {
+TEST_CASE("results store: a torn last row is dropped on resume, damage inside or a changed campaign refuses", "[campaign]") {
   const std::string dir = ScratchPath("store");
   const std::vector<std::string> header{"point", "x", "check"};
   {
@@ -246,7 +246,7 @@ TEST_CASE("results store: a torn last row is dropped on resume; damage inside or
   CHECK_THROWS_WITH(ResultsStore(dir, header, "fp1", true), Catch::Contains("damaged row before the last"));
 }
 
-TEST_CASE("baseline: tolerances pass small changes; a changed figure, a new divergence, a lost figure regress", "[campaign]") {
+TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new divergence, a lost figure regress", "[campaign]") {
   FigureRecord a{"0", "ok", {{"rms_1", 1.0}, {"margin", 0.5}}};
   FigureRecord b = a;
   auto tol = [](const std::string& f) { return f == "margin" ? Tolerance{0.1, 0.0} : Tolerance{0.0, 1e-3}; };
@@ -287,7 +287,7 @@ TEST_CASE("baseline: tolerances pass small changes; a changed figure, a new dive
   CHECK_THROWS_WITH(ParseBaselineJson("{}", "b.json"), Catch::Contains("b.json: not a baseline"));
 }
 
-TEST_CASE("runner: every point runs once on 4 threads; a throwing task is a failed point; cancel stops new ones",
+TEST_CASE("runner: every point runs once on 4 threads, a throwing task is a failed point, cancel stops new ones",
           "[campaign][threads]") {
   std::vector<Point> todo(200);
   for (size_t i = 0; i < todo.size(); ++i) todo[i].index = static_cast<long>(i);
@@ -328,7 +328,7 @@ TEST_CASE("runner: every point runs once on 4 threads; a throwing task is a fail
   CHECK_THROWS_WITH(options.Validate(), Catch::Contains("threads = 1025 must be in 0..1024"));
 }
 
-TEST_CASE("campaign: the certify modes of one coordinate share its seed; other coordinates do not", "[campaign]") {
+TEST_CASE("campaign: the certify modes of one coordinate share its seed, other coordinates do not", "[campaign]") {
   const Campaign c = Parse(R"(
 [task]
 kind = "tune"
