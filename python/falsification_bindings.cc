@@ -15,7 +15,8 @@ namespace {
 
 py::object Falsify(const py::object& gains, const py::object& scenario, const std::string& requirement,
                    std::optional<double> threshold, double settling_s, double offset, double magnitude,
-                   double mismatch_s, int control_points, const std::string& interpolation, int evaluations,
+                   double mismatch_s, int control_points, const std::string& interpolation,
+                   const std::string& knot_times, double min_spacing_s, const std::string& plant, int evaluations,
                    long long seed, int threads, int restarts, bool maximize) {
   Scenario base = ScenarioArgument(scenario, "falsify(scenario)");
   base.gains = GainsArgument(gains, "falsify(gains)");
@@ -32,6 +33,9 @@ py::object Falsify(const py::object& gains, const py::object& scenario, const st
   o.mismatch_s = mismatch_s;
   o.control_points = control_points;
   o.interpolation = ParseInterpolation(interpolation, "falsify(interpolation)");
+  o.knot_timing = ParseKnotTiming(knot_times, "falsify(knot_times)");
+  o.min_spacing_s = min_spacing_s;
+  o.plant = ParsePlantSearch(plant, "falsify(plant)");
   o.evaluations = evaluations;
   o.seed = static_cast<std::uint64_t>(seed);
   o.threads = threads;
@@ -57,7 +61,8 @@ void RegisterFalsification(py::module_& m) {
   m.def("falsify", &Falsify, py::arg("gains"), py::arg("scenario"), py::kw_only(),
         py::arg("requirement") = "divergence", py::arg("threshold") = py::none(), py::arg("settling_s") = 0.0,
         py::arg("offset") = 0.0, py::arg("magnitude") = 0.0, py::arg("mismatch_s") = 0.0,
-        py::arg("control_points") = 6, py::arg("interpolation") = "linear", py::arg("evaluations") = 300,
+        py::arg("control_points") = 6, py::arg("interpolation") = "linear", py::arg("knot_times") = "fixed",
+        py::arg("min_spacing_s") = 0.0, py::arg("plant") = "box", py::arg("evaluations") = 300,
         py::arg("seed") = 1, py::arg("threads") = 0, py::arg("restarts") = 4, py::arg("maximize") = false,
         "Searches the admissible delay signals for one that breaks the requirement, as `ofbverify falsify` does "
         "(its flags by keyword, SI units: mismatch_s in seconds); returns the dict of its --json.");

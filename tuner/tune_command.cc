@@ -124,6 +124,8 @@ TuningSummary FalsifyAndRetune(const TuneArguments& args, std::vector<Scenario> 
   fo.evaluations = args.falsify_evaluations;
   fo.seed = o.seed;
   fo.threads = o.threads;
+  // The true plant as the tuning set has it: its [uncertainty] box with --uncertainty, else nominal.
+  fo.plant = o.plant_uncertainty ? PlantSearch::kBox : PlantSearch::kNominal;
   for (double f : o.offset_variants) fo.offset_fraction = std::max(fo.offset_fraction, std::min(f, 0.99));
   for (double f : o.magnitude_variants) fo.magnitude_fraction = std::max(fo.magnitude_fraction, std::min(std::abs(f), 0.99));
   for (int round = 0; summary.exportable() && !Interrupted(); ++round) {
@@ -136,7 +138,10 @@ TuningSummary FalsifyAndRetune(const TuneArguments& args, std::vector<Scenario> 
     if (!args.quiet) std::fprintf(stderr, "tune: falsify round %d: %s\n", round + 1, falsification.spec().Describe().c_str());
     rounds->push_back({summary.gains, Falsify(falsification, callbacks)});
     if (!rounds->back().report.falsified || round + 1 > args.falsify_rounds - 1) break;
-    Scenario worst = falsification.ScenarioAt(rounds->back().report.worst.signals);
+    const FalsificationCase& found = rounds->back().report.worst;
+    Scenario worst = falsification.ScenarioAt(found);
+    // Pinned to the worst plant, so that the tuning set's plant sampling runs that plant only.
+    if (auto pinned = falsification.PinnedUncertainty(found)) worst.uncertainty = pinned;
     worst.gains = base.front().gains;  // the search starts where the first one did
     worst.name = base.front().name + " [falsify round " + std::to_string(round + 1) + "]";
     base.push_back(worst);

@@ -48,6 +48,11 @@ struct RegionArgs {
   std::string plot_file;
   std::string scenario_file;  ///< --scenario: the plant and run of --simulate
   bool simulate = false;      ///< --simulate: mark where the loop survives a long run at tau = phi1
+  bool falsify = false;       ///< --falsify: and where a short falsification finds no violation
+  int falsify_evaluations = 20;  ///< --falsify-evaluations: the budget of each point
+  long long seed = 1;         ///< --seed of every point's falsification (>= 0)
+  int threads = 0;            ///< --threads: simulations / points at once (0 = all cores)
+  bool allow_long_runs = false;  ///< --allow-long-runs: lift the --falsify simulation limit
   bool json = false;
 };
 int RunRegion(const RegionArgs& args);
@@ -66,6 +71,9 @@ struct FalsifyArgs {
   std::optional<double> mismatch_rate_max;   ///< else phi2
   int control_points = 6;
   std::string interpolation = "linear";
+  std::string knot_times = "fixed";          ///< --knot-times fixed | searched
+  std::optional<double> min_spacing_s;       ///< --min-spacing-s (searched times)
+  std::string plant = "box";                 ///< --plant box | nominal (with [uncertainty])
   int evaluations = 300;
   long long seed = 1;  ///< >= 0
   int threads = 0;

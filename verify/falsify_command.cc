@@ -51,6 +51,15 @@ ofbtune::FalsificationOptions OptionsFrom(const FalsifyArgs& a) {
   o.mismatch_rate = a.mismatch_rate_max;
   o.control_points = a.control_points;
   o.interpolation = ofbtune::ParseInterpolation(a.interpolation, "--interpolation");
+  o.knot_timing = ofbtune::ParseKnotTiming(a.knot_times, "--knot-times");
+  Require(!a.min_spacing_s || o.knot_timing == ofbtune::KnotTiming::kSearched,
+          "--min-spacing-s needs --knot-times searched");
+  if (a.min_spacing_s) {
+    Require(std::isfinite(*a.min_spacing_s) && *a.min_spacing_s > 0.0,
+            "--min-spacing-s = " + FormatNumber(*a.min_spacing_s) + " is not allowed: it must be > 0 s");
+    o.min_spacing_s = *a.min_spacing_s;
+  }
+  o.plant = ofbtune::ParsePlantSearch(a.plant, "--plant");
   o.evaluations = a.evaluations;
   Require(a.seed >= 0, "--seed = " + std::to_string(a.seed) + " is not allowed: it must be >= 0");
   o.seed = static_cast<std::uint64_t>(a.seed);
@@ -94,6 +103,9 @@ void PrintTable(const ofbtune::FalsificationProblem& problem, const FalsifyArgs&
               o.requirement.Describe().c_str());
   std::printf("  admissible set   %s (%s)\n", problem.spec().Describe().c_str(),
               problem.spec_source() == "flags" ? "from the flags" : ("the profile range of " + a.scenario_file).c_str());
+  if (problem.plant_dimension() > 0)
+    std::printf("  true plant       searched over the [uncertainty] box: %s (--plant nominal: the nominal plant)\n",
+                ofbtune::Describe(*problem.base().uncertainty).c_str());
   std::printf("  robustness       > 0 violated; %s\n",
               o.requirement.kind == ofbtune::RequirementKind::kDivergence
                   ? "completed run: log10(peak tracking error / divergence bound); diverged: 2 - t_div/T"
@@ -125,7 +137,11 @@ void PrintTable(const ofbtune::FalsificationProblem& problem, const FalsifyArgs&
     for (double v : worst.signals.plant_s) p += (p.empty() ? "" : " ") + Short(v * 1e3);
     std::printf("  worst tau_c at knots (ms)  %s\n  worst tau_p at knots (ms)  %s\n", c.c_str(), p.c_str());
   }
-  if (!a.write_scenario.empty()) std::printf("  worst case written to %s (ofbtune simulate re-runs it)\n", a.write_scenario.c_str());
+  if (problem.plant_dimension() > 0)
+    std::printf("  worst true plant  %s\n", worst.plant ? ofbtune::Describe(*worst.plant).c_str() : "nominal");
+  if (!a.write_scenario.empty())
+    std::printf("  worst case written to %s (ofbtune simulate %s re-runs it)\n", a.write_scenario.c_str(),
+                problem.plant_dimension() > 0 ? "--sample 0" : "");
 }
 
 // Nominal vs worst: the delays and the tracking error of every joint (two series files beside
@@ -202,14 +218,21 @@ int RunFalsify(const FalsifyArgs& a) {
   std::ostringstream comment;
   comment << "Worst case of `ofbverify falsify " << a.gains_file << " --scenario " << a.scenario_file << "`\n"
           << (winner.falsified ? "violates: " : "closest to violating: ") << problem.options().requirement.Describe()
-          << "\nadmissible set: " << problem.spec().Describe() << "\nfound by " << found_by << ", seed "
+          << "\nadmissible set: " << problem.spec().Describe()
+          << (problem.plant_dimension() > 0 ? "; true plant in " + ofbtune::Describe(*problem.base().uncertainty) : "")
+          << "\nfound by " << found_by << ", seed "
           << problem.options().seed;
-  const std::string worst_text = ofbtune::RewriteScenarioToml(text, a.scenario_file, winner.worst.signals.controller,
-                                                              winner.worst.signals.plant, base.gains, comment.str());
+  const std::optional<ofbtune::UncertaintySpec> pinned = problem.PinnedUncertainty(winner.worst);
+  if (pinned) comment << "\ntrue plant: " << ofbtune::Describe(*winner.worst.plant) << " (run it: ofbtune simulate FILE --sample 0)";
+  const std::string worst_text =
+      ofbtune::RewriteScenarioToml(text, a.scenario_file, winner.worst.signals.controller, winner.worst.signals.plant,
+                                   base.gains, comment.str(), pinned ? &*pinned : nullptr);
   FalsificationCase worst = winner.worst;
   ofbtune::SimulationOptions run_options = problem.RunOptions(nullptr);
   run_options.record_series = !a.plot_file.empty();
-  const ofbtune::Scenario worst_scenario = ofbtune::ParseScenario(worst_text, a.write_scenario.empty() ? "worst case" : a.write_scenario);
+  ofbtune::Scenario worst_scenario =
+      ofbtune::ParseScenario(worst_text, a.write_scenario.empty() ? "worst case" : a.write_scenario);
+  if (pinned) worst_scenario = ofbtune::PlantSampleScenarios(worst_scenario).front();  // its only sample
   worst.run = ofbtune::Simulate(worst_scenario, run_options);
   worst.robustness = ofbtune::Evaluate(problem.options().requirement, worst.run, worst_scenario);
   const bool falsified = optimiser.falsified || random.falsified;

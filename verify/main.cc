@@ -69,6 +69,18 @@ int main(int argc, char** argv) {
               "Also simulate every grid point (best split) at the constant delay phi1 for 2 x duration_s and mark "
               "where the loop stays stable")
       ->needs(rscenario);
+  r->add_flag("--falsify", region.falsify,
+              "With --simulate: also run a short falsification (NLopt, divergence) at every point stable at phi1, over "
+              "tau_c in [0, phi1], |d tau_c/dt| <= phi2, tau_p = tau_c, and mark where it finds no violation")
+      ->needs("--simulate");
+  r->add_option("--falsify-evaluations", region.falsify_evaluations, "With --falsify: simulations per grid point")
+      ->capture_default_str();
+  r->add_option("--seed", region.seed, "With --falsify: the seed of every point's search")->capture_default_str();
+  r->add_option("--threads", region.threads, "Simulations (and falsified points) in parallel, 0 = all cores; results "
+                                             "do not depend on it")
+      ->capture_default_str();
+  r->add_flag("--allow-long-runs", region.allow_long_runs,
+              "Lift the limit of 2e4 simulations of --falsify (grid points x --falsify-evaluations)");
   r->add_flag("--json", region.json, "Print one JSON object");
 
   FalsifyArgs falsify;
@@ -92,6 +104,15 @@ int main(int argc, char** argv) {
   f->add_option("--mismatch-rate-max", falsify.mismatch_rate_max, "|d (tau_p - tau_c)/dt| <= this (default phi2)");
   f->add_option("--control-points", falsify.control_points, "K control points per signal")->capture_default_str();
   f->add_option("--interpolation", falsify.interpolation, "linear | constant (constant: no rate bound, jumps ramp at 0.5)")
+      ->capture_default_str();
+  f->add_option("--knot-times", falsify.knot_times,
+                "fixed (t_i = i T/(K-1)) | searched (the K-2 inner times are search coordinates, ordered, at least "
+                "--min-spacing-s apart)")
+      ->capture_default_str();
+  f->add_option("--min-spacing-s", falsify.min_spacing_s,
+                "With --knot-times searched: the least spacing of two knots, s (default T/(4(K-1)))");
+  f->add_option("--plant", falsify.plant,
+                "With an [uncertainty] table: box (search the true plant over its ranges too) | nominal")
       ->capture_default_str();
   f->add_option("--evaluations", falsify.evaluations, "Budget of each search, in simulations")->capture_default_str();
   f->add_option("--seed", falsify.seed, "Seed of both searches")->capture_default_str();

@@ -21,6 +21,9 @@ struct Limits {
   static constexpr double kMaxSeriesRows = 1e7;
   /// Points of an (alpha, k) grid (`ofbverify region`; ~10 us each).
   static constexpr double kMaxGridPoints = 1e6;
+  /// Simulations of `ofbverify region --falsify` (grid points x --falsify-evaluations): at
+  /// ~20-40 ms each on 2 cores, ~10 min. Lifted by `--allow-long-runs`.
+  static constexpr double kMaxRegionFalsifications = 2e4;
   /// Size of any input file (scenario TOML, gains JSON, bounds JSON, option files): 16 MiB.
   static constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;
   /// Plant samples of one [uncertainty] table (samples, or the 2^d corners): each is a run of

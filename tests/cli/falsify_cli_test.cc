@@ -70,6 +70,48 @@ TEST_CASE("ofbverify falsify: falsified exits 1, the worst case re-simulates to 
   }
 }
 
+TEST_CASE("ofbverify falsify: with [uncertainty] the true plant is searched, the worst case carries it and re-simulates") {
+  const std::string scenario =
+      WriteScratch("row2-uncertain.toml", Slurp(ShortRow2()) + "\n[uncertainty]\nscale = [0.8, 1.3]\n"
+                                          "friction_scale = [[0.5, 1.5], [0.5, 1.5]]\nsamples = 4\n");
+  const std::string worst = ScratchPath("uncertain-worst.toml");
+  const CommandResult r =
+      Run("ofbverify", "falsify " + FastGains() + " --scenario " + scenario +
+                           " --mismatch-ms 6 --knot-times searched --maximize --json --write-scenario " + worst + kSmall);
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["admissible_set"]["plant"] == "uncertainty box");
+  REQUIRE(j["admissible_set"]["plant_dimensions"] == 3);
+  REQUIRE(j["admissible_set"]["knot_times"] == "searched");
+  REQUIRE(j["worst"]["plant"].is_object());
+  const double scale = j["worst"]["plant"]["mass_scale"][0].get<double>();
+  REQUIRE((scale >= 0.8 && scale <= 1.3));
+  // The written file pins [uncertainty] to that plant: its sample 0 re-runs the reported figures.
+  CHECK_THAT(Slurp(worst), Catch::Contains("--sample 0"));
+  const CommandResult again = Run("ofbtune", "simulate " + worst + " --sample 0 --json");
+  INFO(again.out << again.err);
+  const auto sim = nlohmann::json::parse(again.out);
+  REQUIRE(sim["perturbation"]["mass_scale"][0].get<double>() == scale);
+  const auto& figures = j["worst"]["figures"];
+  REQUIRE(sim["status"] == figures["status"]);
+  if (figures["diverged"].get<bool>()) {
+    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
+  } else {
+    for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
+      for (size_t i = 0; i < 2; ++i)
+        REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
+  }
+  // The nominal plant's run differs (the plant was really applied).
+  const auto nominal_plant = nlohmann::json::parse(Run("ofbtune", "simulate " + worst + " --json").out);
+  if (!figures["diverged"].get<bool>()) REQUIRE(nominal_plant["rms_tracking_deg"] != figures["rms_tracking_deg"]);
+  // --plant nominal: the table is not searched.
+  const auto n = nlohmann::json::parse(
+      Run("ofbverify", "falsify " + FastGains() + " --scenario " + scenario + " --plant nominal --json" + kSmall).out);
+  REQUIRE(n["admissible_set"]["plant"] == "nominal");
+  REQUIRE(n["worst"]["plant"].is_null());
+}
+
 TEST_CASE("ofbverify falsify: not falsified exits 0, the re-simulated worst case has the reported figures") {
   const std::string worst = ScratchPath("safe-worst.toml");
   const CommandResult r =
@@ -118,6 +160,13 @@ TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing wr
       {"--delay-rate-max 0.9 --mismatch-rate-max 0.2", "rate"},
       {"--interpolation constant --control-points 900", "fewer control points"},
       {"--plot /nonexistent-dir/x.png", "/nonexistent-dir"},
+      {"--knot-times free", "--knot-times"},
+      {"--knot-times searched --control-points 2", "--control-points >= 3"},
+      {"--knot-times searched --min-spacing-s 100", "--min-spacing-s"},
+      {"--knot-times searched --min-spacing-s -1", "--min-spacing-s"},
+      {"--knot-times searched --min-spacing-s nan", "--min-spacing-s"},
+      {"--min-spacing-s 0.5", "--knot-times searched"},
+      {"--plant samples", "--plant"},
   };
   for (const auto& [flags, word] : cases) {
     const CommandResult r = Run("ofbverify", base + flags);
@@ -144,7 +193,8 @@ TEST_CASE("ofbverify falsify --help lists every flag") {
   CHECK(help.status == 0);
   for (const char* flag : {"--scenario", "--requirement", "--threshold", "--settling-s", "--delay-min-ms",
                            "--delay-max-ms", "--delay-rate-max", "--magnitude", "--offset", "--mismatch-ms",
-                           "--mismatch-rate-max", "--control-points", "--interpolation", "--evaluations", "--seed",
+                           "--mismatch-rate-max", "--control-points", "--interpolation", "--knot-times", "--min-spacing-s",
+                           "--plant", "--evaluations", "--seed",
                            "--threads", "--restarts", "--maximize", "--write-scenario", "--plot", "--json", "--quiet"})
     CHECK_THAT(help.out, Catch::Contains(flag));
 }
@@ -180,6 +230,10 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
                                                "20:600:2 --scenario " + ShortRow2() + " --simulate");
   CHECK_THAT(table.out, Catch::Contains("stable in simulation"));
   CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
+}
+
+TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not; limits and bad flags") {
+  // PLACEHOLDER
 }
 
 TEST_CASE("ofbtune tune --falsify: the rounds are reported, bad values exit 2") {

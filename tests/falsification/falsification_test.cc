@@ -56,6 +56,12 @@ void CheckAdmissible(const SignalSpec& spec, const DelaySignals& s) {
   }
   s.controller.Validate(spec.duration_s, "controller");
   s.plant.Validate(spec.duration_s, "plant");
+  // The knots: from 0 to T, ordered, at least h_min apart (fixed: exactly T/(K-1)).
+  REQUIRE(s.knot_times_s.size() == static_cast<size_t>(spec.control_points));
+  REQUIRE(s.knot_times_s.front() == 0.0);
+  REQUIRE(s.knot_times_s.back() == spec.duration_s);
+  for (size_t i = 1; i < s.knot_times_s.size(); ++i)
+    REQUIRE(s.knot_times_s[i] - s.knot_times_s[i - 1] >= spec.MinSpacing() * (1 - 1e-12));
 }
 
 }  // namespace
@@ -63,6 +69,7 @@ void CheckAdmissible(const SignalSpec& spec, const DelaySignals& s) {
 TEST_CASE("falsification signals: every point of the box is admissible at every time") {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (KnotTiming timing : {KnotTiming::kFixed, KnotTiming::kSearched})
   for (Interpolation mode : {Interpolation::kLinear, Interpolation::kConstant}) {
     for (int trial = 0; trial < 60; ++trial) {
       SignalSpec spec;
@@ -71,13 +78,18 @@ TEST_CASE("falsification signals: every point of the box is admissible at every 
       spec.max_rate = trial % 3 == 0 ? 0.0 : 0.3 * u(rng);
       spec.mismatch_s = trial % 4 == 0 ? 0.0 : 1e-3 * 20 * u(rng);  // may exceed phi0: tau_p >= 0 clips d
       spec.mismatch_rate = 0.3 * u(rng);
-      spec.control_points = 2 + trial % 9;
+      spec.control_points = (timing == KnotTiming::kSearched ? 3 : 2) + trial % 9;
       spec.duration_s = 5.0;
       spec.interpolation = mode;
+      spec.knot_timing = timing;
+      // Searched: the default h_min (a quarter of T/(K-1)), or one at random up to T/(K-1).
+      if (timing == KnotTiming::kSearched && trial % 2 == 1)
+        spec.min_spacing_s = spec.duration_s / (spec.control_points - 1) * (0.1 + 0.9 * u(rng));
+      if (mode == Interpolation::kConstant && timing == KnotTiming::kSearched) spec.jump_rate = 0.9;  // ramps < h_min
       spec.Validate();
       std::vector<double> theta(spec.dimension());
       for (double& x : theta) x = trial % 5 == 0 ? (u(rng) < 0.5 ? 0.0 : 1.0) : u(rng);  // corners too
-      INFO("mode " << ToString(mode) << ", trial " << trial);
+      INFO("mode " << ToString(mode) << ", knot times " << ToString(timing) << ", trial " << trial);
       CheckAdmissible(spec, MakeDelaySignals(spec, theta));
     }
   }
@@ -98,6 +110,27 @@ TEST_CASE("falsification signals: the rate-feasible steps reach the band's edges
   REQUIRE(low_then_up.controller_s[1] == Approx(9e-3));
   REQUIRE(low_then_up.controller_s[4] == Approx(12e-3));
   REQUIRE(low_then_up.controller_s[10] == Approx(12e-3));
+}
+
+TEST_CASE("falsification signals: searched knot times move the knots and keep the rate bound of each interval") {
+  SignalSpec spec;
+  spec.min_s = 8e-3;
+  spec.max_s = 12e-3;
+  spec.max_rate = 1e-3;
+  spec.control_points = 4;
+  spec.duration_s = 12.0;
+  spec.knot_timing = KnotTiming::kSearched;
+  spec.min_spacing_s = 1.0;
+  spec.Validate();
+  REQUIRE(spec.dimension() == 4 + 2);
+  // Inner times from (0.9, 0.1): sorted to s = (0, 0.1, 0.9, 1), t_i = i h_min + (T - 3 h_min) s_i.
+  const DelaySignals s = MakeDelaySignals(spec, {0.0, 1.0, 1.0, 1.0, 0.9, 0.1});
+  REQUIRE(s.knot_times_s == std::vector<double>{0.0, 1.0 + 0.9, 2.0 + 8.1, 12.0});
+  // Climbing at the full rate: 1.9 ms over the first 1.9 s, then 2.1 ms (capped at phi1).
+  REQUIRE(s.controller_s[1] == Approx(9.9e-3));
+  REQUIRE(s.controller_s[2] == Approx(12e-3));
+  REQUIRE(MakeDelaySignals(spec, {0, 1, 1, 1, 0.5, 0.5}).knot_times_s[1] ==
+          MakeDelaySignals(spec, {0, 1, 1, 1, 0.5, 0.5}).knot_times_s[2] - spec.min_spacing_s);
 }
 
 TEST_CASE("falsification options: each bad value is an InputError naming the flag") {
@@ -137,6 +170,11 @@ TEST_CASE("falsification options: each bad value is an InputError naming the fla
         o.control_points = 900;
       },
       "fewer control points");
+  refused([](auto& o) { o.knot_timing = KnotTiming::kSearched, o.control_points = 2; }, "--control-points >= 3");
+  refused([](auto& o) { o.knot_timing = KnotTiming::kSearched, o.min_spacing_s = 1.0; }, "--min-spacing-s");
+  refused([](auto& o) { o.min_spacing_s = 0.1; }, "--knot-times searched");
+  REQUIRE_THROWS_WITH(ParseKnotTiming("free", "--knot-times"), Catch::Contains("fixed, searched"));
+  REQUIRE_THROWS_WITH(ParsePlantSearch("samples", "--plant"), Catch::Contains("box, nominal"));
   REQUIRE_THROWS_WITH(ParseRequirementKind("rms", "--requirement"), Catch::Contains("rms-tracking"));
   REQUIRE_THROWS_WITH(ParseInterpolation("cubic", "--interpolation"), Catch::Contains("linear, constant"));
 }
@@ -239,4 +277,45 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
   REQUIRE(Simulate(s).status == SimulationStatus::kCompleted);
   s.delay_controller = s.delay_plant = DelayProfile::Constant(*d.unstable * 1e-3);
   REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
+}
+
+TEST_CASE("falsification: a scenario's [uncertainty] box is searched, the case carries its true plant") {
+  Scenario base = ShortRow2();
+  UncertaintySpec u;
+  u.scale = UncertainRange{0.8, 1.3};
+  u.friction_scale = {UncertainRange{0.5, 1.5}, UncertainRange{1.0, 1.0}};  // the second is fixed
+  base.uncertainty = u;
+  FalsificationOptions o = Small(6);
+  o.control_points = 3;
+  const FalsificationProblem problem(base, o);
+  REQUIRE(problem.plant_dimension() == 2);
+  REQUIRE(problem.dimension() == 3 + 2);
+  const FalsificationCase c = problem.EvaluateOne({0.5, 0.5, 0.5, 0.25, 1.0});
+  REQUIRE(c.plant_unit == std::vector<double>{0.25, 1.0});
+  REQUIRE(c.plant.has_value());
+  REQUIRE(c.plant->mass_scale == std::vector<double>{0.925});
+  REQUIRE(c.plant->friction_scale == std::vector<double>{1.5, 1.0});
+  // The run is that of the perturbed plant, not the nominal one.
+  Scenario nominal_plant = problem.ScenarioAt(c.signals);
+  REQUIRE_FALSE(nominal_plant.plant_perturbation.has_value());
+  REQUIRE(Simulate(nominal_plant).rms_tracking_deg != c.run.rms_tracking_deg);
+  REQUIRE(Simulate(problem.ScenarioAt(c)).rms_tracking_deg == c.run.rms_tracking_deg);
+  // Pinned: the table's only sample is this plant.
+  Scenario pinned = base;
+  pinned.uncertainty = problem.PinnedUncertainty(c);
+  const std::vector<Scenario> samples = PlantSampleScenarios(pinned);
+  REQUIRE(samples.size() == 1);
+  REQUIRE(samples[0].plant_perturbation->mass_scale == c.plant->mass_scale);
+  REQUIRE(samples[0].plant_perturbation->friction_scale == c.plant->friction_scale);
+  // The baseline draws the plant coordinates too.
+  const SearchReport random = RandomSearch(problem);
+  REQUIRE(random.worst.plant_unit.size() == 2);
+  REQUIRE(random.worst.plant.has_value());
+  // --plant nominal: the table is not searched.
+  o.plant = PlantSearch::kNominal;
+  REQUIRE(FalsificationProblem(base, o).plant_dimension() == 0);
+  // A range the model cannot take is refused before any run (the two-link arm has no payload).
+  base.uncertainty->payload_mass_kg = UncertainRange{0.0, 0.5};
+  o.plant = PlantSearch::kBox;
+  REQUIRE_THROWS_WITH(FalsificationProblem(base, o), Catch::Contains("uncertainty"));
 }

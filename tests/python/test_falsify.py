@@ -23,3 +23,16 @@ def test_falsify_bad_input(short_row2):
         ofbtune.falsify(FAST, short_row2, requirement="rms-tracking")
     with pytest.raises(ValueError, match="--evaluations"):
         ofbtune.falsify(FAST, short_row2, evaluations=0)
+
+
+def test_falsify_searched_knot_times_and_plant(short_row2):
+    r = ofbtune.falsify(FAST, short_row2, requirement="peak-torque", threshold=1e12, evaluations=3,
+                        restarts=1, threads=1, knot_times="searched", control_points=4)
+    assert r["admissible_set"]["knot_times"] == "searched"
+    times = r["worst"]["signal"]["knot_times_s"]
+    assert times[0] == 0 and times == sorted(times) and len(times) == 4
+    assert r["admissible_set"]["plant"] == "nominal"  # no [uncertainty] table
+    with pytest.raises(ValueError, match="knot_times"):
+        ofbtune.falsify(FAST, short_row2, knot_times="free")
+    with pytest.raises(ValueError, match="plant"):
+        ofbtune.falsify(FAST, short_row2, plant="samples")

@@ -1,6 +1,7 @@
 #include "ofbtune/falsification/problem.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -8,11 +9,14 @@
 #include <thread>
 
 #include "ofbtune/certificate/scenario_delay_set.h"
+#include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
+#include "ofbtune/model/plant.h"
 
 namespace ofbtune {
 namespace {
 
+constexpr EnumName<PlantSearch> kPlantSearchNames[] = {{PlantSearch::kBox, "box"}, {PlantSearch::kNominal, "nominal"}};
 constexpr int kMaxEvaluations = 10000000;
 constexpr int kMaxRestarts = 1000;
 
@@ -28,6 +32,12 @@ void CheckOptionalBound(const std::optional<double>& v, const char* flag, double
 }
 
 }  // namespace
+
+const char* ToString(PlantSearch plant) { return EnumToString(plant, kPlantSearchNames); }
+
+PlantSearch ParsePlantSearch(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kPlantSearchNames, where);
+}
 
 void FalsificationOptions::Validate() const {
   CheckOptionalBound(delay_min_s, "--delay-min-ms", 1e3, " ms");
@@ -74,15 +84,34 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.interpolation = options_.interpolation;
   spec_.duration_s = base_.duration_s;
   spec_.jump_rate = options_.jump_rate;
+  spec_.knot_timing = options_.knot_timing;
+  spec_.min_spacing_s = options_.min_spacing_s;
   spec_.Validate();
+  if (base_.uncertainty && options_.plant == PlantSearch::kBox) {
+    plant_dimension_ = base_.uncertainty->dimensions();
+    // A draw the model cannot represent is refused before any run: every range is checked at
+    // both ends of the box (the models' checks are per item and value, e.g. a payload > 0).
+    for (double corner : {0.0, 1.0}) {
+      const std::vector<double> unit(plant_dimension_, corner);
+      PerturbedPlantParameters(base_.plant, PlantPerturbationAt(*base_.uncertainty, unit.data()),
+                               where + ": [uncertainty] box corner " + FormatNumber(corner) + ": ");
+    }
+  }
 }
 
-Scenario FalsificationProblem::ScenarioAt(const DelaySignals& signals) const {
+Scenario FalsificationProblem::ScenarioAt(const DelaySignals& signals, const std::vector<double>& plant_unit) const {
+  assert(plant_unit.empty() || static_cast<int>(plant_unit.size()) == plant_dimension_);
   Scenario s = base_;
   s.delay_controller = signals.controller;
   s.delay_plant = signals.plant;
   s.has_delay_section = true;
+  if (!plant_unit.empty()) s.plant_perturbation = PlantPerturbationAt(*base_.uncertainty, plant_unit.data());
   return s;
+}
+
+std::optional<UncertaintySpec> FalsificationProblem::PinnedUncertainty(const FalsificationCase& c) const {
+  if (c.plant_unit.empty()) return std::nullopt;
+  return PinnedAt(*base_.uncertainty, c.plant_unit.data());
 }
 
 SimulationOptions FalsificationProblem::RunOptions(const std::atomic<bool>* cancel) const {
@@ -99,8 +128,14 @@ std::vector<FalsificationCase> FalsificationProblem::EvaluateBatch(const std::ve
   runs.reserve(thetas.size());
   for (size_t i = 0; i < thetas.size(); ++i) {
     cases[i].theta = thetas[i];
-    cases[i].signals = MakeDelaySignals(spec_, thetas[i]);
-    runs.push_back(ScenarioAt(cases[i].signals));
+    cases[i].theta.resize(dimension(), 0.5);
+    cases[i].signals = MakeDelaySignals(spec_, cases[i].theta);
+    if (plant_dimension_ > 0) {
+      cases[i].plant_unit.assign(cases[i].theta.end() - plant_dimension_, cases[i].theta.end());
+      for (double& u : cases[i].plant_unit) u = std::clamp(u, 0.0, 1.0);
+    }
+    runs.push_back(ScenarioAt(cases[i].signals, cases[i].plant_unit));
+    cases[i].plant = runs.back().plant_perturbation;
   }
   std::vector<SimulationSummary> results = SimulateBatch(runs, threads, RunOptions(cancel));
   for (size_t i = 0; i < thetas.size(); ++i) {

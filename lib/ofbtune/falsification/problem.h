@@ -18,6 +18,18 @@
 
 namespace ofbtune {
 
+/// What the true plant of a falsification run is, when the scenario has an [uncertainty] table.
+enum class PlantSearch {
+  /// "box" (default): the whole box of the table's ranges is admissible; its non-degenerate
+  /// ranges are further search coordinates (the table's samples / sampling are not used).
+  kBox,
+  /// "nominal": the scenario's [plant], as without a table.
+  kNominal,
+};
+const char* ToString(PlantSearch plant);
+/// "box" or "nominal"; throws InputError naming `where` and the allowed names.
+PlantSearch ParsePlantSearch(const std::string& text, const std::string& where);
+
 struct FalsificationOptions {
   /// What counts as broken. Default: divergence.
   Requirement requirement;
@@ -37,6 +49,9 @@ struct FalsificationOptions {
   /// controller's may).
   std::optional<double> mismatch_rate;
   int control_points = 6;  ///< K per signal (SignalSpec)
+  KnotTiming knot_timing = KnotTiming::kFixed;  ///< fixed or searched knot times (SignalSpec)
+  double min_spacing_s = 0.0;  ///< searched times: h_min (SignalSpec::min_spacing_s; 0 = T/(4(K-1)))
+  PlantSearch plant = PlantSearch::kBox;  ///< with an [uncertainty] table: search its box (default)
   Interpolation interpolation = Interpolation::kLinear;
   double jump_rate = 0.5;  ///< constant mode: the slope of a jump (SignalSpec::jump_rate)
   /// The budget of each search: simulations (one evaluation = one simulation). Default 300.
@@ -59,6 +74,10 @@ struct FalsificationOptions {
 struct FalsificationCase {
   std::vector<double> theta;  ///< in [0, 1]^dimension
   DelaySignals signals;
+  /// The true plant's point of the [uncertainty] box (its last plant_dimension() coordinates of
+  /// theta) and the draw there; empty / none for the nominal plant.
+  std::vector<double> plant_unit;
+  std::optional<PlantPerturbation> plant;
   SimulationSummary run;
   Robustness robustness;
 };
@@ -93,13 +112,21 @@ class FalsificationProblem {
   const FalsificationOptions& options() const { return options_; }
   const Scenario& base() const { return base_; }
   const SignalSpec& spec() const { return spec_; }
-  int dimension() const { return spec_.dimension(); }
+  /// theta = [the signals' coordinates (SignalSpec::dimension()), the plant's (plant_dimension())].
+  int dimension() const { return spec_.dimension() + plant_dimension(); }
+  /// The non-degenerate ranges of the scenario's [uncertainty] searched (PlantSearch::kBox), or 0.
+  int plant_dimension() const { return plant_dimension_; }
   /// Where the band and rate bounds came from ("profile range" or "flags").
   const std::string& spec_source() const { return spec_source_; }
 
-  /// The base scenario driven by these signals. (Plant uncertainty draws, a scenario's
-  /// [uncertainty], would be further coordinates of theta applied here.)
-  Scenario ScenarioAt(const DelaySignals& signals) const;
+  /// The base scenario driven by these signals, with the true plant at `plant_unit` of the
+  /// [uncertainty] box (plant_dimension() entries; empty = the nominal plant).
+  Scenario ScenarioAt(const DelaySignals& signals, const std::vector<double>& plant_unit = {}) const;
+  /// The case's scenario (its signals and plant).
+  Scenario ScenarioAt(const FalsificationCase& c) const { return ScenarioAt(c.signals, c.plant_unit); }
+  /// The [uncertainty] table pinned to the case's plant (PinnedAt: one sample, `simulate --sample
+  /// 0` runs it), or none when no plant is searched.
+  std::optional<UncertaintySpec> PinnedUncertainty(const FalsificationCase& c) const;
   /// The simulation options of every run (the requirement's settling time, `cancel`).
   SimulationOptions RunOptions(const std::atomic<bool>* cancel) const;
   /// Simulates the points (SimulateBatch on `threads`), results in order.
@@ -115,6 +142,7 @@ class FalsificationProblem {
   Scenario base_;
   SignalSpec spec_;
   std::string spec_source_;
+  int plant_dimension_ = 0;
 };
 
 /// True if `candidate` is worse (more violating) than `incumbent`: a larger robustness; invalid

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ofbtune/simulation/summary_json.h"
+#include "ofbtune/simulation/uncertainty_spread.h"
 
 namespace ofbtune {
 namespace {
@@ -31,7 +32,9 @@ nlohmann::json CaseJson(const FalsificationCase& c) {
           {"value", Number(c.robustness.value)},
           {"peak_tracking_deg", c.run.diverged ? nlohmann::json() : nlohmann::json(c.run.peak_tracking_deg)},
           {"figures", SimulationSummaryJson(c.run)},
-          {"signal", SignalJson(c.signals)}};
+          {"signal", SignalJson(c.signals)},
+          {"plant", c.plant ? PlantPerturbationJson(*c.plant) : nlohmann::json()},
+          {"plant_description", c.plant ? Describe(*c.plant) : "nominal"}};
 }
 
 nlohmann::json SearchJson(const SearchReport& r) {
@@ -80,6 +83,12 @@ nlohmann::json FalsificationJson(const FalsificationProblem& problem, const Fals
                               {"mismatch_rate_max", spec.mismatch_rate},
                               {"control_points", spec.control_points},
                               {"interpolation", ToString(spec.interpolation)},
+                              {"knot_times", ToString(spec.knot_timing)},
+                              {"min_spacing_s", spec.MinSpacing()},
+                              {"plant", problem.plant_dimension() > 0 ? "uncertainty box" : "nominal"},
+                              {"plant_ranges", problem.plant_dimension() > 0 ? nlohmann::json(Describe(*problem.base().uncertainty))
+                                                                             : nlohmann::json()},
+                              {"plant_dimensions", problem.plant_dimension()},
                               {"rate_bounds_applied", spec.interpolation == Interpolation::kLinear}}},
           {"budget", o.evaluations},
           {"seed", o.seed},

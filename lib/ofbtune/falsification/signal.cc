@@ -12,10 +12,13 @@ namespace {
 
 constexpr EnumName<Interpolation> kInterpolationNames[] = {{Interpolation::kLinear, "linear"},
                                                           {Interpolation::kConstant, "constant"}};
+constexpr EnumName<KnotTiming> kKnotTimingNames[] = {{KnotTiming::kFixed, "fixed"}, {KnotTiming::kSearched, "searched"}};
 constexpr int kMaxControlPoints = 1000;
 
-// The values at the knots of one signal in [lo, hi] with |slope| <= rate (linear mode), from
-// theta in [0, 1]^K. Proof that every theta is admissible: v_0 = lo + theta_0 (hi - lo) is in
+// The values at the knots t of one signal in [lo, hi] with |slope| <= rate (linear mode), from
+// theta in [0, 1]^K. The step bound is rate x each interval's own length h = t_i - t_{i-1} (fixed
+// or searched): a linear piece's slope is (v_i - v_{i-1}) / h, so |slope| <= rate exactly when
+// |v_i - v_{i-1}| <= rate h. Proof that every theta is admissible: v_0 = lo + theta_0 (hi - lo) is in
 // [lo, hi]. Given v_{i-1} in [lo, hi], the interval [a, b] = [max(lo, v_{i-1} - rate h),
 // min(hi, v_{i-1} + rate h)] contains v_{i-1}, so it is not empty, and every point of it is in
 // [lo, hi] and within rate h of v_{i-1}; v_i = a + theta_i (b - a) is one. By induction every v_i
@@ -46,6 +49,12 @@ Interpolation ParseInterpolation(const std::string& text, const std::string& whe
   return ParseEnum(text, kInterpolationNames, where);
 }
 
+const char* ToString(KnotTiming timing) { return EnumToString(timing, kKnotTimingNames); }
+
+KnotTiming ParseKnotTiming(const std::string& text, const std::string& where) {
+  return ParseEnum(text, kKnotTimingNames, where);
+}
+
 void SignalSpec::Validate() const {
   auto number = [](double v) { return FormatNumber(v); };
   Require(std::isfinite(min_s) && min_s >= 0.0,
@@ -67,20 +76,52 @@ void SignalSpec::Validate() const {
   Require(std::isfinite(duration_s) && duration_s > 0.0, "the run's duration_s = " + number(duration_s) + " must be > 0");
   Require(std::isfinite(jump_rate) && jump_rate > 0.0 && jump_rate < 1.0,
           "the jump rate = " + number(jump_rate) + " is not allowed: it must be in (0, 1)");
+  const double uniform = duration_s / (control_points - 1);
+  Require(knot_timing == KnotTiming::kSearched || min_spacing_s == 0.0,
+          "--min-spacing-s = " + number(min_spacing_s) + " needs --knot-times searched (fixed knots are T/(K-1) apart)");
+  if (knot_timing == KnotTiming::kSearched) {
+    Require(control_points >= 3, "--knot-times searched needs --control-points >= 3 (the first and last knots sit at "
+                                 "0 and T; the inner ones are searched), got " + std::to_string(control_points));
+    Require(std::isfinite(min_spacing_s) && min_spacing_s >= 0.0 && min_spacing_s <= uniform,
+            "--min-spacing-s = " + number(min_spacing_s) + " is not allowed: it must be in (0, T/(K-1) = " +
+                number(uniform) + "] s (0 = the default, a quarter of that)");
+  }
   if (interpolation == Interpolation::kConstant) {
-    const double h = duration_s / (control_points - 1);
+    const double h = MinSpacing();
     const double widest_jump = (max_s - min_s) + (mismatch_s - mismatch_min_s());
     Require(widest_jump / jump_rate < h,
             "--interpolation constant with " + std::to_string(control_points) + " control points over " +
                 number(duration_s) + " s: a jump of up to " + number(widest_jump * 1e3) + " ms ramps over " +
-                number(widest_jump / jump_rate) + " s, longer than the knot spacing " + number(h) +
-                " s; use fewer control points");
+                number(widest_jump / jump_rate) + " s, longer than the least knot spacing " + number(h) +
+                " s; use fewer control points" +
+                (knot_timing == KnotTiming::kSearched ? " or a larger --min-spacing-s" : ""));
   }
 }
 
-std::vector<double> SignalSpec::KnotTimes() const {
-  std::vector<double> t(control_points);
-  for (int i = 0; i < control_points; ++i) t[i] = duration_s * i / (control_points - 1);
+double SignalSpec::MinSpacing() const {
+  const double uniform = duration_s / (control_points - 1);
+  if (knot_timing == KnotTiming::kFixed) return uniform;
+  return min_spacing_s > 0.0 ? min_spacing_s : 0.25 * uniform;
+}
+
+std::vector<double> SignalSpec::KnotTimes(const double* time_theta) const {
+  const int K = control_points;
+  std::vector<double> t(K);
+  if (knot_timing == KnotTiming::kFixed) {
+    for (int i = 0; i < K; ++i) t[i] = duration_s * i / (K - 1);
+    return t;
+  }
+  // Searched: t_i = i h_min + S s_i with the slack S = T - (K-1) h_min >= 0 and s the sorted
+  // coordinates (s_0 = 0, s_{K-1} = 1), so t_i - t_{i-1} = h_min + S (s_i - s_{i-1}) >= h_min for
+  // every theta; uniform theta gives uniform order statistics, i.e. spacings uniform on their simplex.
+  const double h = MinSpacing(), slack = std::max(0.0, duration_s - (K - 1) * h);
+  std::vector<double> s(K, 0.0);
+  for (int i = 1; i + 1 < K; ++i) s[i] = std::clamp(time_theta[i - 1], 0.0, 1.0);
+  std::sort(s.begin() + 1, s.end() - 1);
+  s[K - 1] = 1.0;
+  for (int i = 0; i < K; ++i) t[i] = i * h + slack * s[i];
+  t[0] = 0.0;
+  t[K - 1] = duration_s;
   return t;
 }
 
@@ -98,6 +139,7 @@ std::string SignalSpec::Describe() const {
     s << "; tau_p = tau_c";
   }
   s << "; " << control_points << " " << ToString(interpolation) << " control points";
+  if (knot_timing == KnotTiming::kSearched) s << " at searched times >= " << FormatNumber(MinSpacing()) << " s apart";
   if (interpolation == Interpolation::kConstant) s << " (jumps ramp at " << FormatNumber(jump_rate) << ", no rate bound)";
   return s.str();
 }
@@ -107,7 +149,7 @@ DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>&
   std::vector<double> th(theta);
   th.resize(spec.dimension(), 0.5);
   DelaySignals out;
-  out.knot_times_s = spec.KnotTimes();
+  out.knot_times_s = spec.KnotTimes(th.data() + spec.value_dimension());
   out.controller_s = KnotValues(spec.min_s, spec.max_s, spec.max_rate, th.data(), out.knot_times_s, spec.interpolation);
   out.plant_s = out.controller_s;
   if (spec.mismatch_s > 0.0) {

@@ -40,7 +40,8 @@ void WriteDelay(std::ostream& s, const char* name, const DelayProfile& p) {
 }  // namespace
 
 std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
-                                const DelayProfile& plant, const Gains& gains, const std::string& comment) {
+                                const DelayProfile& plant, const Gains& gains, const std::string& comment,
+                                const UncertaintySpec* uncertainty) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source);
@@ -49,6 +50,7 @@ std::string RewriteScenarioToml(const std::string& toml_text, const std::string&
   }
   root.erase("delay");
   root.erase("gains");
+  if (uncertainty) root.erase("uncertainty");
   // A generic plant's file keys (a URDF) are relative to the scenario file: made absolute, so
   // that the rewritten file runs wherever it is written.
   if (toml::table* plant_table = root["plant"].as_table()) {
@@ -69,6 +71,7 @@ std::string RewriteScenarioToml(const std::string& toml_text, const std::string&
   WriteDelay(s, "controller", controller);
   WriteDelay(s, "plant", plant);
   s << "\n" << GainsToToml(gains);
+  if (uncertainty) s << "\n" << UncertaintyToml(*uncertainty);
   return s.str();
 }
 

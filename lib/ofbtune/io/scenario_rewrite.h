@@ -5,6 +5,7 @@
 
 #include "ofbtune/model/delay_profile.h"
 #include "ofbtune/model/gains.h"
+#include "ofbtune/model/uncertainty.h"
 
 namespace ofbtune {
 
@@ -12,8 +13,10 @@ namespace ofbtune {
 /// by [delay.controller] = `controller`, [delay.plant] = `plant` and its [gains] by `gains`; every
 /// other section and key is kept (re-printed). Numbers are written with 17 significant digits.
 /// `comment` (may be empty) becomes the first lines, each prefixed "# ". Throws InputError if the
-/// text is not TOML.
+/// text is not TOML. `uncertainty` (may be null) replaces the [uncertainty] table (UncertaintyToml),
+/// e.g. pinned to one true plant (PinnedAt).
 std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
-                                const DelayProfile& plant, const Gains& gains, const std::string& comment);
+                                const DelayProfile& plant, const Gains& gains, const std::string& comment,
+                                const UncertaintySpec* uncertainty = nullptr);
 
 }  // namespace ofbtune

@@ -1,6 +1,10 @@
 #include "ofbtune/model/uncertainty.h"
 
+#include <algorithm>
 #include <array>
+#include <iomanip>
+#include <sstream>
+#include <type_traits>
 #include <cassert>
 #include <cmath>
 
@@ -67,15 +71,27 @@ void RequireList(const std::vector<UncertainRange>& v, size_t n, const std::stri
   for (const auto& r : v) RequireRange(r, 0.0, true, where);
 }
 
-// Every range in dimension order (the order of SamplePlantPerturbations).
-std::vector<const UncertainRange*> Ranges(const UncertaintySpec& s) {
-  std::vector<const UncertainRange*> out;
+// Every range in dimension order (the order of SamplePlantPerturbations); Spec is const or not.
+template <class Spec>
+auto RangesOf(Spec& s) {
+  using Range = std::conditional_t<std::is_const_v<Spec>, const UncertainRange, UncertainRange>;
+  std::vector<Range*> out;
   if (s.payload_mass_kg) out.push_back(&*s.payload_mass_kg);
-  for (const auto& r : s.payload_offset_m) out.push_back(&r);
+  for (auto& r : s.payload_offset_m) out.push_back(&r);
   if (s.scale) out.push_back(&*s.scale);
-  for (const auto* list : {&s.mass_scale, &s.inertia_scale, &s.friction_scale})
-    for (const auto& r : *list) out.push_back(&r);
+  for (auto* list : {&s.mass_scale, &s.inertia_scale, &s.friction_scale})
+    for (auto& r : *list) out.push_back(&r);
   return out;
+}
+std::vector<const UncertainRange*> Ranges(const UncertaintySpec& s) { return RangesOf(s); }
+
+// The value of every range at `unit` (a point of [0, 1]^dimensions, clamped), in dimension order.
+std::vector<double> ValuesAt(const UncertaintySpec& spec, const double* unit) {
+  std::vector<double> value;
+  int next = 0;
+  for (const UncertainRange* r : Ranges(spec))
+    value.push_back(r->degenerate() ? r->lo : r->lo + std::clamp(unit[next++], 0.0, 1.0) * (r->hi - r->lo));
+  return value;
 }
 
 }  // namespace
@@ -161,8 +177,52 @@ void SobolPoint(std::uint32_t index, int dims, double* out) {
   }
 }
 
+PlantPerturbation PlantPerturbationAt(const UncertaintySpec& spec, const double* unit) {
+  const std::vector<double> value = ValuesAt(spec, unit);
+  PlantPerturbation p;
+  size_t at = 0;
+  if (spec.payload_mass_kg) p.payload_mass_kg = value[at++];
+  for (size_t i = 0; i < spec.payload_offset_m.size(); ++i) p.payload_offset_m[i] = value[at++];
+  if (spec.scale) p.mass_scale = p.inertia_scale = {value[at++]};
+  for (auto [list, out] : {std::pair{&spec.mass_scale, &p.mass_scale}, std::pair{&spec.inertia_scale, &p.inertia_scale},
+                           std::pair{&spec.friction_scale, &p.friction_scale}})
+    for (size_t i = 0; i < list->size(); ++i) out->push_back(value[at++]);
+  assert(at == value.size());
+  return p;
+}
+
+UncertaintySpec PinnedAt(const UncertaintySpec& spec, const double* unit) {
+  const std::vector<double> value = ValuesAt(spec, unit);
+  UncertaintySpec pinned = spec;
+  const std::vector<UncertainRange*> ranges = RangesOf(pinned);
+  for (size_t i = 0; i < ranges.size(); ++i) ranges[i]->lo = ranges[i]->hi = value[i];
+  pinned.samples = 1;
+  pinned.sampling = UncertaintySampling::kSobol;  // point 0 of 0 dimensions: the pinned values
+  return pinned;
+}
+
+std::string UncertaintyToml(const UncertaintySpec& spec) {
+  std::ostringstream s;
+  s << std::setprecision(17) << "[uncertainty]\n";
+  auto range = [&](const UncertainRange& r) { s << "[" << r.lo << ", " << r.hi << "]"; };
+  auto list = [&](const char* key, const std::vector<UncertainRange>& v) {
+    if (v.empty()) return;
+    s << key << " = [";
+    for (size_t i = 0; i < v.size(); ++i) s << (i ? ", " : ""), range(v[i]);
+    s << "]\n";
+  };
+  if (spec.payload_mass_kg) s << "payload_mass_kg = ", range(*spec.payload_mass_kg), s << "\n";
+  list("payload_offset_m", spec.payload_offset_m);
+  if (spec.scale) s << "scale = ", range(*spec.scale), s << "\n";
+  list("mass_scale", spec.mass_scale);
+  list("inertia_scale", spec.inertia_scale);
+  list("friction_scale", spec.friction_scale);
+  if (spec.sampling != UncertaintySampling::kCorners) s << "samples = " << spec.sample_count() << "\n";
+  s << "sampling = \"" << ToString(spec.sampling) << "\"\nseed = " << spec.seed << "\n";
+  return s.str();
+}
+
 std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& spec) {
-  const std::vector<const UncertainRange*> ranges = Ranges(spec);
   const int d = spec.dimensions(), count = spec.sample_count();
   std::vector<double> unit(static_cast<size_t>(std::max(d, 1)));
   std::vector<PlantPerturbation> draws;
@@ -177,22 +237,8 @@ std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& s
         for (int i = 0; i < d; ++i) unit[i] = (k >> i) & 1 ? 1.0 : 0.0;
         break;
     }
-    // ... mapped onto the ranges in dimension order (a degenerate range takes no dimension).
-    std::vector<double> value;
-    int next = 0;
-    for (const UncertainRange* r : ranges)
-      value.push_back(r->degenerate() ? r->lo : r->lo + unit[next++] * (r->hi - r->lo));
-    PlantPerturbation p;
-    size_t at = 0;
-    if (spec.payload_mass_kg) p.payload_mass_kg = value[at++];
-    for (size_t i = 0; i < spec.payload_offset_m.size(); ++i) p.payload_offset_m[i] = value[at++];
-    if (spec.scale) {
-      p.mass_scale = p.inertia_scale = {value[at++]};
-    }
-    for (auto [list, out] : {std::pair{&spec.mass_scale, &p.mass_scale}, std::pair{&spec.inertia_scale, &p.inertia_scale},
-                             std::pair{&spec.friction_scale, &p.friction_scale}})
-      for (size_t i = 0; i < list->size(); ++i) out->push_back(value[at++]);
-    assert(at == value.size());
+    // ... mapped onto the ranges in dimension order.
+    PlantPerturbation p = PlantPerturbationAt(spec, unit.data());
     draws.push_back(std::move(p));
   }
   return draws;

@@ -62,6 +62,17 @@ constexpr int kMaxSobolDimensions = 20;
 /// The draws of a validated spec, in order: draw k is sample k (reproducible by its index).
 std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& spec);
 
+/// The draw at the point `unit` of [0, 1]^spec.dimensions() (entries clamped): each
+/// non-degenerate range, in the order of the README table, at lo + unit_i (hi - lo); degenerate
+/// ranges at their value. SamplePlantPerturbations maps its points through this.
+PlantPerturbation PlantPerturbationAt(const UncertaintySpec& spec, const double* unit);
+/// The spec with every range pinned to its value at `unit` (lo = hi), one sample: a table whose
+/// only draw (sample 0, `simulate --sample 0`) is PlantPerturbationAt(spec, unit).
+UncertaintySpec PinnedAt(const UncertaintySpec& spec, const double* unit);
+/// The [uncertainty] table of `spec` in the scenario-file keys (README "Plant uncertainty"),
+/// numbers with 17 significant digits, starting with "[uncertainty]".
+std::string UncertaintyToml(const UncertaintySpec& spec);
+
 /// Point `index` (0-based; point 0 is the origin) of the Sobol sequence in `dims` (1 ..
 /// kMaxSobolDimensions) dimensions, Gray-code order, Joe-Kuo (2008) direction numbers
 /// (new-joe-kuo-6.21201), 32 bits: the values scipy.stats.qmc.Sobol(scramble=False) gives.

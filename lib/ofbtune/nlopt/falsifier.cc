@@ -1,6 +1,8 @@
 #include "ofbtune/nlopt/falsifier.h"
 
 #include <algorithm>
+#include <cassert>
+#include <optional>
 #include <atomic>
 #include <chrono>
 #include <limits>
@@ -188,6 +190,49 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
     callbacks.progress("nlopt", report.simulations, o.evaluations,
                        report.have_worst ? report.worst.robustness.robustness : -std::numeric_limits<double>::infinity());
   return report;
+}
+
+std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Gains>& gains,
+                                      const FalsificationOptions& options, const std::vector<char>& skip,
+                                      const std::function<void(int done, int total)>& progress,
+                                      const std::atomic<bool>* cancel) {
+  assert(skip.empty() || skip.size() == gains.size());
+  FalsificationOptions one = options;
+  one.threads = 1;
+  // Every point's problem is built (and so validated) before any search starts.
+  std::vector<std::optional<FalsificationProblem>> problems(gains.size());
+  for (size_t i = 0; i < gains.size(); ++i) {
+    if (!skip.empty() && skip[i]) continue;
+    Scenario s = base;
+    s.gains = gains[i];
+    problems[i].emplace(std::move(s), one);
+  }
+  std::vector<SearchReport> reports(gains.size());
+  SearchCallbacks callbacks;
+  callbacks.cancel = cancel;
+  std::atomic<size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  auto last_progress = Clock::now();
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < gains.size();) {
+      if (problems[i] && !(cancel && cancel->load())) reports[i] = Falsify(*problems[i], callbacks);
+      if (cancel && cancel->load()) reports[i].interrupted = true;
+      const int finished = ++done;
+      if (!progress) continue;
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (Clock::now() - last_progress < std::chrono::seconds(1)) continue;
+      last_progress = Clock::now();
+      progress(finished, static_cast<int>(gains.size()));
+    }
+  };
+  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::min<int>(threads, static_cast<int>(gains.size())); ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (progress) progress(done.load(), static_cast<int>(gains.size()));
+  return reports;
 }
 
 }  // namespace ofbtune

@@ -2,6 +2,10 @@
 // The NLopt search of `ofbverify falsify` (issue 10) on a FalsificationProblem: independent
 // restarts, each a global stage (GN_ISRES, seeded) then a local polish (LN_BOBYQA) from its best
 // point, maximising the robustness of the requirement. No NLopt header here.
+#include <atomic>
+#include <functional>
+#include <vector>
+
 #include "ofbtune/falsification/problem.h"
 
 namespace ofbtune {
@@ -13,5 +17,17 @@ namespace ofbtune {
 /// and the simulations counted are those of the restarts up to it. So the report (not the wall
 /// time) is the same for any thread count.
 SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks& callbacks = {});
+
+/// A short falsification of each gain set (`ofbverify region --falsify`): `base` with gains[i],
+/// searched by Falsify with `options` on one thread per point, options.threads points at once
+/// (0 = all cores), each point with the same seed (so the result does not depend on the thread
+/// count, and neighbouring points face the same draws). Points with skip[i] set (skip may be
+/// empty) are not searched: their report is empty (0 simulations). `progress(done, total)` is
+/// called about once a second from one thread at a time; callbacks.cancel ends every search
+/// (the reports of unfinished points are then marked interrupted).
+std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Gains>& gains,
+                                      const FalsificationOptions& options, const std::vector<char>& skip,
+                                      const std::function<void(int done, int total)>& progress = {},
+                                      const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace ofbtune
