@@ -50,6 +50,7 @@ struct RegionArgs {
   bool simulate = false;      ///< --simulate: mark where the loop survives a long run at tau = phi1
   bool falsify = false;       ///< --falsify: and where a short falsification finds no violation
   int falsify_evaluations = 20;  ///< --falsify-evaluations: the budget of each point
+  double falsify_mismatch_ms = 0.0;  ///< --falsify-mismatch-ms: tau_p in [tau_c, tau_c + this]
   long long seed = 1;         ///< --seed of every point's falsification (>= 0)
   int threads = 0;            ///< --threads: simulations / points at once (0 = all cores)
   bool allow_long_runs = false;  ///< --allow-long-runs: lift the --falsify simulation limit

@@ -75,6 +75,10 @@ int main(int argc, char** argv) {
       ->needs("--simulate");
   r->add_option("--falsify-evaluations", region.falsify_evaluations, "With --falsify: simulations per grid point")
       ->capture_default_str();
+  r->add_option("--falsify-mismatch-ms", region.falsify_mismatch_ms,
+                "With --falsify: the plant's delay may lag the controller's by up to this many ms (default 0: tau_p = "
+                "tau_c, Theorem 1's setting)")
+      ->capture_default_str();
   r->add_option("--seed", region.seed, "With --falsify: the seed of every point's search")->capture_default_str();
   r->add_option("--threads", region.threads, "Simulations (and falsified points) in parallel, 0 = all cores; results "
                                              "do not depend on it")

@@ -44,6 +44,13 @@ struct Overlay {
   double falsify_time_s = 0.0;
 };
 
+// "tau_c in [0, 12] ms, |rate| <= 0.0002, tau_p = tau_c" (or tau_p - tau_c in [0, W] ms).
+std::string FalsifiedSet(const RegionArgs& a) {
+  return "tau_c in [0, " + FormatNumber(a.delay_max_ms) + "] ms, |rate| <= " + FormatNumber(a.delay_rate_max) +
+         (a.falsify_mismatch_ms > 0.0 ? ", tau_p - tau_c in [0, " + FormatNumber(a.falsify_mismatch_ms) + "] ms"
+                                      : ", tau_p = tau_c");
+}
+
 std::string Verdict(const Overlay& o, size_t i) {
   if (!o.stable[i]) return "diverged at phi1 (not searched)";
   return o.falsified[i].falsified ? "falsified" : "not falsified";
@@ -97,10 +104,13 @@ ofbtune::FalsificationOptions FalsifyOptions(const RegionArgs& a, const ofbtune:
   f.delay_min_s = 0.0;
   f.delay_max_s = box.phi1_s;
   f.delay_rate_max = box.phi2;
+  f.mismatch_s = a.falsify_mismatch_ms * 1e-3;  // with phi0 = 0: tau_p - tau_c in [0, W]
   f.control_points = kRegionControlPoints;
   f.evaluations = a.falsify_evaluations;
   f.restarts = 1;
   Require(a.seed >= 0, "--seed = " + std::to_string(a.seed) + " is not allowed: it must be >= 0");
+  Require(std::isfinite(a.falsify_mismatch_ms) && a.falsify_mismatch_ms >= 0.0,
+          "--falsify-mismatch-ms = " + FormatNumber(a.falsify_mismatch_ms) + " is not allowed: it must be finite and >= 0");
   f.seed = static_cast<std::uint64_t>(a.seed);
   f.threads = a.threads;
   f.Validate();
@@ -191,9 +201,10 @@ nlohmann::json RegionJson(const RegionArgs& a, const ofbtune::RegionOptions& opt
       simulations += o.falsified[i].simulations;
     }
     j["falsification"] = {
-        {"rule", "each point stable at phi1: NLopt (1 restart) for divergence over tau_c in [0, phi1], |tau_c'| <= phi2, "
-                 "tau_p = tau_c, " + std::to_string(kRegionControlPoints) + " linear control points, runs of "
-                 "duration_factor x duration_s; survives = stable at phi1 and not falsified"},
+        {"rule", "each point stable at phi1: NLopt (1 restart) for divergence over " + FalsifiedSet(a) + ", " +
+                     std::to_string(kRegionControlPoints) + " linear control points, runs of duration_factor x "
+                     "duration_s; survives = stable at phi1 and not falsified"},
+        {"mismatch_ms", a.falsify_mismatch_ms},
         {"evaluations_per_point", o.falsify_options.evaluations},
         {"seed", o.falsify_options.seed},
         {"control_points", kRegionControlPoints},
@@ -220,8 +231,7 @@ void PrintRegion(const RegionArgs& a, const ofbtune::RegionOptions& options, con
   if (j.contains("falsification"))
     std::cout << "  falsified: " << j["falsification"]["survives_count"] << " of " << r.points.size()
               << " points survive a falsification of " << o.falsify_options.evaluations
-              << " simulations each (tau_c in [0, " << FormatNumber(a.delay_max_ms) << "] ms, |rate| <= "
-              << FormatNumber(a.delay_rate_max) << ", tau_p = tau_c, " << kRegionControlPoints << " control points, "
+              << " simulations each (" << FalsifiedSet(a) << ", " << kRegionControlPoints << " control points, "
               << FormatNumber(o.simulate_options.duration_factor) << " x duration_s); "
               << j["falsification"]["certified_but_falsified"] << " certified point(s) broken; "
               << j["falsification"]["simulations"] << " simulations in "
@@ -283,8 +293,9 @@ int RunRegion(const RegionArgs& a) {
     plot_title += "\\nblue rings: stable in simulation at tau = phi1 (constant), " +
                   FormatNumber(overlay.simulate_options.duration_factor) + " x duration_s";
   if (a.falsify)
-    plot_title += "\\norange crosses: also survive a falsification of " + std::to_string(a.falsify_evaluations) +
-                  " simulations (tau_c in [0, phi1], |rate| <= phi2)";
+    plot_title += "\\norange crosses: also survive " + std::to_string(a.falsify_evaluations) + " falsification runs" +
+                  (a.falsify_mismatch_ms > 0.0 ? " (tau_p lags tau_c by <= " + FormatNumber(a.falsify_mismatch_ms) + " ms)"
+                                               : " (tau_p = tau_c)");
   if (!a.plot_file.empty())
     outputs.StageWith(a.plot_file, [&](const std::string& temp) {
       WriteRegionPlot(r, plot_title, temp, overlay.stable, overlay.survives);
