@@ -100,6 +100,8 @@ std::vector<ofbtune::Gains> GridGains(const ofbtune::RegionResult& r, const ofbt
 // The short falsification of every point stable at phi1 (region.h's box, tau_p = tau_c: Theorem
 // 1's setting), over the same long run. Throws InputError beyond the simulation limit.
 ofbtune::FalsificationOptions FalsifyOptions(const RegionArgs& a, const ofbtune::RegionOptions& box, size_t points) {
+  Require(a.falsify_evaluations >= 1, "--falsify-evaluations = " + std::to_string(a.falsify_evaluations) +
+                                          " is not allowed: it must be >= 1");
   ofbtune::FalsificationOptions f;
   f.delay_min_s = 0.0;
   f.delay_max_s = box.phi1_s;
@@ -279,9 +281,14 @@ int RunRegion(const RegionArgs& a) {
     }
     return true;
   });
+  if (!r.complete || ofbtune::Interrupted()) {
+    std::cerr << "ofbverify region: interrupted after " << r.points.size() << " grid points; nothing written\n";
+    return ofbtune::kExitInterrupted;
+  }
   Overlay overlay;
-  if (!r.complete || ofbtune::Interrupted() || (a.simulate && !RunOverlays(a, options, r, &overlay))) {
-    std::cerr << "ofbverify region: interrupted; nothing written\n";
+  if (a.simulate && !RunOverlays(a, options, r, &overlay)) {
+    std::cerr << "ofbverify region: interrupted while " << (overlay.stable.empty() ? "simulating" : "falsifying")
+              << "; nothing written\n";
     return ofbtune::kExitInterrupted;
   }
   if (!a.csv_file.empty()) outputs.Stage(a.csv_file, r.Csv());

@@ -233,7 +233,63 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
 }
 
 TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not; limits and bad flags") {
-  // PLACEHOLDER
+  // (alpha 1, k 20) is slow enough to survive a plant delay up to 6 ms late; (alpha 80, k 600) is not.
+  const std::string grid = "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 --k 20:600:2 --scenario " +
+                           ShortRow2() + " --simulate --falsify --falsify-evaluations 8 --falsify-mismatch-ms 6 ";
+  const CommandResult r = Run("ofbverify", grid + "--threads 2 --json");
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  CHECK_THAT(r.err, Catch::Contains("falsified 4 of 4 grid points"));  // progress on stderr
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["points"].size() == 4);
+  const auto& slow = j["points"][0];  // alpha varies fastest: (1, 20), (80, 20), (1, 600), (80, 600)
+  const auto& fast = j["points"][3];
+  REQUIRE(slow["alpha"] == 1.0);
+  REQUIRE(fast["alpha"] == 80.0);
+  REQUIRE(fast["k"] == 600.0);
+  REQUIRE(slow["stable_in_simulation"] == true);
+  REQUIRE(fast["stable_in_simulation"] == true);  // stable at the constant phi1: only the search breaks it
+  REQUIRE(slow["falsification"]["verdict"] == "not falsified");
+  REQUIRE(slow["falsification"]["survives"] == true);
+  REQUIRE(slow["falsification"]["simulations"] == 8);  // the whole budget, nothing found
+  REQUIRE(fast["falsification"]["verdict"] == "falsified");
+  REQUIRE(fast["falsification"]["survives"] == false);
+  REQUIRE(fast["falsification"]["simulations"].get<int>() <= 8);
+  int survives = 0, simulations = 0;
+  for (const auto& p : j["points"]) {
+    survives += p["falsification"]["survives"].get<bool>();
+    simulations += p["falsification"]["simulations"].get<int>();
+  }
+  REQUIRE(j["falsification"]["survives_count"] == survives);
+  REQUIRE(j["falsification"]["simulations"] == simulations);
+  REQUIRE(j["falsification"]["evaluations_per_point"] == 8);
+  // The verdicts do not depend on the thread count; the table has the summary and the map.
+  const auto one = nlohmann::json::parse(Run("ofbverify", grid + "--threads 1 --json").out);
+  for (size_t i = 0; i < 4; ++i) REQUIRE(one["points"][i]["falsification"] == j["points"][i]["falsification"]);
+  const CommandResult table = Run("ofbverify", grid + "--threads 2");
+  CHECK_THAT(table.out, Catch::Contains("points survive a falsification of 8 simulations each"));
+  CHECK_THAT(table.out, Catch::Contains("'F' certifiable, stable at phi1 but falsified"));
+  // Limits and bad flags: exit 2 before any work, each flag named.
+  const std::string small = "region --delay-max-ms 12 --delay-rate-max 2e-4 --scenario " + ShortRow2() +
+                            " --simulate --falsify ";
+  const std::pair<std::string, std::string> bad[] = {
+      {"--alpha 1:80:100 --k 20:600:100 --falsify-evaluations 10", "--allow-long-runs"},  // 1e5 simulations
+      {"--falsify-evaluations 0", "--falsify-evaluations"},
+      {"--falsify-evaluations x", "--falsify-evaluations"},
+      {"--falsify-mismatch-ms -1", "--falsify-mismatch-ms"},
+      {"--seed -1", "--seed"},
+      {"--threads -1", "--threads"},
+  };
+  for (const auto& [flags, word] : bad) {
+    const CommandResult b = Run("ofbverify", small + (flags.find("--alpha") == 0 ? "" : "--alpha 1:80:2 --k 20:600:2 ") + flags);
+    INFO(flags << "\n" << b.err);
+    CHECK(b.status == 2);
+    CHECK_THAT(b.err, Catch::Contains(word));
+  }
+  const CommandResult no_simulate = Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 "
+                                                     "--k 20:600:2 --falsify");
+  CHECK(no_simulate.status == 2);
+  CHECK_THAT(no_simulate.err, Catch::Contains("--simulate"));
 }
 
 TEST_CASE("ofbtune tune --falsify: the rounds are reported, bad values exit 2") {

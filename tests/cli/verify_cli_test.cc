@@ -56,7 +56,9 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
     CHECK(margin.out.find(flag) != std::string::npos);
   const CommandResult region = Ofbverify("region --help");
   CHECK(region.status == 0);
-  for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot"})
+  for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot", "--simulate",
+                           "--falsify", "--falsify-evaluations", "--falsify-mismatch-ms", "--seed", "--threads",
+                           "--allow-long-runs"})
     CHECK(region.out.find(flag) != std::string::npos);
 }
 
