@@ -38,6 +38,18 @@ std::string ShortRow2() {
                                                                    "duration_s = 20.0", "duration_s = 3.0"));
 }
 
+// `ofbtune simulate --json` of the written worst case reproduces the reported figures to 1e-9.
+void RequireSameFigures(const nlohmann::json& sim, const nlohmann::json& figures) {
+  REQUIRE(sim["status"] == figures["status"]);
+  if (figures["diverged"].get<bool>()) {
+    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
+    return;
+  }
+  for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
+    for (size_t i = 0; i < 2; ++i)
+      REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
+}
+
 const std::string kSmall = " --evaluations 16 --restarts 2 --threads 2 -q";
 
 }  // namespace
@@ -60,14 +72,7 @@ TEST_CASE("ofbverify falsify: falsified exits 1, the worst case re-simulates to 
   INFO(again.out << again.err);
   const auto sim = nlohmann::json::parse(again.out);
   const auto& figures = j["worst"]["figures"];
-  REQUIRE(sim["status"] == figures["status"]);
-  if (figures["diverged"].get<bool>()) {
-    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
-  } else {
-    for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
-      for (size_t i = 0; i < 2; ++i)
-        REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
-  }
+  RequireSameFigures(sim, figures);
 }
 
 TEST_CASE("ofbverify falsify: with [uncertainty] the true plant is searched, the worst case carries it and re-simulates") {
@@ -94,14 +99,7 @@ TEST_CASE("ofbverify falsify: with [uncertainty] the true plant is searched, the
   const auto sim = nlohmann::json::parse(again.out);
   REQUIRE(sim["perturbation"]["mass_scale"][0].get<double>() == scale);
   const auto& figures = j["worst"]["figures"];
-  REQUIRE(sim["status"] == figures["status"]);
-  if (figures["diverged"].get<bool>()) {
-    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
-  } else {
-    for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
-      for (size_t i = 0; i < 2; ++i)
-        REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
-  }
+  RequireSameFigures(sim, figures);
   // The nominal plant's run differs (the plant was really applied).
   const auto nominal_plant = nlohmann::json::parse(Run("ofbtune", "simulate " + worst + " --json").out);
   if (!figures["diverged"].get<bool>()) REQUIRE(nominal_plant["rms_tracking_deg"] != figures["rms_tracking_deg"]);
