@@ -319,3 +319,31 @@ TEST_CASE("falsification: a scenario's [uncertainty] box is searched, the case c
   o.plant = PlantSearch::kBox;
   REQUIRE_THROWS_WITH(FalsificationProblem(base, o), Catch::Contains("uncertainty"));
 }
+
+TEST_CASE("falsification: FalsifyEach gives every point its own search, the same on 1 and 2 threads") {
+  Scenario base = ShortRow2();
+  Gains slow = base.gains, fast = base.gains;
+  slow.alpha = 1, slow.k1 = 15, slow.k2 = 4, slow.k3 = 1;
+  fast.alpha = 80, fast.k1 = 500, fast.k2 = 90, fast.k3 = 10;
+  FalsificationOptions o = Small(6);
+  o.restarts = 1;
+  o.control_points = 3;
+  o.mismatch_s = 6e-3;
+  const std::vector<Gains> gains = {slow, fast, slow};
+  const std::vector<char> skip = {0, 0, 1};
+  const std::vector<SearchReport> one = FalsifyEach(base, gains, o, skip);
+  o.threads = 2;
+  int calls = 0;
+  const std::vector<SearchReport> two = FalsifyEach(base, gains, o, skip, [&](int, int total) { calls += total == 3; });
+  REQUIRE(calls >= 1);  // at least the final report
+  REQUIRE(one.size() == 3);
+  REQUIRE_FALSE(one[0].falsified);
+  REQUIRE(one[0].simulations == 6);
+  REQUIRE(one[1].falsified);
+  REQUIRE(one[2].simulations == 0);  // skipped
+  for (size_t i = 0; i < 3; ++i) {
+    REQUIRE(one[i].falsified == two[i].falsified);
+    REQUIRE(one[i].simulations == two[i].simulations);
+    REQUIRE(one[i].worst.theta == two[i].worst.theta);
+  }
+}
