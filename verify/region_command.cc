@@ -44,10 +44,14 @@ struct Overlay {
   double falsify_time_s = 0.0;
 };
 
-// "tau_c in [0, 12] ms, |rate| <= 0.0002, tau_p = tau_c" (or tau_p - tau_c in [0, W] ms).
+// phi0 of --falsify, ms: the flag, else phi1 / 2.
+double FalsifyDelayMinMs(const RegionArgs& a) { return a.falsify_delay_min_ms.value_or(0.5 * a.delay_max_ms); }
+
+// "tau_c in [6, 12] ms, |rate| <= 0.0002, tau_p = tau_c" (or |tau_p - tau_c| <= W ms).
 std::string FalsifiedSet(const RegionArgs& a) {
-  return "tau_c in [0, " + FormatNumber(a.delay_max_ms) + "] ms, |rate| <= " + FormatNumber(a.delay_rate_max) +
-         (a.falsify_mismatch_ms > 0.0 ? ", tau_p - tau_c in [0, " + FormatNumber(a.falsify_mismatch_ms) + "] ms"
+  return "tau_c in [" + FormatNumber(FalsifyDelayMinMs(a)) + ", " + FormatNumber(a.delay_max_ms) + "] ms, |rate| <= " +
+         FormatNumber(a.delay_rate_max) +
+         (a.falsify_mismatch_ms > 0.0 ? ", |tau_p - tau_c| <= " + FormatNumber(a.falsify_mismatch_ms) + " ms"
                                       : ", tau_p = tau_c");
 }
 
@@ -102,11 +106,18 @@ std::vector<ofbtune::Gains> GridGains(const ofbtune::RegionResult& r, const ofbt
 ofbtune::FalsificationOptions FalsifyOptions(const RegionArgs& a, const ofbtune::RegionOptions& box, size_t points) {
   Require(a.falsify_evaluations >= 1, "--falsify-evaluations = " + std::to_string(a.falsify_evaluations) +
                                           " is not allowed: it must be >= 1");
+  const double phi0_ms = FalsifyDelayMinMs(a);
+  Require(std::isfinite(phi0_ms) && phi0_ms >= 0.0 && phi0_ms <= a.delay_max_ms && (phi0_ms > 0.0 || a.delay_max_ms == 0.0),
+          "--falsify-delay-min-ms = " + FormatNumber(phi0_ms) + " is not allowed: it must be in (0, phi1 = " +
+              FormatNumber(a.delay_max_ms) + "] ms (the integrators take a delay bounded away from 0)");
+  Require(a.falsify_mismatch_ms == 0.0 || a.falsify_mismatch_ms < phi0_ms,
+          "--falsify-mismatch-ms = " + FormatNumber(a.falsify_mismatch_ms) + " is not allowed with phi0 = " +
+              FormatNumber(phi0_ms) + " ms (--falsify-delay-min-ms): it must be < phi0, so that tau_p > 0");
   ofbtune::FalsificationOptions f;
-  f.delay_min_s = 0.0;
+  f.delay_min_s = phi0_ms * 1e-3;
   f.delay_max_s = box.phi1_s;
   f.delay_rate_max = box.phi2;
-  f.mismatch_s = a.falsify_mismatch_ms * 1e-3;  // with phi0 = 0: tau_p - tau_c in [0, W]
+  f.mismatch_s = a.falsify_mismatch_ms * 1e-3;  // W < phi0: |tau_p - tau_c| <= W
   f.control_points = kRegionControlPoints;
   f.evaluations = a.falsify_evaluations;
   f.restarts = 1;
@@ -301,8 +312,7 @@ int RunRegion(const RegionArgs& a) {
                   FormatNumber(overlay.simulate_options.duration_factor) + " x duration_s";
   if (a.falsify)
     plot_title += "\\norange crosses: also survive " + std::to_string(a.falsify_evaluations) + " falsification runs" +
-                  (a.falsify_mismatch_ms > 0.0 ? " (tau_p lags tau_c by <= " + FormatNumber(a.falsify_mismatch_ms) + " ms)"
-                                               : " (tau_p = tau_c)");
+                  " (" + FalsifiedSet(a) + ")";
   if (!a.plot_file.empty())
     outputs.StageWith(a.plot_file, [&](const std::string& temp) {
       WriteRegionPlot(r, plot_title, temp, overlay.stable, overlay.survives);

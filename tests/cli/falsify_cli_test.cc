@@ -154,6 +154,10 @@ TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing wr
       {"--mismatch-ms -1", "--mismatch-ms"},
       {"--mismatch-rate-max -1", "--mismatch-rate-max"},
       {"--delay-min-ms -1", "--delay-min-ms"},
+      // A searched signal that touches 0 cannot be simulated (the integrators need tau identically 0
+      // or bounded away from it): refused at the start, never a crash in the middle of the search.
+      {"--delay-min-ms 0", "phi0 > 0"},
+      {"--mismatch-ms 50", "W must be < phi0"},
       {"--delay-max-ms 5", "phi1"},
       {"--delay-rate-max 0.9 --mismatch-rate-max 0.2", "rate"},
       {"--interpolation constant --control-points 900", "fewer control points"},
@@ -231,9 +235,9 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
 }
 
 TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not; limits and bad flags") {
-  // (alpha 1, k 20) is slow enough to survive a plant delay up to 6 ms late; (alpha 80, k 600) is not.
+  // (alpha 1, k 20) is slow enough to survive a plant delay 5 ms off the controller's; (alpha 80, k 600) is not.
   const std::string grid = "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 --k 20:600:2 --scenario " +
-                           ShortRow2() + " --simulate --falsify --falsify-evaluations 8 --falsify-mismatch-ms 6 ";
+                           ShortRow2() + " --simulate --falsify --falsify-evaluations 8 --falsify-mismatch-ms 5 ";
   const CommandResult r = Run("ofbverify", grid + "--threads 2 --json");
   INFO(r.out << r.err);
   REQUIRE((r.status == 0 || r.status == 1));
@@ -275,6 +279,9 @@ TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified 
       {"--falsify-evaluations 0", "--falsify-evaluations"},
       {"--falsify-evaluations x", "--falsify-evaluations"},
       {"--falsify-mismatch-ms -1", "--falsify-mismatch-ms"},
+      {"--falsify-mismatch-ms 6", "< phi0"},  // phi0 = phi1 / 2 = 6 ms
+      {"--falsify-delay-min-ms 0", "--falsify-delay-min-ms"},
+      {"--falsify-delay-min-ms 13", "--falsify-delay-min-ms"},
       {"--seed -1", "--seed"},
       {"--threads -1", "--threads"},
   };

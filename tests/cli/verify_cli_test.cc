@@ -57,8 +57,8 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
   const CommandResult region = Ofbverify("region --help");
   CHECK(region.status == 0);
   for (const char* flag : {"--delay-max-ms", "--delay-rate-max", "--alpha", "--k", "--csv", "--plot", "--simulate",
-                           "--falsify", "--falsify-evaluations", "--falsify-mismatch-ms", "--seed", "--threads",
-                           "--allow-long-runs"})
+                           "--falsify", "--falsify-evaluations", "--falsify-mismatch-ms", "--falsify-delay-min-ms",
+                           "--seed", "--threads", "--allow-long-runs"})
     CHECK(region.out.find(flag) != std::string::npos);
 }
 

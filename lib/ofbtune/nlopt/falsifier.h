@@ -24,7 +24,8 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
 /// count, and neighbouring points face the same draws). Points with skip[i] set (skip may be
 /// empty) are not searched: their report is empty (0 simulations). `progress(done, total)` is
 /// called about once a second from one thread at a time; callbacks.cancel ends every search
-/// (the reports of unfinished points are then marked interrupted).
+/// (the reports of unfinished points are then marked interrupted). A search that throws (a run
+/// the simulator refuses) stops the others; its exception is rethrown after the join.
 std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Gains>& gains,
                                       const FalsificationOptions& options, const std::vector<char>& skip,
                                       const std::function<void(int done, int total)>& progress = {},
