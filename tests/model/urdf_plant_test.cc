@@ -1,5 +1,6 @@
 // URDF plants (model/urdf_plant.h): the KDL dynamics against closed forms and the built-in arm,
 // payload and fixed-joint folding, joint limits, effort limits, and every bad input.
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -12,6 +13,7 @@
 
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
+#include "ofbtune/model/detail/urdf_robot.h"
 #include "ofbtune/model/urdf_plant.h"
 #include "ofbtune/io/scenario_rewrite.h"
 #include "ofbtune/simulation/simulator.h"
@@ -124,7 +126,7 @@ void GravityClosedForm(const double* q, double* G) {
   G[0] = g * (m[0] * lc[0] * c1 + m[1] * (l[0] * c1 + lc[1] * c12) + m[2] * (l[0] * c1 + l[1] * c12 + lc[2] * c123));
 }
 
-TEST_CASE("urdf three-link vertical arm: G(q) equals the closed form; energy is conserved without friction") {
+TEST_CASE("urdf three-link vertical arm: G(q) equals the closed form, energy is conserved without friction") {
   const PlantParameters no_friction{{"gravity", {0.0, -9.81, 0.0}}, {"viscous", {0, 0, 0}}, {"coulomb", {0, 0, 0}}};
   auto plant = MakePlant(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3", no_friction));
   REQUIRE(plant->dof() == 3);
@@ -178,7 +180,7 @@ TEST_CASE("urdf plant: the right-hand side allocates nothing") {
   REQUIRE(g_allocations.load() == before);
 }
 
-TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial; fixed joints fold in") {
+TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial, fixed joints fold in") {
   const std::string text = ThreeLinkText();
   // link3's inertial: mass 2 at (0.15, 0, 0); a payload of 0.5 kg there makes it 2.5 kg.
   const std::string heavier = testing::Replace(text, "<mass value=\"2.0\"/>", "<mass value=\"2.5\"/>");
@@ -231,21 +233,53 @@ TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's i
   RequireClose(Ma, Mb, 9, 1e-12);
 }
 
+// Row 2 on the URDF two-link arm read from `urdf_text`, for both integrators.
+std::vector<SimulationSummary> RunRow2On(const std::string& name, const std::string& urdf_text) {
+  const std::string file = WriteUrdf(name + ".urdf", urdf_text);
+  Scenario s = ParseScenario(testing::Replace(testing::ScenarioText("robots/two_link_arm"),
+                                              "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\""),
+                             name + ".toml");
+  std::vector<SimulationSummary> out;
+  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
+    s.integrator.method = method;
+    out.push_back(Simulate(s));
+  }
+  return out;
+}
+
+// A run that ends like divergence, after the start, with `message` in its text.
+void RequireLimitStop(const SimulationSummary& s, const std::string& message) {
+  REQUIRE(s.status == SimulationStatus::kDiverged);
+  REQUIRE(s.diverged_at_s.has_value());
+  REQUIRE(*s.diverged_at_s > 0.1);
+  REQUIRE(s.message.find(message) != std::string::npos);
+}
+
 TEST_CASE("urdf plant: leaving a joint's position limits ends the run like divergence, naming the joint") {
   std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
   text = testing::Replace(text, "lower=\"-3.14159265\" upper=\"3.14159265\"", "lower=\"-0.5\" upper=\"0.5\"");
-  const std::string file = WriteUrdf("tight.urdf", text);
-  const std::string scenario =
-      testing::Replace(testing::ScenarioText("robots/two_link_arm"), "\"../../robots/two_link_arm.urdf\"", "\"" + file + "\"");
-  Scenario tight = ParseScenario(scenario, "tight.toml");
-  for (IntegratorMethod method : {IntegratorMethod::kRk4, IntegratorMethod::kCvode}) {
-    tight.integrator.method = method;
-    const SimulationSummary s = Simulate(tight);
-    REQUIRE(s.status == SimulationStatus::kDiverged);
-    REQUIRE(s.diverged_at_s.has_value());
-    REQUIRE(*s.diverged_at_s > 0.1);
-    REQUIRE(s.message.find("joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ") != std::string::npos);
-  }
+  for (const SimulationSummary& s : RunRow2On("tight", text))
+    RequireLimitStop(s, "joint 1 'shoulder' left its position limits [-0.5, 0.5] rad at t = ");
+}
+
+TEST_CASE("urdf plant: exceeding a joint's <limit velocity> ends the run like divergence, naming the joint") {
+  // Row 2's x_d moves joint 2 at up to 20 deg x 1.5 rad/s = 0.52 rad/s: a 0.3 rad/s limit on it is
+  // exceeded, while joint 1's 10 rad/s is not.
+  const std::string text = ReadFile(SourcePath("robots/two_link_arm.urdf"));
+  const size_t at = text.find("velocity=\"10\"", text.find("name=\"elbow\""));
+  REQUIRE(at != std::string::npos);
+  auto with_elbow_velocity = [&](const std::string& value) {
+    return std::string(text).replace(at, std::string("velocity=\"10\"").size(), "velocity=\"" + value + "\"");
+  };
+  const std::string slow = WriteUrdf("slow-model.urdf", with_elbow_velocity("0.3"));
+  REQUIRE(PlantModelOf(UrdfSpec(slow, "base_link", "tip"))->velocity_limit_rad_s == std::vector<double>{10.0, 0.3});
+  for (const SimulationSummary& s : RunRow2On("slow", with_elbow_velocity("0.3")))
+    RequireLimitStop(s, "joint 2 'elbow' exceeded its velocity limit 0.3 rad/s at t = ");
+  // velocity = 0 is no limit (as effort = 0 is no saturation): the runs complete.
+  const std::string unlimited = WriteUrdf("unlimited-model.urdf", with_elbow_velocity("0"));
+  REQUIRE(std::isinf(PlantModelOf(UrdfSpec(unlimited, "base_link", "tip"))->velocity_limit_rad_s[1]));
+  for (const SimulationSummary& s : RunRow2On("unlimited", with_elbow_velocity("0")))
+    REQUIRE(s.status == SimulationStatus::kCompleted);
 }
 
 TEST_CASE("urdf plant: effort limits saturate the torque unless torque_limit_Nm is set") {
@@ -322,6 +356,30 @@ TEST_CASE("urdf plant: bad files, links, joints and inertias are InputErrors nam
                       "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>"
                       "<axis xyz=\"0 0 1\"/></joint></robot>";
   CHECK_THAT(BindError(WriteUrdf("point.urdf", point), "a", "b"), Contains("not positive definite"));
+}
+
+TEST_CASE("urdf reader: text that is not UTF-8 is an InputError naming its line, and nothing past its end is read") {
+  using Catch::Matchers::Contains;
+  const std::string three = ThreeLinkText();
+  // tinyxml (2.6.2, under urdfdom) steps over a UTF-8 character by its lead byte's length, past
+  // the terminating NUL when the character is cut short (found by fuzz_urdf_robot: a heap
+  // over-read). Here the text ends in a cut character and the bytes after its NUL, still inside
+  // the string's buffer, hold the rest of a valid robot: read past the end, they would parse.
+  const size_t quote = three.find('"', three.find("<robot name=\"") + 13);
+  std::string text = three.substr(0, quote) + "\xf1" + "?xx" + three.substr(quote);
+  text.resize(quote + 1);  // the NUL lands on '?'; "xx" and the rest stay in the buffer
+  CHECK_THROWS_WITH(ReadUrdfRobot(text, "cut.urdf", "base_link", "link3", 8),
+                    Contains("cut.urdf: line 10: byte 0xF1 is not UTF-8"));
+  CHECK_THROWS_WITH(ReadUrdfRobot(three + std::string(1, '\0'), "nul.urdf", "base_link", "link3", 8),
+                    Contains("nul.urdf: line " + std::to_string(std::count(three.begin(), three.end(), '\n') + 1) +
+                             ": byte 0x00 is not UTF-8"));
+  CHECK_THROWS_WITH(ReadUrdfRobot("<robot name=\"r\xc3\x28\"/>", "bad.urdf", "a", "b", 8),
+                    Contains("bad.urdf: line 1: byte 0xC3 is not UTF-8"));
+  // Well-formed multi-byte characters are fine (a comment and a link name in UTF-8).
+  const std::string accented = testing::Replace(three, "<robot name=\"three_link_vertical\">",
+                                                "<!-- \xc3\xa9t\xc3\xa9 \xf0\x9f\xa4\x96 --><robot name=\"three_link_vertical\">");
+  REQUIRE(accented != three);
+  CHECK(ReadUrdfRobot(accented, "utf8.urdf", "base_link", "link3", 8).links.size() == 3);
 }
 
 TEST_CASE("urdf scenario: the [plant] keys are checked with their line") {

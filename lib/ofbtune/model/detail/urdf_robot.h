@@ -20,6 +20,7 @@ struct UrdfLink {
   bool limited = false;    ///< revolute (limits checked) or continuous (none)
   double lower_rad = 0.0, upper_rad = 0.0;
   double effort_Nm = 0.0;  ///< <limit effort>; 0 = none
+  double velocity_rad_s = 0.0;  ///< <limit velocity>; 0 = none
   double damping = 0.0;    ///< <dynamics damping>, N m s/rad
   double friction = 0.0;   ///< <dynamics friction>, N m
   double mass_kg = 0.0;    ///< of the folded body
@@ -35,7 +36,8 @@ struct UrdfRobot {
 };
 
 /// Reads the chain root_link -> tip_link of the URDF text `xml` (from `file`, for messages).
-/// Throws InputError naming the file, the link or joint and the rule: a syntax error, an unknown
+/// Throws InputError naming the file, the link or joint and the rule: text that is not UTF-8 or
+/// holds a NUL byte (with its line), a syntax error, an unknown
 /// link, no chain between them, a prismatic / floating / planar joint (revolute and continuous
 /// only), a negative or non-positive-definite inertia, a massless moving link, or more than
 /// `max_joints` moving joints.
