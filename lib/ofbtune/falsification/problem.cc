@@ -102,7 +102,9 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.min_spacing_s = options_.min_spacing_s;
   spec_.Validate();
   CheckSimulable(spec_);
-  if (base_.uncertainty && options_.plant == PlantSearch::kBox) {
+  // A scenario whose true plant is already drawn (plant_perturbation set, e.g. a campaign point)
+  // keeps it: only an open [uncertainty] box is searched.
+  if (base_.uncertainty && !base_.plant_perturbation && options_.plant == PlantSearch::kBox) {
     plant_dimension_ = base_.uncertainty->dimensions();
     // A draw the model cannot represent is refused before any run: every range is checked at
     // both ends of the box (the models' checks are per item and value, e.g. a payload > 0).

@@ -21,7 +21,8 @@ namespace ofbtune {
 /// What the true plant of a falsification run is, when the scenario has an [uncertainty] table.
 enum class PlantSearch {
   /// "box" (default): the whole box of the table's ranges is admissible; its non-degenerate
-  /// ranges are further search coordinates (the table's samples / sampling are not used).
+  /// ranges are further search coordinates (the table's samples / sampling are not used). A
+  /// scenario whose plant_perturbation is already set keeps that plant.
   kBox,
   /// "nominal": the scenario's [plant], as without a table.
   kNominal,
