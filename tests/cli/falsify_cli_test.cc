@@ -234,7 +234,7 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
   CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
 }
 
-TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not; limits and bad flags") {
+TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not, limits and bad flags") {
   // (alpha 1, k 20) is slow enough to survive a plant delay 5 ms off the controller's; (alpha 80, k 600) is not.
   const std::string grid = "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 --k 20:600:2 --scenario " +
                            ShortRow2() + " --simulate --falsify --falsify-evaluations 8 --falsify-mismatch-ms 5 ";
