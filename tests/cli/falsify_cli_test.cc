@@ -38,6 +38,18 @@ std::string ShortRow2() {
                                                                    "duration_s = 20.0", "duration_s = 3.0"));
 }
 
+// `ofbtune simulate --json` of the written worst case reproduces the reported figures to 1e-9.
+void RequireSameFigures(const nlohmann::json& sim, const nlohmann::json& figures) {
+  REQUIRE(sim["status"] == figures["status"]);
+  if (figures["diverged"].get<bool>()) {
+    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
+    return;
+  }
+  for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
+    for (size_t i = 0; i < 2; ++i)
+      REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
+}
+
 const std::string kSmall = " --evaluations 16 --restarts 2 --threads 2 -q";
 
 }  // namespace
@@ -60,14 +72,42 @@ TEST_CASE("ofbverify falsify: falsified exits 1, the worst case re-simulates to 
   INFO(again.out << again.err);
   const auto sim = nlohmann::json::parse(again.out);
   const auto& figures = j["worst"]["figures"];
-  REQUIRE(sim["status"] == figures["status"]);
-  if (figures["diverged"].get<bool>()) {
-    REQUIRE(sim["diverged_at_s"].get<double>() == Approx(figures["diverged_at_s"].get<double>()).margin(1e-9));
-  } else {
-    for (const char* key : {"rms_tracking_deg", "rms_torque_Nm", "peak_torque_Nm"})
-      for (size_t i = 0; i < 2; ++i)
-        REQUIRE(sim[key][i].get<double>() == Approx(figures[key][i].get<double>()).margin(1e-9));
-  }
+  RequireSameFigures(sim, figures);
+}
+
+TEST_CASE("ofbverify falsify: with [uncertainty] the true plant is searched, the worst case carries it and re-simulates") {
+  const std::string scenario =
+      WriteScratch("row2-uncertain.toml", Slurp(ShortRow2()) + "\n[uncertainty]\nscale = [0.8, 1.3]\n"
+                                          "friction_scale = [[0.5, 1.5], [0.5, 1.5]]\nsamples = 4\n");
+  const std::string worst = ScratchPath("uncertain-worst.toml");
+  const CommandResult r =
+      Run("ofbverify", "falsify " + FastGains() + " --scenario " + scenario +
+                           " --mismatch-ms 6 --knot-times searched --maximize --json --write-scenario " + worst + kSmall);
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["admissible_set"]["plant"] == "uncertainty box");
+  REQUIRE(j["admissible_set"]["plant_dimensions"] == 3);
+  REQUIRE(j["admissible_set"]["knot_times"] == "searched");
+  REQUIRE(j["worst"]["plant"].is_object());
+  const double scale = j["worst"]["plant"]["mass_scale"][0].get<double>();
+  REQUIRE((scale >= 0.8 && scale <= 1.3));
+  // The written file pins [uncertainty] to that plant: its sample 0 re-runs the reported figures.
+  CHECK_THAT(Slurp(worst), Catch::Contains("--sample 0"));
+  const CommandResult again = Run("ofbtune", "simulate " + worst + " --sample 0 --json");
+  INFO(again.out << again.err);
+  const auto sim = nlohmann::json::parse(again.out);
+  REQUIRE(sim["perturbation"]["mass_scale"][0].get<double>() == scale);
+  const auto& figures = j["worst"]["figures"];
+  RequireSameFigures(sim, figures);
+  // The nominal plant's run differs (the plant was really applied).
+  const auto nominal_plant = nlohmann::json::parse(Run("ofbtune", "simulate " + worst + " --json").out);
+  if (!figures["diverged"].get<bool>()) REQUIRE(nominal_plant["rms_tracking_deg"] != figures["rms_tracking_deg"]);
+  // --plant nominal: the table is not searched.
+  const auto n = nlohmann::json::parse(
+      Run("ofbverify", "falsify " + FastGains() + " --scenario " + scenario + " --plant nominal --json" + kSmall).out);
+  REQUIRE(n["admissible_set"]["plant"] == "nominal");
+  REQUIRE(n["worst"]["plant"].is_null());
 }
 
 TEST_CASE("ofbverify falsify: not falsified exits 0, the re-simulated worst case has the reported figures") {
@@ -122,6 +162,13 @@ TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing wr
       {"--delay-rate-max 0.9 --mismatch-rate-max 0.2", "rate"},
       {"--interpolation constant --control-points 900", "fewer control points"},
       {"--plot /nonexistent-dir/x.png", "/nonexistent-dir"},
+      {"--knot-times free", "--knot-times"},
+      {"--knot-times searched --control-points 2", "--control-points >= 3"},
+      {"--knot-times searched --min-spacing-s 100", "--min-spacing-s"},
+      {"--knot-times searched --min-spacing-s -1", "--min-spacing-s"},
+      {"--knot-times searched --min-spacing-s nan", "--min-spacing-s"},
+      {"--min-spacing-s 0.5", "--knot-times searched"},
+      {"--plant samples", "--plant"},
   };
   for (const auto& [flags, word] : cases) {
     const CommandResult r = Run("ofbverify", base + flags);
@@ -148,7 +195,8 @@ TEST_CASE("ofbverify falsify --help lists every flag") {
   CHECK(help.status == 0);
   for (const char* flag : {"--scenario", "--requirement", "--threshold", "--settling-s", "--delay-min-ms",
                            "--delay-max-ms", "--delay-rate-max", "--magnitude", "--offset", "--mismatch-ms",
-                           "--mismatch-rate-max", "--control-points", "--interpolation", "--evaluations", "--seed",
+                           "--mismatch-rate-max", "--control-points", "--interpolation", "--knot-times", "--min-spacing-s",
+                           "--plant", "--evaluations", "--seed",
                            "--threads", "--restarts", "--maximize", "--write-scenario", "--plot", "--json", "--quiet"})
     CHECK_THAT(help.out, Catch::Contains(flag));
 }
@@ -184,6 +232,69 @@ TEST_CASE("ofbverify region --simulate: every grid point marked, JSON counts, ne
                                                "20:600:2 --scenario " + ShortRow2() + " --simulate");
   CHECK_THAT(table.out, Catch::Contains("stable in simulation"));
   CHECK(Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --simulate").status == 2);
+}
+
+TEST_CASE("ofbverify region --falsify: a per-point verdict, one point falsified and one not, limits and bad flags") {
+  // (alpha 1, k 20) is slow enough to survive a plant delay 5 ms off the controller's; (alpha 80, k 600) is not.
+  const std::string grid = "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 --k 20:600:2 --scenario " +
+                           ShortRow2() + " --simulate --falsify --falsify-evaluations 8 --falsify-mismatch-ms 5 ";
+  const CommandResult r = Run("ofbverify", grid + "--threads 2 --json");
+  INFO(r.out << r.err);
+  REQUIRE((r.status == 0 || r.status == 1));
+  CHECK_THAT(r.err, Catch::Contains("falsified 4 of 4 grid points"));  // progress on stderr
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j["points"].size() == 4);
+  const auto& slow = j["points"][0];  // alpha varies fastest: (1, 20), (80, 20), (1, 600), (80, 600)
+  const auto& fast = j["points"][3];
+  REQUIRE(slow["alpha"] == 1.0);
+  REQUIRE(fast["alpha"] == 80.0);
+  REQUIRE(fast["k"] == 600.0);
+  REQUIRE(slow["stable_in_simulation"] == true);
+  REQUIRE(fast["stable_in_simulation"] == true);  // stable at the constant phi1: only the search breaks it
+  REQUIRE(slow["falsification"]["verdict"] == "not falsified");
+  REQUIRE(slow["falsification"]["survives"] == true);
+  REQUIRE(slow["falsification"]["simulations"] == 8);  // the whole budget, nothing found
+  REQUIRE(fast["falsification"]["verdict"] == "falsified");
+  REQUIRE(fast["falsification"]["survives"] == false);
+  REQUIRE(fast["falsification"]["simulations"].get<int>() <= 8);
+  int survives = 0, simulations = 0;
+  for (const auto& p : j["points"]) {
+    survives += p["falsification"]["survives"].get<bool>();
+    simulations += p["falsification"]["simulations"].get<int>();
+  }
+  REQUIRE(j["falsification"]["survives_count"] == survives);
+  REQUIRE(j["falsification"]["simulations"] == simulations);
+  REQUIRE(j["falsification"]["evaluations_per_point"] == 8);
+  // The verdicts do not depend on the thread count; the table has the summary and the map.
+  const auto one = nlohmann::json::parse(Run("ofbverify", grid + "--threads 1 --json").out);
+  for (size_t i = 0; i < 4; ++i) REQUIRE(one["points"][i]["falsification"] == j["points"][i]["falsification"]);
+  const CommandResult table = Run("ofbverify", grid + "--threads 2");
+  CHECK_THAT(table.out, Catch::Contains("points survive a falsification of 8 simulations each"));
+  CHECK_THAT(table.out, Catch::Contains("'F' certifiable, stable at phi1 but falsified"));
+  // Limits and bad flags: exit 2 before any work, each flag named.
+  const std::string small = "region --delay-max-ms 12 --delay-rate-max 2e-4 --scenario " + ShortRow2() +
+                            " --simulate --falsify ";
+  const std::pair<std::string, std::string> bad[] = {
+      {"--alpha 1:80:100 --k 20:600:100 --falsify-evaluations 10", "--allow-long-runs"},  // 1e5 simulations
+      {"--falsify-evaluations 0", "--falsify-evaluations"},
+      {"--falsify-evaluations x", "--falsify-evaluations"},
+      {"--falsify-mismatch-ms -1", "--falsify-mismatch-ms"},
+      {"--falsify-mismatch-ms 6", "< phi0"},  // phi0 = phi1 / 2 = 6 ms
+      {"--falsify-delay-min-ms 0", "--falsify-delay-min-ms"},
+      {"--falsify-delay-min-ms 13", "--falsify-delay-min-ms"},
+      {"--seed -1", "--seed"},
+      {"--threads -1", "--threads"},
+  };
+  for (const auto& [flags, word] : bad) {
+    const CommandResult b = Run("ofbverify", small + (flags.find("--alpha") == 0 ? "" : "--alpha 1:80:2 --k 20:600:2 ") + flags);
+    INFO(flags << "\n" << b.err);
+    CHECK(b.status == 2);
+    CHECK_THAT(b.err, Catch::Contains(word));
+  }
+  const CommandResult no_simulate = Run("ofbverify", "region --delay-max-ms 12 --delay-rate-max 2e-4 --alpha 1:80:2 "
+                                                     "--k 20:600:2 --falsify");
+  CHECK(no_simulate.status == 2);
+  CHECK_THAT(no_simulate.err, Catch::Contains("--simulate"));
 }
 
 TEST_CASE("ofbtune tune --falsify: the rounds are reported, bad values exit 2") {
