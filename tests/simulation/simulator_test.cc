@@ -318,6 +318,19 @@ TEST_CASE("explicit steps that break the delay or stability rule are refused", "
   CHECK(Simulate(s).step_s * (s.gains.k() + 3 * s.gains.alpha) <= 0.5 + 1e-12);
 }
 
+TEST_CASE("the automatic RK4 step follows integrator.step_rate_product", "[simulator]") {
+  Scenario s = PaperScenario();
+  s.gains.k1 = 600.0;  // k + 3 alpha = 650: the gain rule, not the delay, sets the step
+  const double rate = s.gains.k() + 3 * s.gains.alpha;
+  for (double product : {0.25, 0.5, 1.0}) {
+    CAPTURE(product);
+    s.integrator.step_rate_product = product;
+    CHECK(Simulate(s).step_s * rate == Approx(product).epsilon(1e-12));
+  }
+  s.integrator.step_rate_product = 1.01;
+  CHECK_THROWS_WITH(Simulate(s), Catch::Contains("integrator.step_rate_product"));
+}
+
 TEST_CASE("run size limits are checked before a run, the cancel flag stops a run, progress reports", "[simulator][limits]") {
   Scenario s = PaperScenario();
   s.duration_s = 1e9;

@@ -362,9 +362,10 @@ Scenario ParseScenarioTable(const toml::table& root, const std::string& source) 
                                                  " must be a finite number > 0 (leave it out for the automatic step)");
       s.integrator.step_s = *v;
     }
+    s.integrator.step_rate_product = r.Number("step_rate_product").value_or(s.integrator.step_rate_product);
     s.integrator.rtol = r.Number("rtol").value_or(s.integrator.rtol);
     s.integrator.atol = r.Number("atol").value_or(s.integrator.atol);
-    r.RejectUnknown({"method", "step_s", "rtol", "atol"});
+    r.RejectUnknown({"method", "step_s", "step_rate_product", "rtol", "atol"});
   }
   if (const toml::table* table = SubTable(root, "uncertainty", source)) {
     TableReader r(table, source, "uncertainty");

@@ -134,6 +134,10 @@ void Scenario::Validate() const {
   RequireFinitePositive(sensor.rate_hz, at + ": sensor.rate_hz");
   Require(std::isfinite(integrator.step_s) && integrator.step_s >= 0.0,
           at + ": integrator.step_s = " + FormatNumber(integrator.step_s) + " must be > 0 (or 0 / absent for automatic)");
+  Require(std::isfinite(integrator.step_rate_product) && integrator.step_rate_product > 0.0 &&
+              integrator.step_rate_product <= kStableStepRateProduct,
+          at + ": integrator.step_rate_product = " + FormatNumber(integrator.step_rate_product) +
+              " must be in (0, " + FormatNumber(kStableStepRateProduct) + "] (RK4 stability rule)");
   RequireFinitePositive(integrator.rtol, at + ": integrator.rtol");
   RequireFinitePositive(integrator.atol, at + ": integrator.atol");
 }

@@ -119,10 +119,19 @@ struct SensorSpec {
   std::uint64_t seed = 1;
 };
 
+/// RK4 step rule (README "Integrators and the step"): the automatic step keeps h (k + 3 alpha) at
+/// kDefaultStepRateProduct (every RMS figure within ~1e-5 relative of a converged reference);
+/// RK4's stability limit on the fastest closed-loop rate is near 2.8, and a step with
+/// h (k + 3 alpha) > kStableStepRateProduct is refused (~2.5e-4 relative at the limit).
+constexpr double kDefaultStepRateProduct = 0.5;
+constexpr double kStableStepRateProduct = 1.0;
+
 struct IntegratorSpec {
   IntegratorMethod method = IntegratorMethod::kRk4;
   /// rk4: the step; cvode: the max step. 0 = chosen from the scenario (see simulator.h).
   double step_s = 0.0;
+  /// rk4 automatic step (step_s = 0): h (k + 3 alpha) = this, in (0, kStableStepRateProduct].
+  double step_rate_product = kDefaultStepRateProduct;
   double rtol = 1.0e-6;  ///< cvode only
   double atol = 1.0e-9;  ///< cvode only
 };

@@ -18,11 +18,6 @@
 namespace ofbtune {
 namespace {
 
-// RK4 step rule (measured, see README "Step size"): h * (k + 3 alpha) <= kStepRateProduct keeps
-// every RMS figure within 1e-4 relative of a converged reference; RK4's stability limit on the
-// fastest closed-loop rate is near 2.8, and an explicit step beyond kStableRateProduct is refused.
-constexpr double kStepRateProduct = 0.5;
-constexpr double kStableRateProduct = 1.0;
 constexpr double kMaxDefaultStep = 10e-3;
 
 bool IsZeroDelay(const DelayProfile& d, double T) { return d.MaxValue(T) <= 0.0; }
@@ -50,7 +45,7 @@ const char* ToString(SimulationStatus status) {
 }
 
 double DefaultStep(const Scenario& s) {
-  double h = std::min(kMaxDefaultStep, kStepRateProduct / FastestRate(s));
+  double h = std::min(kMaxDefaultStep, s.integrator.step_rate_product / FastestRate(s));
   // Sensor noise is held over each sensor sample: no step spans more than one.
   if (!s.sensor.noise_std_rad.empty() || s.sensor.quantization_rad > 0.0) h = std::min(h, 1.0 / s.sensor.rate_hz);
   double smallest = SmallestDelay(s);
@@ -80,15 +75,15 @@ double StepFor(const Scenario& s) {
   if (rk4)
     Require(StepStableAt(s, FastestRate(s)),
             s.source + ": integrator.step_s = " + FormatNumber(h) + " s is too long for RK4 at these gains (k + 3 alpha = " +
-                FormatNumber(FastestRate(s)) + " 1/s): need step_s * (k + 3 alpha) <= " + FormatNumber(kStableRateProduct) +
-                ", i.e. step_s <= " + FormatNumber(kStableRateProduct / FastestRate(s)) +
+                FormatNumber(FastestRate(s)) + " 1/s): need step_s * (k + 3 alpha) <= " + FormatNumber(kStableStepRateProduct) +
+                ", i.e. step_s <= " + FormatNumber(kStableStepRateProduct / FastestRate(s)) +
                 " s, or a numerically unstable run could pass for an unstable loop. Use 0 for the automatic step");
   return h;
 }
 
 bool StepStableAt(const Scenario& s, double fastest_rate) {
   if (s.integrator.method != IntegratorMethod::kRk4 || s.integrator.step_s <= 0.0) return true;
-  return s.integrator.step_s * fastest_rate <= kStableRateProduct;  // RK4 stability rule (README "The step rule")
+  return s.integrator.step_s * fastest_rate <= kStableStepRateProduct;  // RK4 stability rule (README "The step rule")
 }
 
 void CheckRunSize(const Scenario& s, double step_s, const SimulationOptions& options) {

@@ -13,6 +13,7 @@ Eigen::Vector3d ToEigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
 ChainDynamics::ChainDynamics(const KDL::Chain& chain, const Eigen::Vector3d& gravity)
     : n_(static_cast<int>(chain.getNrOfSegments())), gravity_(gravity) {
   assert(n_ <= kMaxJoints);
+  Mat parent_turn = Mat::Identity();  // Q of the parent (the root frame has none)
   for (int i = 0; i < n_; ++i) {
     const KDL::Segment& segment = chain.getSegment(i);
     const KDL::Joint& joint = segment.getJoint();
@@ -26,30 +27,34 @@ ChainDynamics::ChainDynamics(const KDL::Chain& chain, const Eigen::Vector3d& gra
     Mat R;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) R(r, c) = tip.M(r, c);
-    origin_[i] = ToEigen(tip.p);
-    origin_rotation_t_[i] = R.transpose();
-    axis_[i] = (R.transpose() * ToEigen(joint.JointAxis())).normalized();
+    const Vec a = (R.transpose() * ToEigen(joint.JointAxis())).normalized();
+    // The z-axis frame: the link frame turned by Q with Q e_z = a (Q = 1 exactly when a = e_z).
+    // Rot(a, q) Q = Q Rz(q), so parent' <- link' at q is P Rz(q) with P = Q_parent^T R_o Q.
+    const Mat Q = Eigen::Quaterniond::FromTwoVectors(Vec::UnitZ(), a).toRotationMatrix();
+    origin_[i] = parent_turn.transpose() * ToEigen(tip.p);
+    origin_rotation_t_[i] = (parent_turn.transpose() * R * Q).transpose();
     const KDL::RigidBodyInertia inertia = segment.getInertia();  // about the link origin, link frame
     body_[i].m = inertia.getMass();
-    body_[i].h = inertia.getMass() * ToEigen(inertia.getCOG());
+    body_[i].h = Q.transpose() * (inertia.getMass() * ToEigen(inertia.getCOG()));
     const KDL::RotationalInertia I = inertia.getRotationalInertia();
+    Mat Io;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) body_[i].I(r, c) = I.data[3 * r + c];
+      for (int c = 0; c < 3; ++c) Io(r, c) = I.data[3 * r + c];
+    body_[i].I = Q.transpose() * Io * Q;
+    parent_turn = Q;
   }
 }
 
 void ChainDynamics::SetPosition(const double* q) {
   const int n = n_;
   for (int i = 0; i < n; ++i) {
-    // E = (R_o Rot(a, q))^T, Rot(a, q)^T = c 1 - s [a]x + (1 - c) a a^T (Rodrigues).
+    // E = (P Rz(q))^T = Rz(q)^T P^T, Rz(q)^T = [c s 0; -s c 0; 0 0 1].
     const double c = std::cos(q[i]), s = std::sin(q[i]);
-    const Vec& a = axis_[i];
-    Mat Rt = (1.0 - c) * a * a.transpose();
-    Rt(0, 0) += c, Rt(1, 1) += c, Rt(2, 2) += c;
-    Rt(0, 1) += s * a.z(), Rt(0, 2) -= s * a.y();
-    Rt(1, 0) -= s * a.z(), Rt(1, 2) += s * a.x();
-    Rt(2, 0) += s * a.y(), Rt(2, 1) -= s * a.x();
-    E_[i].noalias() = Rt * origin_rotation_t_[i];
+    const Mat& B = origin_rotation_t_[i];
+    Mat& E = E_[i];
+    E.row(0) = c * B.row(0) + s * B.row(1);
+    E.row(1) = c * B.row(1) - s * B.row(0);
+    E.row(2) = B.row(2);
   }
   // Composite-rigid-body algorithm (Featherstone Table 6.2): the composite inertia of the links
   // i..n-1 about link i's origin, I^c_{i-1} += X_i^T I^c_i X_i, then M_ii = S_i^T I^c_i S_i and
@@ -71,15 +76,15 @@ void ChainDynamics::SetPosition(const double* q) {
     parent.I += I;
   }
   for (int i = 0; i < n; ++i) {
-    const Vec& a = axis_[i];
-    // F = I^c_i S_i with S_i = (a, 0): moment Io a, force a x h.
-    Vec moment = composite[i].I * a, force = a.cross(composite[i].h);
-    M_[i * n + i] = a.dot(moment);
+    // F = I^c_i S_i with S_i = (e_z, 0): moment Io e_z, force e_z x h.
+    const Vec& h = composite[i].h;
+    Vec moment = composite[i].I.col(2), force(-h.y(), h.x(), 0.0);
+    M_[i * n + i] = moment.z();
     for (int j = i; j > 0; --j) {
       // Force from link j's frame to its parent's: f_p = E^T f, n_p = E^T n + r x f_p.
       force = E_[j].transpose() * force;
       moment = E_[j].transpose() * moment + origin_[j].cross(force);
-      M_[i * n + j - 1] = M_[(j - 1) * n + i] = axis_[j - 1].dot(moment);
+      M_[i * n + j - 1] = M_[(j - 1) * n + i] = moment.z();
     }
   }
 }
@@ -93,15 +98,15 @@ void ChainDynamics::Bias(const double* qd, double* bias) const {
   for (int i = 0; i < n; ++i) {
     const Mat& E = E_[i];
     const Vec& r = origin_[i];
-    // X_i applied to the parent's velocity and acceleration, then the joint's S qd and v x S qd.
+    // X_i applied to the parent's velocity and acceleration, then the joint's S qd = (e_z qd, 0)
+    // and v x S qd: w += e_z qd, dw += w x e_z qd, dv += v x e_z qd.
     v = E * (v + w.cross(r));
     dv = E * (dv + dw.cross(r));
     w = E * w;
     dw = E * dw;
-    const Vec s = axis_[i] * qd[i];
-    w += s;
-    dw += w.cross(s);
-    dv += v.cross(s);
+    w.z() += qd[i];
+    dw += Vec(w.y() * qd[i], -w.x() * qd[i], 0.0);
+    dv += Vec(v.y() * qd[i], -v.x() * qd[i], 0.0);
     // f = I a + v x* (I v), I v = (Io w + h x v, m v - h x w).
     const Inertia& b = body_[i];
     const Vec L = b.I * w + b.h.cross(v), P = b.m * v - b.h.cross(w);
@@ -109,7 +114,7 @@ void ChainDynamics::Bias(const double* qd, double* bias) const {
     force[i] = b.m * dv - b.h.cross(dw) + w.cross(P);
   }
   for (int i = n - 1; i >= 0; --i) {
-    bias[i] = axis_[i].dot(moment[i]);
+    bias[i] = moment[i].z();
     if (i == 0) break;
     const Vec f = E_[i].transpose() * force[i];
     force[i - 1] += f;

@@ -3,9 +3,12 @@
 // segments of a KDL chain: M(q) by the composite-rigid-body algorithm and C(q, qd) qd + G(q) by
 // recursive Newton-Euler at qdd = 0 (Featherstone, Rigid Body Dynamics Algorithms, 2008, Table 6.2
 // and Table 5.1), in link coordinates with 3-vectors. The link poses are computed once per q and
-// shared by both; everything lives in fixed arrays (no heap allocation after construction). The
-// same quantities as KDL's ChainDynParam::JntToMass and ChainIdSolver_RNE (tested to 1e-12),
-// about 10x cheaper, since those build 6 x 6 articulated inertias and re-derive each pose.
+// shared by both; everything lives in fixed arrays (no heap allocation after construction). Each
+// link is described in a frame of its own whose z axis is the joint axis (the URDF link frame
+// turned by a constant rotation), so that a joint rotation is Rz(q) and S = (e_z, 0): M and the
+// bias are joint-space scalars, the same in any link frame. The same quantities as KDL's
+// ChainDynParam::JntToMass and ChainIdSolver_RNE (tested to 1e-12), about 10x cheaper, since
+// those build 6 x 6 articulated inertias and re-derive each pose.
 #include <array>
 
 #include <Eigen/Core>
@@ -42,10 +45,10 @@ class ChainDynamics {
   };
   int n_;
   Vec gravity_;
+  // In the z-axis frames (the root frame for link 0's parent):
   std::array<Vec, kMaxJoints> origin_;   ///< link origin in the parent link's frame
   std::array<Mat, kMaxJoints> origin_rotation_t_;  ///< (parent <- link at q = 0)^T
-  std::array<Vec, kMaxJoints> axis_;     ///< unit joint axis, link frame
-  std::array<Inertia, kMaxJoints> body_;  ///< each link's own inertia, link frame
+  std::array<Inertia, kMaxJoints> body_;  ///< each link's own inertia about its origin
   // At the last SetPosition:
   std::array<Mat, kMaxJoints> E_;  ///< rotation link <- parent
   std::array<double, kMaxJoints * kMaxJoints> M_{};

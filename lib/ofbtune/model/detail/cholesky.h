@@ -6,14 +6,15 @@
 
 namespace ofbtune {
 
-/// M = L L^T for a symmetric positive-definite n x n M (row-major): writes L's lower triangle
-/// (row-major) into L. A non-positive pivot gives a NaN, which a run reports as divergence.
+/// M = L L^T for a symmetric positive-definite n x n M (row-major): writes L's strict lower
+/// triangle (row-major) into L and 1 / L_ii on its diagonal (solves multiply instead of dividing).
+/// A non-positive pivot gives a NaN, which a run reports as divergence.
 inline void CholeskyFactor(const double* M, int n, double* L) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j <= i; ++j) {
       double s = M[i * n + j];
       for (int k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
-      L[i * n + j] = i == j ? std::sqrt(s) : s / L[j * n + j];
+      L[i * n + j] = i == j ? 1.0 / std::sqrt(s) : s * L[j * n + j];
     }
 }
 
@@ -22,12 +23,12 @@ inline void CholeskySolve(const double* L, int n, double* x) {
   for (int i = 0; i < n; ++i) {
     double s = x[i];
     for (int k = 0; k < i; ++k) s -= L[i * n + k] * x[k];
-    x[i] = s / L[i * n + i];
+    x[i] = s * L[i * n + i];
   }
   for (int i = n - 1; i >= 0; --i) {
     double s = x[i];
     for (int k = i + 1; k < n; ++k) s -= L[k * n + i] * x[k];
-    x[i] = s / L[i * n + i];
+    x[i] = s * L[i * n + i];
   }
 }
 
