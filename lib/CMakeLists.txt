@@ -1,10 +1,12 @@
 # The library, by domain (lib/ofbtune/<domain>/, internals in <domain>/detail/):
-#   ofbtune::core  — model/, io/, simulation/, certificate/, tuning/, falsification/, campaign/ and error.h. No solver headers.
+#   ofbtune::core  — model/, io/, simulation/, certificate/, tuning/, falsification/, campaign/, detail/ and error.h. No solver headers.
 #   ofbtune::ipopt — ipopt/: the Ipopt certifier (Ipopt headers stay inside its .cc files).
 #   ofbtune::nlopt — nlopt/: the NLopt tuner and falsifier.
 # lib/cli/ holds helpers that only the command-line tools use (not part of the library).
 set(OFBTUNE_CORE_DOMAINS model io simulation certificate tuning falsification campaign)
-set(OFBTUNE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/error.cc)
+# ofbtune/detail/: internals shared by several domains (the Sobol generator, the hash).
+file(GLOB OFBTUNE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/detail/*.cc)
+list(APPEND OFBTUNE_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/error.cc)
 foreach(domain ${OFBTUNE_CORE_DOMAINS})
   file(GLOB_RECURSE domain_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ofbtune/${domain}/*.cc)
   list(APPEND OFBTUNE_CORE_SOURCES ${domain_sources})

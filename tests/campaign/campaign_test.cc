@@ -91,6 +91,76 @@ integer = true
   CHECK(PointSeed(1, 5) != PointSeed(2, 5));
 }
 
+namespace {
+// `axes` axes on [0, 1] (so that a coordinate is the unit sample itself), samples of one base.
+Campaign UnitSamples(SampleMethod method, int axes, int samples, std::uint64_t seed) {
+  Campaign c;
+  c.kind = CampaignKind::kSamples;
+  c.method = method;
+  c.seed = seed;
+  c.samples = samples;
+  c.scenario_files = {"unit.toml"};
+  for (int d = 0; d < axes; ++d) {
+    Axis a;
+    a.name = "u" + std::to_string(d);
+    a.lower = 0.0;
+    a.upper = 1.0;
+    c.axes.push_back(a);
+  }
+  return c;
+}
+}  // namespace
+
+TEST_CASE("campaign: samples keep their values of before the Sobol generator was shared", "[campaign][sobol]") {
+  // Printed by the generator campaign.cc had of its own (13 axes, seed 7; axes 1, 2, 3, 8, 13).
+  struct Pin {
+    int sample;
+    double u[5];
+  };
+  const Pin pins[] = {
+      {0, {0.26862872857600451, 0.22451647790148854, 0.89713702606968582, 0.51495718257501721, 0.36572071979753673}},
+      {1, {0.51862872857600451, 0.47451647790148854, 0.64713702606968582, 0.26495718257501721, 0.11572071979753673}},
+      {2, {0.018628728576004505, 0.97451647790148854, 0.14713702606968582, 0.76495718257501721, 0.61572071979753673}},
+      {5, {0.64362872857600451, 0.84951647790148854, 0.77213702606968582, 0.88995718257501721, 0.74072071979753673}},
+      {100, {0.38581622857600451, 0.99795397790148854, 0.34244952606968582, 0.085269682575017214, 0.57665821979753673}},
+      {1023, {0.76911700982600451, 0.10098132165148854, 0.54606280731968582, 0.046695463825017214, 0.28222462604753673}}};
+  const auto points = ExpandPoints(UnitSamples(SampleMethod::kSobol, 13, 1024, 7));
+  for (const Pin& pin : pins) {
+    int i = 0;
+    for (int d : {0, 1, 2, 7, 12}) {
+      CAPTURE(pin.sample, d);
+      CHECK(points[pin.sample].coordinates[d] == pin.u[i++]);
+    }
+  }
+  CHECK(points[5].seed == 15725677926305071862ull);
+  const auto seed1 = ExpandPoints(UnitSamples(SampleMethod::kSobol, 13, 4, 1));
+  CHECK(seed1[3].coordinates[0] == 0.30588622321374714);
+  CHECK(seed1[3].coordinates[12] == 0.1921031353995204);
+  const auto random = ExpandPoints(UnitSamples(SampleMethod::kRandom, 13, 4, 7));
+  CHECK(random[3].coordinates[0] == 0.16318004685229348);
+  CHECK(random[3].coordinates[12] == 0.76400524377009371);
+}
+
+TEST_CASE("campaign: the first 2^m - 1 Sobol samples of an axis, with the skipped origin, are one per interval of 2^-m",
+          "[campaign][sobol]") {
+  // Sample s is the digitally shifted point s + 1: samples 0 .. 2^m - 2 and the shifted origin (the
+  // shift itself, PointSeed(seed, -1 - axis) >> 32) are a (0, m, 1)-net, so the samples fill every
+  // interval but the origin's. 20 axes: every dimension of the generator.
+  const int m = 8, count = 1 << m;
+  const std::uint64_t seed = 3;
+  const auto points = ExpandPoints(UnitSamples(SampleMethod::kSobol, 20, count - 1, seed));
+  for (int d = 0; d < 20; ++d) {
+    std::set<long> cells;
+    for (const Point& p : points) cells.insert(static_cast<long>(std::floor(p.coordinates[d] * count)));
+    const auto shift = static_cast<std::uint32_t>(PointSeed(seed, -1 - d) >> 32);
+    CAPTURE(d);
+    CHECK(cells.size() == static_cast<size_t>(count - 1));
+    CHECK(cells.count(static_cast<long>(shift >> (32 - m))) == 0);
+  }
+  CHECK_THROWS_WITH(ExpandPoints(UnitSamples(SampleMethod::kSobol, 21, 1, seed)),
+                    Catch::Contains("supports up to 20 axes (got 21"));
+}
+
 TEST_CASE("campaign: the mismatch shortcut copies the controller delay to the plant and shifts it", "[campaign]") {
   const Campaign c = Parse(R"(
 [[axis]]

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "ofbtune/detail/sobol.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/uncertainty.h"
 
@@ -60,6 +61,46 @@ TEST_CASE("Sobol: every dimension's first 2^m points are the multiples of 2^-m, 
       for (auto& row : cell) worst = std::max(worst, *std::max_element(row, row + 8));
       CHECK(worst <= 8);
     }
+}
+
+TEST_CASE("Sobol: the shared generator keeps the plant draws' values of before it was shared", "[uncertainty][sobol]") {
+  // SobolPoint(k, 20) printed by the generator uncertainty.cc had of its own (dimensions 1, 2, 6,
+  // 13, 14, 20): the Gray-code point k is the shared natural-order point k ^ (k >> 1).
+  struct Pin {
+    std::uint32_t k;
+    double x[6];
+  };
+  const Pin pins[] = {
+      {3, {0.25, 0.75, 0.25, 0.75, 0.75, 0.75}},
+      {5, {0.875, 0.875, 0.625, 0.875, 0.125, 0.625}},
+      {100, {0.4140625, 0.2578125, 0.7421875, 0.4765625, 0.8515625, 0.3359375}},
+      {1000, {0.2197265625, 0.0966796875, 0.9072265625, 0.1611328125, 0.3837890625, 0.7255859375}},
+      {123456,
+       {0.02649688720703125, 0.18274688720703125, 0.20325469970703125, 0.55197906494140625, 0.28044891357421875,
+        0.15715789794921875}}};
+  for (const Pin& pin : pins) {
+    double x[kMaxSobolDimensions];
+    SobolPoint(pin.k, kMaxSobolDimensions, x);
+    int i = 0;
+    for (int d : {0, 1, 5, 12, 13, 19}) {
+      CAPTURE(pin.k, d);
+      CHECK(x[d] == pin.x[i++]);
+      CHECK(x[d] == SobolUnit(SobolBits(pin.k ^ (pin.k >> 1), d)));
+    }
+  }
+}
+
+TEST_CASE("Sobol: the shared generator's first 2^m natural-order points are one per interval of 2^-m",
+          "[uncertainty][sobol]") {
+  for (int m : {1, 4, 11}) {
+    const std::uint32_t count = 1u << m;
+    for (int d = 0; d < kSobolDimensions; ++d) {
+      std::set<std::uint32_t> cells;
+      for (std::uint32_t n = 0; n < count; ++n) cells.insert(SobolBits(n, d) >> (32 - m));
+      CAPTURE(m, d);
+      CHECK(cells.size() == count);
+    }
+  }
 }
 
 TEST_CASE("draws map the unit cube onto the ranges in order, corners are every corner", "[uncertainty]") {

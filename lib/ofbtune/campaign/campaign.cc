@@ -4,8 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ofbtune/error.h"
+#include "ofbtune/detail/sobol.h"
 #include "ofbtune/enum_names.h"
+#include "ofbtune/error.h"
 
 namespace ofbtune {
 
@@ -56,46 +57,10 @@ std::uint64_t PointSeed(std::uint64_t campaign_seed, long index) {
 
 namespace {
 
-// Sobol direction numbers, Joe & Kuo (2008) new-joe-kuo-6.21201, dimensions 2..13 (s, a, m_1..m_s);
-// dimension 1 is the van der Corput sequence.
-struct SobolPrimitive {
-  int s;
-  unsigned a;
-  unsigned m[5];
-};
-constexpr SobolPrimitive kSobol[] = {
-    {1, 0, {1}},          {2, 1, {1, 3}},          {3, 1, {1, 3, 1}},       {3, 2, {1, 1, 1}},
-    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}},   {5, 2, {1, 1, 5, 5, 17}}, {5, 4, {1, 1, 5, 5, 5}},
-    {5, 7, {1, 1, 7, 11, 19}}, {5, 11, {1, 1, 5, 1, 1}}, {5, 13, {1, 1, 1, 3, 11}}, {5, 14, {1, 3, 5, 5, 31}},
-};
-constexpr int kSobolBits = 32;
-constexpr size_t kSobolMaxDimensions = 1 + sizeof(kSobol) / sizeof(kSobol[0]);
-
-std::vector<std::uint32_t> SobolDirections(size_t dimension) {
-  std::vector<std::uint32_t> v(kSobolBits);
-  if (dimension == 0) {
-    for (int i = 0; i < kSobolBits; ++i) v[i] = 1u << (31 - i);
-    return v;
-  }
-  const SobolPrimitive& p = kSobol[dimension - 1];
-  for (int i = 0; i < kSobolBits; ++i) {
-    if (i < p.s) {
-      v[i] = p.m[i] << (31 - i);
-    } else {
-      v[i] = v[i - p.s] ^ (v[i - p.s] >> p.s);
-      for (int k = 1; k < p.s; ++k) v[i] ^= ((p.a >> (p.s - 1 - k)) & 1u) * v[i - k];
-    }
-  }
-  return v;
-}
-
-// Coordinate `dimension` of Sobol point `n` (n >= 1: the origin is skipped), digitally shifted by
-// `shift` (Owen's random digital shift keeps the net property; the seed chooses it).
-double SobolCoordinate(std::uint64_t n, const std::vector<std::uint32_t>& directions, std::uint32_t shift) {
-  std::uint32_t x = 0;
-  for (int bit = 0; n && bit < kSobolBits; ++bit, n >>= 1)
-    if (n & 1u) x ^= directions[bit];
-  return (x ^ shift) * (1.0 / 4294967296.0);
+// Coordinate `dimension` of campaign Sobol point `n` (n >= 1: the origin is skipped), digitally
+// shifted by `shift` (Owen's random digital shift keeps the net property; the seed chooses it).
+double SobolCoordinate(std::uint32_t n, int dimension, std::uint32_t shift) {
+  return SobolUnit(SobolBits(n, dimension) ^ shift);
 }
 
 double UnitToAxis(const Axis& a, double u) {
@@ -131,15 +96,12 @@ std::vector<Point> ExpandPoints(const Campaign& c) {
         }
       }
     } else {
-      Require(c.method != SampleMethod::kSobol || dims <= kSobolMaxDimensions,
-              c.source + ": method = 'sobol' supports up to " + std::to_string(kSobolMaxDimensions) + " axes (got " +
+      Require(c.method != SampleMethod::kSobol || dims <= static_cast<size_t>(kSobolDimensions),
+              c.source + ": method = 'sobol' supports up to " + std::to_string(kSobolDimensions) + " axes (got " +
                   std::to_string(dims) + "; use method = 'random')");
-      std::vector<std::vector<std::uint32_t>> directions;
       std::vector<std::uint32_t> shifts;
-      for (size_t d = 0; d < dims; ++d) {
-        directions.push_back(SobolDirections(d));
+      for (size_t d = 0; d < dims; ++d)
         shifts.push_back(static_cast<std::uint32_t>(PointSeed(c.seed, -1 - static_cast<long>(d)) >> 32));
-      }
       for (int sample = 0; sample < c.samples; ++sample) {
         for (int certify : c.certify_modes) {
           Point p;
@@ -149,7 +111,7 @@ std::vector<Point> ExpandPoints(const Campaign& c) {
           for (size_t d = 0; d < dims; ++d) {
             double u;
             if (c.method == SampleMethod::kSobol) {
-              u = SobolCoordinate(static_cast<std::uint64_t>(sample) + 1, directions[d], shifts[d]);
+              u = SobolCoordinate(static_cast<std::uint32_t>(sample) + 1, static_cast<int>(d), shifts[d]);
             } else {
               u = (PointSeed(sample_seed, static_cast<long>(d)) >> 11) * (1.0 / 9007199254740992.0);
             }

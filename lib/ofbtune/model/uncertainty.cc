@@ -1,13 +1,13 @@
 #include "ofbtune/model/uncertainty.h"
 
 #include <algorithm>
-#include <array>
 #include <iomanip>
 #include <sstream>
 #include <type_traits>
 #include <cassert>
 #include <cmath>
 
+#include "ofbtune/detail/sobol.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 #include "ofbtune/simulation/detail/sensor_noise.h"
@@ -18,43 +18,6 @@ namespace {
 constexpr EnumName<UncertaintySampling> kSamplings[] = {{UncertaintySampling::kSobol, "sobol"},
                                                         {UncertaintySampling::kRandom, "random"},
                                                         {UncertaintySampling::kCorners, "corners"}};
-
-// Joe & Kuo (2008), new-joe-kuo-6.21201, dimensions 2..20: degree s, coefficients a, m_1..m_s.
-struct SobolPolynomial {
-  int s;
-  std::uint32_t a;
-  std::array<std::uint32_t, 7> m;
-};
-constexpr SobolPolynomial kJoeKuo[kMaxSobolDimensions - 1] = {
-    {1, 0, {1}},          {2, 1, {1, 3}},          {3, 1, {1, 3, 1}},         {3, 2, {1, 1, 1}},
-    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}},   {5, 2, {1, 1, 5, 5, 17}},  {5, 4, {1, 1, 5, 5, 5}},
-    {5, 7, {1, 1, 7, 11, 19}},       {5, 11, {1, 1, 5, 1, 1}},         {5, 13, {1, 1, 1, 3, 11}},
-    {5, 14, {1, 3, 5, 5, 31}},       {6, 1, {1, 3, 3, 9, 7, 49}},      {6, 13, {1, 1, 1, 15, 21, 21}},
-    {6, 16, {1, 3, 1, 13, 27, 49}},  {6, 19, {1, 1, 1, 15, 7, 5}},     {6, 22, {1, 3, 1, 15, 13, 25}},
-    {6, 25, {1, 1, 5, 5, 19, 61}},   {7, 1, {1, 3, 7, 11, 23, 15, 103}}};
-
-constexpr int kBits = 32;
-using Directions = std::array<std::array<std::uint32_t, kBits>, kMaxSobolDimensions>;
-
-Directions MakeDirections() {
-  Directions v{};
-  for (int b = 0; b < kBits; ++b) v[0][b] = std::uint32_t{1} << (kBits - 1 - b);  // dimension 1: van der Corput
-  for (int d = 1; d < kMaxSobolDimensions; ++d) {
-    const SobolPolynomial& p = kJoeKuo[d - 1];
-    for (int b = 0; b < kBits; ++b) {
-      if (b < p.s) {
-        v[d][b] = p.m[b] << (kBits - 1 - b);
-        continue;
-      }
-      // v_b = v_{b-s} xor (v_{b-s} >> s) xor sum_{k=1}^{s-1} a_k v_{b-k} (Bratley & Fox; Joe & Kuo)
-      std::uint32_t x = v[d][b - p.s] ^ (v[d][b - p.s] >> p.s);
-      for (int k = 1; k < p.s; ++k)
-        if ((p.a >> (p.s - 1 - k)) & 1u) x ^= v[d][b - k];
-      v[d][b] = x;
-    }
-  }
-  return v;
-}
 
 void RequireRange(const UncertainRange& r, double lower, bool strict, const std::string& where) {
   Require(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi,
@@ -167,14 +130,8 @@ std::string Describe(const UncertaintySpec& s) {
 
 void SobolPoint(std::uint32_t index, int dims, double* out) {
   assert(dims >= 1 && dims <= kMaxSobolDimensions);
-  static const Directions v = MakeDirections();
-  const std::uint32_t gray = index ^ (index >> 1);  // x_index = xor of v_b over the bits of the Gray code
-  for (int d = 0; d < dims; ++d) {
-    std::uint32_t x = 0;
-    for (int b = 0; b < kBits; ++b)
-      if ((gray >> b) & 1u) x ^= v[d][b];
-    out[d] = std::ldexp(static_cast<double>(x), -kBits);
-  }
+  const std::uint32_t gray = index ^ (index >> 1);  // Gray-code order: natural-order point g(index)
+  for (int d = 0; d < dims; ++d) out[d] = SobolUnit(SobolBits(gray, d));
 }
 
 PlantPerturbation PlantPerturbationAt(const UncertaintySpec& spec, const double* unit) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/detail/sobol.h"
 #include "ofbtune/limits.h"
 #include "ofbtune/model/plant_perturbation.h"
 
@@ -57,7 +58,7 @@ struct UncertaintySpec {
 /// "payload_mass_kg [0, 1], friction_scale [0.8, 1.2] x2" for reports: every range given.
 std::string Describe(const UncertaintySpec& spec);
 
-constexpr int kMaxSobolDimensions = 20;
+constexpr int kMaxSobolDimensions = kSobolDimensions;
 
 /// The draws of a validated spec, in order: draw k is sample k (reproducible by its index).
 std::vector<PlantPerturbation> SamplePlantPerturbations(const UncertaintySpec& spec);
