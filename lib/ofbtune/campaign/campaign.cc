@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ofbtune/detail/hash.h"
 #include "ofbtune/detail/sobol.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
@@ -48,11 +49,8 @@ Tolerance Campaign::ToleranceFor(const std::string& column) const {
 }
 
 std::uint64_t PointSeed(std::uint64_t campaign_seed, long index) {
-  // SplitMix64 (Steele, Lea, Flood 2014) of the seed mixed with the index.
-  std::uint64_t z = campaign_seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(index) + 0x632BE59BD9B4E019ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
+  // SplitMix64's output function of the seed mixed with the index.
+  return Mix64(campaign_seed * kGoldenGamma + static_cast<std::uint64_t>(index) + 0x632BE59BD9B4E019ull);
 }
 
 namespace {
@@ -113,7 +111,7 @@ std::vector<Point> ExpandPoints(const Campaign& c) {
             if (c.method == SampleMethod::kSobol) {
               u = SobolCoordinate(static_cast<std::uint32_t>(sample) + 1, static_cast<int>(d), shifts[d]);
             } else {
-              u = (PointSeed(sample_seed, static_cast<long>(d)) >> 11) * (1.0 / 9007199254740992.0);
+              u = UnitFromBits(PointSeed(sample_seed, static_cast<long>(d)));
             }
             p.coordinates.push_back(UnitToAxis(c.axes[d], u));
           }

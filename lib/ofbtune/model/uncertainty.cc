@@ -7,10 +7,10 @@
 #include <cassert>
 #include <cmath>
 
+#include "ofbtune/detail/hash.h"
 #include "ofbtune/detail/sobol.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
-#include "ofbtune/simulation/detail/sensor_noise.h"
 
 namespace ofbtune {
 namespace {

@@ -3,25 +3,6 @@
 #include <cmath>
 
 namespace ofbtune {
-namespace {
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-double ToUnit(std::uint64_t x) { return ((x >> 11) + 0.5) * (1.0 / 9007199254740992.0); }  // (0, 1)
-}  // namespace
-
-double HashedUnit(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
-  return ToUnit(SplitMix64(seed ^ SplitMix64(index ^ SplitMix64(stream + 0x1234567ull))));
-}
-
-double HashedGaussian(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
-  std::uint64_t h = SplitMix64(seed ^ SplitMix64(index ^ SplitMix64(stream + 0x1234567ull)));
-  double u1 = ToUnit(h), u2 = ToUnit(SplitMix64(h));
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-}
 
 SensorNoise::SensorNoise(const SensorSpec& spec, int n)
     : n_(n), std_(spec.noise_std_rad), quantization_(spec.quantization_rad), rate_hz_(spec.rate_hz),

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "ofbtune/detail/hash.h"  // HashedUnit, HashedGaussian
 #include "ofbtune/model/scenario.h"
 
 namespace ofbtune {
@@ -29,10 +30,5 @@ class SensorNoise {
   double quantization_, rate_hz_;
   std::uint64_t seed_;
 };
-
-/// A uniform draw in (0, 1) from (seed, index, stream) by SplitMix64.
-double HashedUnit(std::uint64_t seed, std::uint64_t index, std::uint64_t stream);
-/// A standard normal draw from (seed, index, stream) by SplitMix64 + Box-Muller.
-double HashedGaussian(std::uint64_t seed, std::uint64_t index, std::uint64_t stream);
 
 }  // namespace ofbtune
