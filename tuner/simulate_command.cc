@@ -166,113 +166,199 @@ void Plot(const SimulationSummary& r, const std::string& png) {
   std::remove(data.c_str());
 }
 
+// The command line of `ofbtune simulate`.
+struct SimulateFlags {
+  std::vector<std::string> files;
+  std::string gains_path, integrator, csv_path, plot_path, baseline_path, write_baseline_path;
+  Tolerance tolerance;
+  double step_s = 0.0;
+  bool step_given = false;
+  bool json = false, allow_long_runs = false, uncertainty = false;
+  int threads = 1;
+  std::optional<int> sample_index, samples;
+  std::optional<std::string> sampling;
+  std::optional<std::int64_t> uncertainty_seed;
+  /// --uncertainty or --sample K: the runs are plant samples of [uncertainty].
+  bool sampled() const { return uncertainty || sample_index.has_value(); }
+};
+
+void AddOptions(CLI::App& app, SimulateFlags& f) {
+  app.add_option("scenarios", f.files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
+  app.add_option("--gains", f.gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
+  app.add_option("--integrator", f.integrator, "rk4 (fixed step, default) or cvode (adaptive reference)");
+  app.add_option("--step-s", f.step_s, "RK4 step / CVODE max step in seconds (default: automatic)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--json", f.json, "Print JSON (one object, or an array for several scenarios)");
+  app.add_option("--csv", f.csv_path, "Write the time series of the (single) scenario to this CSV file");
+  app.add_option("--plot", f.plot_path, "Draw tracking error, estimation error, torque and delay to this PNG (gnuplot)");
+  app.add_option("--threads", f.threads, "Threads for several scenarios (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  app.add_option("--baseline", f.baseline_path,
+                 "Compare every figure with this baseline (from --write-baseline); exit 1 on a regression");
+  app.add_option("--write-baseline", f.write_baseline_path, "Store the runs' figures as a baseline JSON file");
+  app.add_option("--abs-tol", f.tolerance.abs_tol, "Baseline: absolute tolerance per figure (default 1e-9)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--rel-tol", f.tolerance.rel_tol, "Baseline: relative tolerance per figure (default 1e-6)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--allow-long-runs", f.allow_long_runs,
+               "Run beyond the limits of 1e8 integration steps / samples per run and 1e7 recorded rows (README "
+               "\"Limits\"); progress on stderr, Ctrl-C stops");
+  app.add_flag("--uncertainty", f.uncertainty,
+               "Also run every plant sample of the scenario's [uncertainty] table (the controller keeps the nominal "
+               "plant) and print the spread: nominal, mean and worst per figure and which sample was worst");
+  app.add_option("--sample", f.sample_index, "Run plant sample K (0-based) of [uncertainty] alone, as --uncertainty draws it")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--samples", f.samples, "With --uncertainty / --sample: the number of draws (overrides uncertainty.samples)")
+      ->check(CLI::Range(1, Limits::kMaxPlantSamples));
+  app.add_option("--sampling", f.sampling, "With --uncertainty / --sample: sobol, random or corners (overrides uncertainty.sampling)");
+  app.add_option("--uncertainty-seed", f.uncertainty_seed, "With --uncertainty / --sample: the seed of 'random' (overrides uncertainty.seed)")
+      ->check(CLI::NonNegativeNumber);
+  app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed or a --baseline regression, 2 bad input (nothing "
+             "written), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (nothing written).");
+}
+
+// The rules between flags; throws InputError naming them.
+void CheckFlags(const SimulateFlags& f) {
+  Require(!f.step_given || (std::isfinite(f.step_s) && f.step_s > 0.0),
+          "--step-s " + FormatNumber(f.step_s) + ": must be a finite number of seconds > 0");
+  Require(f.csv_path.empty() || f.files.size() == 1, "--csv needs exactly one scenario file (got " + std::to_string(f.files.size()) + ")");
+  Require(f.plot_path.empty() || f.files.size() == 1, "--plot needs exactly one scenario file (got " + std::to_string(f.files.size()) + ")");
+  Require(!(f.uncertainty && f.sample_index), "--uncertainty runs every sample and --sample K one of them: give one of the two");
+  Require(!f.sampled() || f.files.size() == 1, std::string(f.uncertainty ? "--uncertainty" : "--sample") +
+                                                   " needs exactly one scenario file (got " + std::to_string(f.files.size()) + ")");
+  Require(f.sampled() || (!f.samples && !f.sampling && !f.uncertainty_seed),
+          "--samples, --sampling and --uncertainty-seed need --uncertainty or --sample");
+  Require(!f.uncertainty || (f.csv_path.empty() && f.plot_path.empty()),
+          "--csv and --plot record one run: with plant uncertainty, give --sample K (or leave --uncertainty out)");
+}
+
+// The runs: one per scenario file with the flags applied; with --uncertainty the nominal run then
+// every plant sample, with --sample K that sample alone.
+std::vector<Scenario> LoadRuns(const SimulateFlags& f) {
+  std::optional<IntegratorMethod> method;
+  if (!f.integrator.empty()) method = ParseIntegratorMethod(f.integrator, "--integrator");
+  std::vector<Scenario> scenarios;
+  std::optional<Gains> gains;
+  if (!f.gains_path.empty()) gains = ReadGainsFile(f.gains_path);
+  for (const auto& file : f.files) {
+    Scenario s = LoadScenarioFile(file);
+    if (gains) s.gains = *gains;
+    if (method) s.integrator.method = *method;
+    if (f.step_s > 0.0) s.integrator.step_s = f.step_s;
+    if (f.sampled()) {
+      std::optional<UncertaintySampling> kind;
+      if (f.sampling) kind = ParseUncertaintySampling(*f.sampling, "--sampling");
+      std::optional<std::uint64_t> seed;
+      if (f.uncertainty_seed) seed = static_cast<std::uint64_t>(*f.uncertainty_seed);
+      OverrideUncertainty(f.samples, kind, seed, f.uncertainty ? "--uncertainty" : "--sample", &s);
+    }
+    s.Validate();
+    scenarios.push_back(std::move(s));
+  }
+  const Scenario nominal = scenarios.front();
+  if (f.uncertainty) {
+    for (Scenario& s : PlantSampleScenarios(nominal)) scenarios.push_back(std::move(s));
+  } else if (f.sample_index) {
+    std::vector<Scenario> draws = PlantSampleScenarios(nominal);
+    Require(*f.sample_index < static_cast<int>(draws.size()),
+            "--sample " + std::to_string(*f.sample_index) + ": the scenario's [uncertainty] has samples 0.." +
+                std::to_string(draws.size() - 1));
+    scenarios = {draws[*f.sample_index]};
+  }
+  return scenarios;
+}
+
+// Writes the output files (all or none) and compares with --baseline; true on a regression.
+bool WriteOutputs(const SimulateFlags& f, const std::vector<FigureRecord>& baseline,
+                  const std::vector<SimulationSummary>& results, OutputSet& outputs) {
+  if (!f.csv_path.empty()) outputs.Stage(f.csv_path, SeriesCsv(results[0]));
+  if (!f.plot_path.empty()) outputs.StageWith(f.plot_path, [&](const std::string& temp) { Plot(results[0], temp); });
+  std::vector<FigureRecord> records;
+  for (const auto& r : results) records.push_back(SimulationFigures(r));
+  if (!f.write_baseline_path.empty()) outputs.Stage(f.write_baseline_path, BaselineJson(records).dump(2) + "\n");
+  outputs.Commit();
+  if (f.baseline_path.empty()) return false;
+  const BaselineComparison cmp = CompareWithBaseline(baseline, records, [&](const std::string&) { return f.tolerance; });
+  std::cerr << "baseline " << f.baseline_path << ": " << cmp.compared << " run(s) compared, " << cmp.regressions.size()
+            << " regression(s)" << (cmp.missing_in_baseline ? ", " + std::to_string(cmp.missing_in_baseline) + " not in the baseline" : "")
+            << "\n" << FormatRegressions(cmp);
+  return !cmp.regressions.empty();
+}
+
+// --uncertainty: the nominal run (results[0]) and the spread over the samples, as a table or JSON.
+void PrintUncertainty(const SimulateFlags& f, const std::vector<Scenario>& scenarios,
+                      const std::vector<SimulationSummary>& results) {
+  const Scenario& nominal = scenarios.front();
+  const std::vector<SimulationSummary> draws(results.begin() + 1, results.end());
+  const UncertaintySpread spread = ComputeUncertaintySpread(results[0], draws);
+  if (!f.json) {
+    std::cout << Table({results[0]}) << SpreadTable(nominal, spread);
+    return;
+  }
+  nlohmann::json runs = nlohmann::json::array();
+  for (size_t k = 0; k < draws.size(); ++k) {
+    nlohmann::json run = SimulationSummaryJson(draws[k]);
+    run["sample"] = k;
+    run["perturbation"] = PlantPerturbationJson(*scenarios[k + 1].plant_perturbation);
+    runs.push_back(run);
+  }
+  nlohmann::json u = UncertaintySpreadJson(spread);
+  u["sampling"] = ToString(nominal.uncertainty->sampling);
+  u["seed"] = nominal.uncertainty->seed;
+  u["ranges"] = Describe(*nominal.uncertainty);
+  u["runs"] = runs;
+  std::cout << nlohmann::json{{"nominal", SimulationSummaryJson(results[0])}, {"uncertainty", u}}.dump(2) << "\n";
+}
+
+// Every run, as a table or JSON (with --sample K, the sample and its true plant).
+void PrintRuns(const SimulateFlags& f, const std::vector<Scenario>& scenarios, const std::vector<SimulationSummary>& results) {
+  if (!f.json) {
+    std::cout << Table(results);
+    if (f.sample_index)
+      std::cout << "true plant of sample " << *f.sample_index << ": " << Describe(*scenarios[0].plant_perturbation) << "\n";
+    return;
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 0; i < results.size(); ++i) {
+    nlohmann::json r = SimulationSummaryJson(results[i]);
+    if (f.sample_index) {
+      r["sample"] = *f.sample_index;
+      r["perturbation"] = PlantPerturbationJson(*scenarios[i].plant_perturbation);
+    }
+    out.push_back(r);
+  }
+  std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
+}
+
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
   CLI::App app{"Simulate the paper's closed loop (DNN observer, filter, predictor-like PD controller, delayed "
                "input) for one or more scenario files and print RMS tracking, estimation and torque figures."};
   app.name("ofbtune simulate");
-  std::vector<std::string> files;
-  std::string gains_path, integrator, csv_path, plot_path, baseline_path, write_baseline_path;
-  Tolerance tolerance;
-  double step_s = 0.0;
-  bool json = false, allow_long_runs = false, uncertainty = false;
-  int threads = 1;
-  std::optional<int> sample_index, samples;
-  std::optional<std::string> sampling;
-  std::optional<std::int64_t> uncertainty_seed;
-  app.add_option("scenarios", files, "Scenario TOML files (one row each)")->required()->check(CLI::ExistingFile);
-  app.add_option("--gains", gains_path, "Gains JSON file (as exported by `ofbtune tune`); overrides [gains]");
-  app.add_option("--integrator", integrator, "rk4 (fixed step, default) or cvode (adaptive reference)");
-  app.add_option("--step-s", step_s, "RK4 step / CVODE max step in seconds (default: automatic)")
-      ->check(CLI::PositiveNumber);
-  app.add_flag("--json", json, "Print JSON (one object, or an array for several scenarios)");
-  app.add_option("--csv", csv_path, "Write the time series of the (single) scenario to this CSV file");
-  app.add_option("--plot", plot_path, "Draw tracking error, estimation error, torque and delay to this PNG (gnuplot)");
-  app.add_option("--threads", threads, "Threads for several scenarios (results do not depend on it)")
-      ->check(CLI::Range(1, 256));
-  app.add_option("--baseline", baseline_path,
-                 "Compare every figure with this baseline (from --write-baseline); exit 1 on a regression");
-  app.add_option("--write-baseline", write_baseline_path, "Store the runs' figures as a baseline JSON file");
-  app.add_option("--abs-tol", tolerance.abs_tol, "Baseline: absolute tolerance per figure (default 1e-9)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--rel-tol", tolerance.rel_tol, "Baseline: relative tolerance per figure (default 1e-6)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--allow-long-runs", allow_long_runs,
-               "Run beyond the limits of 1e8 integration steps / samples per run and 1e7 recorded rows (README "
-               "\"Limits\"); progress on stderr, Ctrl-C stops");
-  app.add_flag("--uncertainty", uncertainty,
-               "Also run every plant sample of the scenario's [uncertainty] table (the controller keeps the nominal "
-               "plant) and print the spread: nominal, mean and worst per figure and which sample was worst");
-  app.add_option("--sample", sample_index, "Run plant sample K (0-based) of [uncertainty] alone, as --uncertainty draws it")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--samples", samples, "With --uncertainty / --sample: the number of draws (overrides uncertainty.samples)")
-      ->check(CLI::Range(1, Limits::kMaxPlantSamples));
-  app.add_option("--sampling", sampling, "With --uncertainty / --sample: sobol, random or corners (overrides uncertainty.sampling)");
-  app.add_option("--uncertainty-seed", uncertainty_seed, "With --uncertainty / --sample: the seed of 'random' (overrides uncertainty.seed)")
-      ->check(CLI::NonNegativeNumber);
-  app.footer("Exit status: 0 all runs completed, 1 a run diverged or its integrator failed or a --baseline regression, 2 bad input (nothing "
-             "written), 70 internal error, 130 interrupted by Ctrl-C / SIGTERM (nothing written).");
+  SimulateFlags f;
+  AddOptions(app, f);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  f.step_given = app.count("--step-s") > 0;
   try {
-    Require(!app.count("--step-s") || (std::isfinite(step_s) && step_s > 0.0),
-            "--step-s " + FormatNumber(step_s) + ": must be a finite number of seconds > 0");
-    Require(csv_path.empty() || files.size() == 1, "--csv needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
-    Require(plot_path.empty() || files.size() == 1, "--plot needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
-    const bool sampled = uncertainty || sample_index;
-    Require(!(uncertainty && sample_index), "--uncertainty runs every sample and --sample K one of them: give one of the two");
-    Require(!sampled || files.size() == 1, std::string(uncertainty ? "--uncertainty" : "--sample") +
-                                               " needs exactly one scenario file (got " + std::to_string(files.size()) + ")");
-    Require(sampled || (!samples && !sampling && !uncertainty_seed),
-            "--samples, --sampling and --uncertainty-seed need --uncertainty or --sample");
-    Require(!uncertainty || (csv_path.empty() && plot_path.empty()),
-            "--csv and --plot record one run: with plant uncertainty, give --sample K (or leave --uncertainty out)");
+    CheckFlags(f);
     OutputSet outputs;  // all written after the runs, or none
-    outputs.Add(csv_path, "--csv");
-    outputs.Add(plot_path, "--plot");
-    outputs.Add(write_baseline_path, "--write-baseline");
+    outputs.Add(f.csv_path, "--csv");
+    outputs.Add(f.plot_path, "--plot");
+    outputs.Add(f.write_baseline_path, "--write-baseline");
     std::vector<FigureRecord> baseline;
-    if (!baseline_path.empty()) baseline = ParseBaselineJson(ReadFile(baseline_path), baseline_path);
-    if (!plot_path.empty())
+    if (!f.baseline_path.empty()) baseline = ParseBaselineJson(ReadFile(f.baseline_path), f.baseline_path);
+    if (!f.plot_path.empty())
       Require(GnuplotAvailable(), "--plot needs gnuplot: sudo apt-get install gnuplot-nox (or ./scripts/install-deps.sh)");
-    std::optional<IntegratorMethod> method;
-    if (!integrator.empty()) method = ParseIntegratorMethod(integrator, "--integrator");
-    std::vector<Scenario> scenarios;
-    std::optional<Gains> gains;
-    if (!gains_path.empty()) gains = ReadGainsFile(gains_path);
-    for (const auto& f : files) {
-      Scenario s = LoadScenarioFile(f);
-      if (gains) s.gains = *gains;
-      if (method) s.integrator.method = *method;
-      if (step_s > 0.0) s.integrator.step_s = step_s;
-      if (sampled) {
-        std::optional<UncertaintySampling> kind;
-        if (sampling) kind = ParseUncertaintySampling(*sampling, "--sampling");
-        std::optional<std::uint64_t> seed;
-        if (uncertainty_seed) seed = static_cast<std::uint64_t>(*uncertainty_seed);
-        OverrideUncertainty(samples, kind, seed, uncertainty ? "--uncertainty" : "--sample", &s);
-      }
-      s.Validate();
-      scenarios.push_back(std::move(s));
-    }
-    const Scenario nominal = scenarios.front();
-    if (uncertainty) {
-      for (Scenario& s : PlantSampleScenarios(nominal)) scenarios.push_back(std::move(s));
-    } else if (sample_index) {
-      std::vector<Scenario> draws = PlantSampleScenarios(nominal);
-      Require(*sample_index < static_cast<int>(draws.size()),
-              "--sample " + std::to_string(*sample_index) + ": the scenario's [uncertainty] has samples 0.." +
-                  std::to_string(draws.size() - 1));
-      scenarios = {draws[*sample_index]};
-    }
+    const std::vector<Scenario> scenarios = LoadRuns(f);
     SimulationOptions options;
-    options.record_series = !csv_path.empty() || !plot_path.empty();
-    options.allow_long_runs = allow_long_runs;
+    options.record_series = !f.csv_path.empty() || !f.plot_path.empty();
+    options.allow_long_runs = f.allow_long_runs;
     InterruptGuard interrupt_guard;  // Ctrl-C / SIGTERM: the runs stop, nothing is written
     options.cancel = &InterruptFlag();
     std::mutex progress_mutex;
@@ -281,60 +367,14 @@ int RunSimulate(int argc, char** argv) {
       std::fprintf(stderr, "simulate: t = %s of %s s (%.0f %%), Ctrl-C stops\n", FormatNumber(t).c_str(),
                    FormatNumber(duration).c_str(), 100.0 * t / duration);
     };
-    auto results = SimulateBatch(scenarios, threads, options);
+    const auto results = SimulateBatch(scenarios, f.threads, options);
     bool interrupted = Interrupted();
-    bool baseline_regressions = false;
     for (const auto& r : results) interrupted = interrupted || r.status == SimulationStatus::kInterrupted;
-    if (!interrupted) {
-      if (!csv_path.empty()) outputs.Stage(csv_path, SeriesCsv(results[0]));
-      if (!plot_path.empty()) outputs.StageWith(plot_path, [&](const std::string& temp) { Plot(results[0], temp); });
-      std::vector<FigureRecord> records;
-      for (const auto& r : results) records.push_back(SimulationFigures(r));
-      if (!write_baseline_path.empty()) outputs.Stage(write_baseline_path, BaselineJson(records).dump(2) + "\n");
-      outputs.Commit();
-      if (!baseline_path.empty()) {
-        const BaselineComparison cmp = CompareWithBaseline(baseline, records, [&](const std::string&) { return tolerance; });
-        std::cerr << "baseline " << baseline_path << ": " << cmp.compared << " run(s) compared, " << cmp.regressions.size()
-                  << " regression(s)" << (cmp.missing_in_baseline ? ", " + std::to_string(cmp.missing_in_baseline) + " not in the baseline" : "")
-                  << "\n" << FormatRegressions(cmp);
-        baseline_regressions = !cmp.regressions.empty();
-      }
-    }
-    if (uncertainty) {
-      const std::vector<SimulationSummary> draws(results.begin() + 1, results.end());
-      const UncertaintySpread spread = ComputeUncertaintySpread(results[0], draws);
-      if (json) {
-        nlohmann::json runs = nlohmann::json::array();
-        for (size_t k = 0; k < draws.size(); ++k) {
-          nlohmann::json run = SimulationSummaryJson(draws[k]);
-          run["sample"] = k;
-          run["perturbation"] = PlantPerturbationJson(*scenarios[k + 1].plant_perturbation);
-          runs.push_back(run);
-        }
-        nlohmann::json u = UncertaintySpreadJson(spread);
-        u["sampling"] = ToString(nominal.uncertainty->sampling);
-        u["seed"] = nominal.uncertainty->seed;
-        u["ranges"] = Describe(*nominal.uncertainty);
-        u["runs"] = runs;
-        std::cout << nlohmann::json{{"nominal", SimulationSummaryJson(results[0])}, {"uncertainty", u}}.dump(2) << "\n";
-      } else {
-        std::cout << Table({results[0]}) << SpreadTable(nominal, spread);
-      }
-    } else if (json) {
-      nlohmann::json out = nlohmann::json::array();
-      for (size_t i = 0; i < results.size(); ++i) {
-        nlohmann::json r = SimulationSummaryJson(results[i]);
-        if (sample_index) {
-          r["sample"] = *sample_index;
-          r["perturbation"] = PlantPerturbationJson(*scenarios[i].plant_perturbation);
-        }
-        out.push_back(r);
-      }
-      std::cout << (results.size() == 1 ? out[0] : out).dump(2) << "\n";
-    } else {
-      std::cout << Table(results);
-      if (sample_index) std::cout << "true plant of sample " << *sample_index << ": " << Describe(*scenarios[0].plant_perturbation) << "\n";
-    }
+    const bool baseline_regressions = !interrupted && WriteOutputs(f, baseline, results, outputs);
+    if (f.uncertainty)
+      PrintUncertainty(f, scenarios, results);
+    else
+      PrintRuns(f, scenarios, results);
     if (interrupted) {
       std::cerr << "ofbtune simulate: interrupted; no output file written\n";
       return kExitInterrupted;

@@ -170,20 +170,8 @@ nlopt::result RunStage(SearchState& s, const AlgorithmInfo& algorithm, bool glob
   }
 }
 
-}  // namespace
-
-TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks) {
-  const Clock::time_point start = Clock::now();  // the pre-scan counts towards the wall time
-  const TuningOptions& o = given.options();
-  // Certified mode first scans the certified region (no simulation) and searches only its
-  // certifiable box: a restricted copy, `given` stays as it is.
-  CertifiableScan scan;
-  std::optional<TuningProblem> restricted;
-  if (o.certify) {
-    scan = given.ScanCertifiable();
-    if (scan.certifiable > 0) restricted = given.RestrictedTo(scan);
-  }
-  const TuningProblem& problem = restricted ? *restricted : given;
+// The summary's description of the search before it runs: budget, problem, algorithms, threads.
+TuningSummary DescribeSearch(const TuningProblem& problem, const TuningOptions& o, const SearchAlgorithms& algorithms) {
   TuningSummary summary;
   summary.certify = o.certify;
   summary.budget = o.max_evaluations;
@@ -200,61 +188,24 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
                             ToString(s.uncertainty->sampling) + ") of " + Describe(*s.uncertainty);
   summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   summary.start_gains = problem.base_gains();
-  const SearchAlgorithms algorithms = o.Algorithms();
   summary.global_algorithm = algorithms.global->name;
+  summary.local_algorithm = algorithms.local ? algorithms.local->name : "";
+  return summary;
+}
+
+// The global stage, then the local polish from its best point (when there is one and the global
+// stage was not stopped for good); returns the NLopt result of the last stage run.
+nlopt::result RunStages(SearchState& s, const SearchAlgorithms& algorithms, const std::vector<double>& x0,
+                        bool* local_ran) {
+  const TuningOptions& o = *s.options;
+  TuningSummary& summary = *s.summary;
   const bool polish = algorithms.local != nullptr;
-  summary.local_algorithm = polish ? algorithms.local->name : "";
-
-  SearchState s;
-  s.problem = &problem;
-  s.options = &o;
-  s.callbacks = &callbacks;
-  s.summary = &summary;
-  s.threads = summary.threads;
-  s.start = start;
-
-  std::vector<double> x0 = problem.StartPoint();
-  if (o.certify) {
-    // Nothing certifiable in the pre-scan means no search.
-    summary.scan = scan;
-    if (scan.certifiable == 0) {
-      summary.termination = TuningTermination::kNothingCertifiable;
-      summary.message = "no gains in the bounds satisfy condition (21) with margin >= " + FormatNumber(o.min_margin) +
-                        " over the " + summary.delay_set.Describe() + " (best margin " + FormatNumber(scan.best_margin) +
-                        " at alpha " + FormatNumber(scan.best_alpha) + ", k " + FormatNumber(scan.best_k) +
-                        "); nothing exported";
-      summary.wall_time_s = s.Elapsed();
-      return summary;
-    }
-    x0 = problem.StartPoint();
-    if (problem.CertificateConstraint(x0) > 0.0) x0 = problem.PointAt(scan.start_alpha, scan.start_k, x0);
-  }
-
-  // Start point (counts as one evaluation).
-  s.stage = "start";
-  s.stage_limit = 1;
-  if (callbacks.should_stop && callbacks.should_stop()) {
-    summary.termination = TuningTermination::kInterrupted;
-    summary.interrupted = true;
-    summary.message = "interrupted before the first evaluation; nothing to report";
-    summary.wall_time_s = s.Elapsed();
-    return summary;
-  }
-  try {
-    summary.start_search_cost = s.Evaluate(x0);
-  } catch (const CandidateInterrupted&) {
-    summary.termination = TuningTermination::kInterrupted;
-    summary.interrupted = true;
-    summary.message = "interrupted during the first evaluation; nothing to report";
-    summary.wall_time_s = s.Elapsed();
-    return summary;
-  }
   // Without a polish the global stage gets the whole budget (the start point took one).
   const int global_budget =
       polish ? std::max(1, static_cast<int>(std::lround(o.global_fraction * o.max_evaluations)) - 1)
              : o.max_evaluations - 1;
   nlopt::result global_result = nlopt::SUCCESS, local_result = nlopt::SUCCESS;
-  bool local_ran = false;
+  *local_ran = false;
   if (o.max_evaluations > 1) {
     s.stage = "global";
     std::string name;
@@ -269,40 +220,38 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
     local_result = RunStage(s, *algorithms.local, false, s.have_best ? s.best.x : x0,
                             o.max_evaluations - summary.evaluations, &name);
     summary.local_algorithm = name;
-    local_ran = true;
+    *local_ran = true;
   }
-  if (s.error) std::rethrow_exception(s.error);
+  return *local_ran ? local_result : global_result;
+}
 
-  const nlopt::result last = local_ran ? local_result : global_result;
+// Why the search ended: from the stop reason and the last stage's NLopt result.
+void SetTermination(const SearchState& s, nlopt::result last, bool local_ran, TuningSummary* summary) {
+  const TuningOptions& o = *s.options;
   if (s.stop == StopReason::kInterrupt) {
-    summary.termination = TuningTermination::kInterrupted;
-    summary.interrupted = true;
-    summary.message = "interrupted after " + std::to_string(summary.evaluations) + " evaluations; best so far reported";
+    summary->termination = TuningTermination::kInterrupted;
+    summary->interrupted = true;
+    summary->message = "interrupted after " + std::to_string(summary->evaluations) + " evaluations; best so far reported";
   } else if (s.stop == StopReason::kTime) {
-    summary.termination = TuningTermination::kMaxTime;
-    summary.message = "max time " + FormatNumber(o.max_time_s) + " s reached";
+    summary->termination = TuningTermination::kMaxTime;
+    summary->message = "max time " + FormatNumber(o.max_time_s) + " s reached";
   } else if (last == nlopt::FAILURE) {
-    summary.termination = TuningTermination::kFailure;
-  } else if (s.stop == StopReason::kBudget || summary.evaluations >= o.max_evaluations) {
-    summary.termination = TuningTermination::kMaxEvaluations;
-    summary.message = std::to_string(summary.evaluations) + " evaluations used";
+    summary->termination = TuningTermination::kFailure;
+  } else if (s.stop == StopReason::kBudget || summary->evaluations >= o.max_evaluations) {
+    summary->termination = TuningTermination::kMaxEvaluations;
+    summary->message = std::to_string(summary->evaluations) + " evaluations used";
   } else {
-    summary.termination = TuningTermination::kConverged;
-    summary.message = std::string(local_ran ? "local" : "global") + " stage met its tolerance (" + ResultName(last) + ")";
+    summary->termination = TuningTermination::kConverged;
+    summary->message = std::string(local_ran ? "local" : "global") + " stage met its tolerance (" + ResultName(last) + ")";
   }
+}
 
-  if (!s.have_best) {
-    if (summary.termination != TuningTermination::kFailure) {
-      summary.termination = o.certify ? TuningTermination::kNothingCertifiable : TuningTermination::kFailure;
-      summary.message = o.certify ? "no evaluated candidate satisfied condition (21) with margin >= " +
-                                        FormatNumber(o.min_margin) + "; nothing exported"
-                                  : "no candidate evaluated";
-    }
-    summary.wall_time_s = s.Elapsed();
-    return summary;
-  }
-
-  // The result: best gains re-simulated on the full set, next to the base gains.
+// The result: the best gains re-simulated on the full set next to the base gains, the long-run
+// check, and the certifier's verdict.
+void ReportBest(const TuningProblem& problem, const TuningCallbacks& callbacks, const SearchState& s,
+                TuningSummary* summary_out) {
+  const TuningOptions& o = *s.options;
+  TuningSummary& summary = *summary_out;
   summary.found = true;
   summary.best_search_cost = s.best.cost;
   summary.gains = s.best.gains;
@@ -359,6 +308,83 @@ TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks)
                                                      : std::string("no certifier")) +
                       "); nothing exported";
   }
+}
+
+// An interrupted or empty search: the termination and message, and the wall time.
+TuningSummary Stopped(TuningSummary summary, TuningTermination termination, const std::string& message,
+                      const SearchState& s) {
+  summary.termination = termination;
+  summary.interrupted = termination == TuningTermination::kInterrupted;
+  summary.message = message;
+  summary.wall_time_s = s.Elapsed();
+  return summary;
+}
+
+}  // namespace
+
+TuningSummary Tune(const TuningProblem& given, const TuningCallbacks& callbacks) {
+  const Clock::time_point start = Clock::now();  // the pre-scan counts towards the wall time
+  const TuningOptions& o = given.options();
+  // Certified mode first scans the certified region (no simulation) and searches only its
+  // certifiable box: a restricted copy, `given` stays as it is.
+  CertifiableScan scan;
+  std::optional<TuningProblem> restricted;
+  if (o.certify) {
+    scan = given.ScanCertifiable();
+    if (scan.certifiable > 0) restricted = given.RestrictedTo(scan);
+  }
+  const TuningProblem& problem = restricted ? *restricted : given;
+  const SearchAlgorithms algorithms = o.Algorithms();
+  TuningSummary summary = DescribeSearch(problem, o, algorithms);
+
+  SearchState s;
+  s.problem = &problem;
+  s.options = &o;
+  s.callbacks = &callbacks;
+  s.summary = &summary;
+  s.threads = summary.threads;
+  s.start = start;
+
+  std::vector<double> x0 = problem.StartPoint();
+  if (o.certify) {
+    // Nothing certifiable in the pre-scan means no search.
+    summary.scan = scan;
+    if (scan.certifiable == 0)
+      return Stopped(summary, TuningTermination::kNothingCertifiable,
+                     "no gains in the bounds satisfy condition (21) with margin >= " + FormatNumber(o.min_margin) +
+                         " over the " + summary.delay_set.Describe() + " (best margin " + FormatNumber(scan.best_margin) +
+                         " at alpha " + FormatNumber(scan.best_alpha) + ", k " + FormatNumber(scan.best_k) +
+                         "); nothing exported",
+                     s);
+    if (problem.CertificateConstraint(x0) > 0.0) x0 = problem.PointAt(scan.start_alpha, scan.start_k, x0);
+  }
+
+  // Start point (counts as one evaluation).
+  s.stage = "start";
+  s.stage_limit = 1;
+  if (callbacks.should_stop && callbacks.should_stop())
+    return Stopped(summary, TuningTermination::kInterrupted, "interrupted before the first evaluation; nothing to report", s);
+  try {
+    summary.start_search_cost = s.Evaluate(x0);
+  } catch (const CandidateInterrupted&) {
+    return Stopped(summary, TuningTermination::kInterrupted, "interrupted during the first evaluation; nothing to report", s);
+  }
+  bool local_ran = false;
+  const nlopt::result last = RunStages(s, algorithms, x0, &local_ran);
+  if (s.error) std::rethrow_exception(s.error);
+  SetTermination(s, last, local_ran, &summary);
+
+  if (!s.have_best) {
+    if (summary.termination != TuningTermination::kFailure) {
+      summary.termination = o.certify ? TuningTermination::kNothingCertifiable : TuningTermination::kFailure;
+      summary.message = o.certify ? "no evaluated candidate satisfied condition (21) with margin >= " +
+                                        FormatNumber(o.min_margin) + "; nothing exported"
+                                  : "no candidate evaluated";
+    }
+    summary.wall_time_s = s.Elapsed();
+    return summary;
+  }
+  ReportBest(problem, callbacks, s, &summary);
   summary.wall_time_s = s.Elapsed();
   return summary;
 }
