@@ -7,11 +7,17 @@
 #include <set>
 #include <sstream>
 
+#include "ofbtune/campaign/runner.h"
 #include "ofbtune/error.h"
 #include "ofbtune_cli/gnuplot.h"
 
 namespace ofbtune {
 namespace {
+
+// The status cell of a results row (a PointStatus name; InputError naming the file and point if not).
+PointStatus RowStatus(const ResultsFile& r, const ResultRow& row, size_t status_column) {
+  return ParsePointStatus(row[status_column], r.path + ": point " + row[0] + ": status");
+}
 
 std::optional<double> Value(const std::string& cell) {
   if (cell.empty()) return std::nullopt;
@@ -152,9 +158,9 @@ void DrawHeatMaps(const ResultsFile& r, const std::string& figure, const std::ve
       const auto y = y_col ? Value((*row)[y_col]) : std::optional<double>(0.0);
       if (!x || !y) continue;
       const double px = grid ? index_of(0, *x) : *x, py = grid ? index_of(1, *y) : *y;
-      const std::string& st = (*row)[status];
-      if (st == "diverged") bad << px << " " << py << "\n";
-      else if (st != "ok") failed << px << " " << py << "\n";
+      const PointStatus st = RowStatus(r, *row, status);
+      if (st == PointStatus::kDiverged) bad << px << " " << py << "\n";
+      else if (st != PointStatus::kOk) failed << px << " " << py << "\n";
       if (auto v = Value((*row)[value]); v && std::isfinite(*v)) ok << px << " " << py << " " << *v << "\n";
     }
     g << "$ok << EOD\n" << ok.str() << "EOD\n$bad << EOD\n" << bad.str() << "EOD\n$failed << EOD\n" << failed.str() << "EOD\n";

@@ -102,7 +102,7 @@ void PrintTable(const ofbtune::FalsificationProblem& problem, const FalsifyArgs&
                            std::to_string(random.simulations) + " simulations").c_str(),
               o.requirement.Describe().c_str());
   std::printf("  admissible set   %s (%s)\n", problem.spec().Describe().c_str(),
-              problem.spec_source() == "flags" ? "from the flags" : ("the profile range of " + a.scenario_file).c_str());
+              problem.spec_source() == ofbtune::DelaySet::Source::kGiven ? "from the flags" : ("the profile range of " + a.scenario_file).c_str());
   if (problem.plant_dimension() > 0)
     std::printf("  true plant       searched over the [uncertainty] box: %s (--plant nominal: the nominal plant)\n",
                 ofbtune::Describe(*problem.base().uncertainty).c_str());

@@ -332,6 +332,15 @@ TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new dive
   c = CompareWithBaseline({a}, {b}, tol);
   REQUIRE(c.regressions.size() == 1);
   CHECK_THAT(c.regressions[0].what, Catch::Contains("NEW DIVERGENCE"));
+  // simulate's baselines: a SimulationStatus name, the divergence named as a sweep's PointStatus
+  CHECK(std::string(ToString(SimulationStatus::kDiverged)) == ToString(PointStatus::kDiverged));
+  FigureRecord completed{"0", ToString(SimulationStatus::kCompleted), {}, {}};
+  FigureRecord diverged{"0", ToString(SimulationStatus::kDiverged), {}, {}};
+  c = CompareWithBaseline({completed}, {diverged}, tol);
+  REQUIRE(c.regressions.size() == 1);
+  CHECK_THAT(c.regressions[0].what, Catch::Contains("NEW DIVERGENCE: completed -> diverged"));
+  CHECK_THAT(CompareWithBaseline({diverged}, {completed}, tol).regressions.at(0).what,
+             Catch::Contains("status: diverged -> completed"));
   b = a;
   b.figures["margin"] = std::nullopt;
   CHECK(CompareWithBaseline({a}, {b}, tol).regressions.size() == 1);

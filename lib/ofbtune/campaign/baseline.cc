@@ -1,10 +1,20 @@
 #include "ofbtune/campaign/baseline.h"
 
+#include <cassert>
 #include <cmath>
 
+#include "ofbtune/campaign/runner.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
+namespace {
+// A record's status is a divergence: PointStatus::kDiverged (a sweep's results) or
+// SimulationStatus::kDiverged (simulate's baseline), which have the same name (tested).
+bool NamesDivergence(const std::string& status) {
+  assert(std::string(ToString(PointStatus::kDiverged)) == ToString(SimulationStatus::kDiverged));
+  return status == ToString(PointStatus::kDiverged);
+}
+}  // namespace
 
 BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline, const std::vector<FigureRecord>& current,
                                        const std::function<Tolerance(const std::string& figure)>& tolerance_for) {
@@ -33,7 +43,7 @@ BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline
       continue;
     }
     if (now.status != was.status) {
-      const bool new_divergence = now.status == "diverged" && was.status != "diverged";
+      const bool new_divergence = NamesDivergence(now.status) && !NamesDivergence(was.status);
       out.regressions.push_back({now.key, "", std::string(new_divergence ? "NEW DIVERGENCE: " : "status: ") + was.status +
                                                   " -> " + now.status});
       continue;  // the figures of runs that ended differently are not comparable

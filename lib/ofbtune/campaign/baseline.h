@@ -20,7 +20,7 @@ namespace ofbtune {
 /// The figures of one run (a campaign point, a simulated scenario), keyed for matching.
 struct FigureRecord {
   std::string key;     ///< point index, or scenario name
-  std::string status;  ///< "ok", "diverged", ... (PointStatus names, or simulate's statuses)
+  std::string status;  ///< its status as written: a PointStatus name, or a SimulationStatus name (simulate)
   std::map<std::string, std::optional<double>> figures;  ///< nullopt: no value (e.g. diverged)
   /// A campaign point's coordinate cells by column (base, axes, certify); none for a simulation.
   /// A coordinate both files have must be equal, or the points are not the same point.

@@ -13,6 +13,9 @@ namespace ofbtune {
 
 namespace {
 constexpr EnumName<DelaySet::Kind> kDelaySetKinds[] = {{DelaySet::Kind::kBox, "box"}, {DelaySet::Kind::kCurve, "curve"}};
+constexpr EnumName<DelaySet::Source> kDelaySetSources[] = {{DelaySet::Source::kGiven, "flags"},
+                                                           {DelaySet::Source::kProfileRange, "profile range"},
+                                                           {DelaySet::Source::kRunWindow, "run window"}};
 }  // namespace
 
 const char* ToString(DelaySet::Kind kind) { return EnumToString(kind, kDelaySetKinds); }
@@ -398,14 +401,7 @@ std::string DelaySet::Describe() const {
   return s.str();
 }
 
-std::string SourceName(DelaySet::Source source) {
-  switch (source) {
-    case DelaySet::Source::kGiven: return "flags";
-    case DelaySet::Source::kProfileRange: return "profile range";
-    case DelaySet::Source::kRunWindow: return "run window";
-  }
-  return "flags";
-}
+std::string SourceName(DelaySet::Source source) { return EnumToString(source, kDelaySetSources); }
 
 void CertificateOptions::Validate() const {
   auto field = [](const char* name, double v) {

@@ -79,7 +79,7 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   options_.requirement.Validate(base_.duration_s);
   const std::string where = base_.source.empty() ? base_.name : base_.source;
   const bool all_given = options_.delay_min_s && options_.delay_max_s && options_.delay_rate_max;
-  spec_source_ = all_given ? "flags" : "profile range";
+  spec_source_ = all_given ? DelaySet::Source::kGiven : DelaySet::Source::kProfileRange;
   if (!all_given) {
     // The certificate's delay set of the scenario (design.md §3): the profile's whole range.
     const DelaySet box = ScenarioDelaySet(base_, false, false, where);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "ofbtune/certificate/certificate.h"
 #include "ofbtune/falsification/requirement.h"
 #include "ofbtune/falsification/signal.h"
 #include "ofbtune/model/scenario.h"
@@ -117,8 +118,9 @@ class FalsificationProblem {
   int dimension() const { return spec_.dimension() + plant_dimension(); }
   /// The non-degenerate ranges of the scenario's [uncertainty] searched (PlantSearch::kBox), or 0.
   int plant_dimension() const { return plant_dimension_; }
-  /// Where the band and rate bounds came from ("profile range" or "flags").
-  const std::string& spec_source() const { return spec_source_; }
+  /// Where the band and rate bounds came from: kProfileRange (the scenario profile's, some
+  /// flags overriding) or kGiven (all three flags); SourceName() is its JSON text.
+  DelaySet::Source spec_source() const { return spec_source_; }
 
   /// The base scenario driven by these signals, with the true plant at `plant_unit` of the
   /// [uncertainty] box (plant_dimension() entries; empty = the nominal plant).
@@ -142,7 +144,7 @@ class FalsificationProblem {
   FalsificationOptions options_;
   Scenario base_;
   SignalSpec spec_;
-  std::string spec_source_;
+  DelaySet::Source spec_source_ = DelaySet::Source::kProfileRange;
   int plant_dimension_ = 0;
 };
 

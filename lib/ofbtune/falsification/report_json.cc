@@ -74,7 +74,7 @@ nlohmann::json FalsificationJson(const FalsificationProblem& problem, const Fals
                            {"unit", o.requirement.Unit()},
                            {"settling_s", o.requirement.settling_s},
                            {"description", o.requirement.Describe()}}},
-          {"admissible_set", {{"source", problem.spec_source()},
+          {"admissible_set", {{"source", SourceName(problem.spec_source())},
                               {"delay_min_ms", spec.min_s * 1e3},
                               {"delay_max_ms", spec.max_s * 1e3},
                               {"delay_rate_max", spec.max_rate},
