@@ -95,6 +95,29 @@ TEST_CASE("falsification signals: every point of the box is admissible at every 
   }
 }
 
+TEST_CASE("falsification signals: constant mode ramps end at their knots, so the last control point counts") {
+  SignalSpec spec;
+  spec.min_s = 8e-3;
+  spec.max_s = 12e-3;
+  spec.control_points = 3;
+  spec.duration_s = 10.0;
+  spec.interpolation = Interpolation::kConstant;
+  spec.Validate();
+  const double T = spec.duration_s, width = 4e-3 / spec.jump_rate;  // a full-band jump ramps over 8 ms
+  // theta: low, low, then the last control point low or high.
+  const DelaySignals low = MakeDelaySignals(spec, {0.0, 0.0, 0.0});
+  const DelaySignals high = MakeDelaySignals(spec, {0.0, 0.0, 1.0});
+  CHECK(low.controller.Value(T) == Approx(8e-3));
+  CHECK(high.controller.Value(T) == Approx(12e-3));  // the last knot's value, reached at T
+  CHECK(high.controller.Value(T - width) == Approx(8e-3));  // held until the ramp starts
+  CHECK(high.controller.Value(T - width / 2) == Approx(10e-3));
+  // The ramp's slope is exactly the jump rate (no rate bound is applied in this mode, the ramp's holds).
+  CHECK((high.controller.Value(T) - high.controller.Value(T - width / 2)) / (width / 2) == Approx(spec.jump_rate));
+  // Every knot's value is the signal's value at its time.
+  const DelaySignals mid = MakeDelaySignals(spec, {0.25, 1.0, 0.5});
+  for (int i = 0; i < 3; ++i) CHECK(mid.controller.Value(mid.knot_times_s[i]) == Approx(mid.controller_s[i]));
+}
+
 TEST_CASE("falsification signals: the rate-feasible steps reach the band's edges") {
   // theta = 1 everywhere climbs at the full rate phi2 until phi1 and then holds it.
   SignalSpec spec;

@@ -164,18 +164,19 @@ DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>&
     out.plant = DelayProfile::Table(out.knot_times_s, out.plant_s);
     return out;
   }
-  // Constant mode: hold v_{i-1} up to t_i, then ramp to v_i at jump_rate; one ramp width for both
+  // Constant mode: hold v_{i-1}, then ramp to v_i so that the ramp ends at t_i (every knot's value,
+  // the last one's at T included, is the signal's value at its time); one ramp width for both
   // signals (the wider jump sets it) so that neither slope exceeds jump_rate < 1. Validate() keeps
-  // every ramp inside its knot interval.
+  // every ramp shorter than its knot interval, so it starts after t_{i-1}, where the previous one ended.
   std::vector<double> t{out.knot_times_s[0]}, c{out.controller_s[0]}, p{out.plant_s[0]};
   for (int i = 1; i < K; ++i) {
     const double dc = out.controller_s[i] - out.controller_s[i - 1], dp = out.plant_s[i] - out.plant_s[i - 1];
     const double width = std::max(std::abs(dc), std::abs(dp)) / spec.jump_rate;
     if (width <= 0.0) continue;
-    t.push_back(out.knot_times_s[i]);
+    t.push_back(out.knot_times_s[i] - width);
     c.push_back(out.controller_s[i - 1]);
     p.push_back(out.plant_s[i - 1]);
-    t.push_back(out.knot_times_s[i] + width);
+    t.push_back(out.knot_times_s[i]);
     c.push_back(out.controller_s[i]);
     p.push_back(out.plant_s[i]);
   }

@@ -18,7 +18,8 @@ enum class Interpolation {
   /// "linear": piecewise linear; every bound and both rate bounds hold at every time.
   kLinear,
   /// "constant": piecewise constant. A true jump has an infinite rate (and tau_dot >= 1 means the
-  /// input arrives before it is sent), so each jump is a ramp at SignalSpec::jump_rate; the rate
+  /// input arrives before it is sent), so each jump is a ramp at SignalSpec::jump_rate that ends
+  /// at its knot (the value v_i holds from t_i until the ramp towards v_{i+1} starts); the rate
   /// bounds phi2 and the mismatch rate are NOT applied in this mode (the values range over the
   /// whole band at every control point); the band bounds hold at every time.
   kConstant,
