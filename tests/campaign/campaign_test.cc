@@ -161,6 +161,28 @@ TEST_CASE("campaign: the first 2^m - 1 Sobol samples of an axis, with the skippe
                     Catch::Contains("supports up to 20 axes (got 21"));
 }
 
+TEST_CASE("campaign: an integer axis samples the integers of its range, also from a non-integer lower bound",
+          "[campaign]") {
+  for (const char* method : {"sobol", "random"}) {
+    const auto range = [&](const std::string& r) {
+      return std::string("kind = 'samples'\nsamples = 256\nmethod = '") + method + "'\n" + R"(
+[[axis]]
+name = "n"
+key = "observer.hidden_neurons"
+integer = true
+range = )" + r + "\n";
+    };
+    std::set<double> seen;
+    for (const Point& p : ExpandPoints(Parse(range("[2.5, 8]")))) seen.insert(p.coordinates[0]);
+    CAPTURE(method);
+    CHECK(*seen.begin() == 3.0);  // floor(2.5 + ...) would give 2, below the range
+    CHECK(*seen.rbegin() <= 8.0);
+    CHECK(seen.size() == 5);  // 3 .. 7: the draw stays below 8
+    CHECK_THROWS_WITH(Parse(range("[2.2, 2.8]")), Catch::Contains("range = [2.2, 2.8] holds no integer"));
+    CHECK(ExpandPoints(Parse(range("[3, 3]"))).front().coordinates[0] == 3.0);
+  }
+}
+
 TEST_CASE("campaign: the mismatch shortcut copies the controller delay to the plant and shifts it", "[campaign]") {
   const Campaign c = Parse(R"(
 [[axis]]

@@ -61,10 +61,15 @@ double SobolCoordinate(std::uint32_t n, int dimension, std::uint32_t shift) {
   return SobolUnit(SobolBits(n, dimension) ^ shift);
 }
 
+// The axis value at u in [0, 1): uniform (or log-uniform) on [lower, upper]; an integer axis
+// rounds down, within the integers ceil(lower) .. floor(upper) of its range.
 double UnitToAxis(const Axis& a, double u) {
   double v = a.scale == AxisScale::kLog ? std::exp(std::log(a.lower) + u * (std::log(a.upper) - std::log(a.lower)))
                                         : a.lower + u * (a.upper - a.lower);
-  if (a.integer) v = std::min(std::floor(v), std::floor(a.upper));
+  if (a.integer) {
+    assert(std::ceil(a.lower) <= std::floor(a.upper) && "ParseCampaign refuses an integer range without an integer");
+    v = std::clamp(std::floor(v), std::ceil(a.lower), std::floor(a.upper));
+  }
   return v;
 }
 

@@ -108,6 +108,9 @@ Axis ReadAxis(const toml::table* table, const std::string& source, int i, Campai
   } else {
     Require(range.has_value() && !values && !count,
             a.origin + ": an axis of kind = 'samples' needs range = [lower, upper] (and no values or count)");
+    Require(!a.integer || std::ceil(a.lower) <= std::floor(a.upper),
+            r.where("range") + " = [" + FormatNumber(a.lower) + ", " + FormatNumber(a.upper) +
+                "] holds no integer; an integer axis samples the integers of its range");
   }
   r.RejectUnknown({"name", "key", "shortcut", "values", "range", "count", "scale", "integer"});
   return a;
