@@ -111,7 +111,9 @@ class TableReader {
       for (size_t j = 0; j < values[i].size(); ++j) m(i, j) = values[i][j];
     return m;
   }
-  /// An array of `width` rows of `width` finite numbers each (a row's line in the message).
+  /// The array of rows at `key`, each of exactly `width` finite numbers (one per joint); any
+  /// number of rows is read, none included (the caller checks the count); nullopt if the key is
+  /// absent. An error names the row (1-based) and its line.
   std::optional<std::vector<std::vector<double>>> Rows(const std::string& key, size_t width) {
     const toml::node* node = Find(key);
     if (!node) return std::nullopt;
