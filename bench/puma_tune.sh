@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The 6-joint tune of issue 9 §4 (README "Your own robot", Speed): the PUMA 560 scenario
-# (scenarios/robots/puma560.toml) with an [uncertainty] table of 8 Sobol draws (payload 0-2 kg,
+# (scenarios/robots/puma560.toml) with its [uncertainty] table replaced by 8 Sobol draws (payload 0-2 kg,
 # every link's mass and inertia x 0.9-1.1, friction x 0.8-1.2) and the Table II mismatch set
 # (--mismatch 0.3: the nominal delay and 3 plant-delay variants), i.e. 4 x 8 = 32 runs of 20 s per
 # evaluation, 200 evaluations, on THREADS threads. Prints the tune's report, then its wall time and
@@ -12,8 +12,10 @@ threads=${2:-2}
 root=$(pwd)
 work=$(mktemp -d /tmp/ofbtune-puma-tune-XXXXXX)
 trap 'rm -rf "$work"' EXIT
-# The scenario with its URDF path made absolute, plus the uncertainty table.
-sed "s|^file = \"../../robots/|file = \"$root/robots/|" scenarios/robots/puma560.toml > "$work/puma560-uncertain.toml"
+# The scenario with its URDF path made absolute and its own [uncertainty] table (the last one in
+# the file) replaced by the one below.
+sed -e "s|^file = \"../../robots/|file = \"$root/robots/|" -e '/^\[uncertainty\]/,$d' scenarios/robots/puma560.toml \
+  > "$work/puma560-uncertain.toml"
 cat >> "$work/puma560-uncertain.toml" <<'TOML'
 
 [uncertainty]
