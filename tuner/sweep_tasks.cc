@@ -63,26 +63,26 @@ SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& point
     : campaign_(campaign), results_dir_(std::move(results_dir)) {
   if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
   for (const Point& p : points) {
-    std::optional<Scenario> scenario;
-    std::string why;
+    int n = 0;
     try {
-      scenario = PointScenario(campaign, p);
-      CheckPoint(p, *scenario);
+      n = static_cast<int>(ReadPoint(p).trajectory.amplitude_rad.size());
     } catch (const InputError& e) {
       if (!campaign.record_invalid_points) throw;
-      scenario.reset();
-      why = std::string("invalid point: ") + e.what();
+      invalid_[p.index] = std::string("invalid point: ") + e.what();
+      continue;
     }
-    scenarios_.push_back(std::move(scenario));
-    invalid_.push_back(std::move(why));
-    if (!scenarios_.back()) continue;
-    const int n = static_cast<int>(scenarios_.back()->trajectory.amplitude_rad.size());
     if (joints_ == 0) joints_ = n;
     Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
                               " joints, another has " + std::to_string(joints_) + " (base scenarios must agree)");
   }
   Require(joints_ > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
-                           (invalid_.empty() ? std::string("no points") : invalid_.front()));
+                           (invalid_.empty() ? std::string("no points") : invalid_.begin()->second));
+}
+
+Scenario SweepTasks::ReadPoint(const Point& p) const {
+  Scenario s = PointScenario(campaign_, p);
+  CheckPoint(p, s);
+  return s;
 }
 
 void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
@@ -103,14 +103,13 @@ void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
 }
 
 PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
-  const std::optional<Scenario>& scenario = scenarios_.at(static_cast<size_t>(point.index));
-  if (!scenario) {
+  if (auto invalid = invalid_.find(point.index); invalid != invalid_.end()) {
     PointResult out;
     out.status = PointStatus::kFailed;
-    out.message = invalid_[static_cast<size_t>(point.index)];
+    out.message = invalid->second;
     return out;
   }
-  const Scenario& s = *scenario;
+  const Scenario s = ReadPoint(point);  // checked by the constructor: the same every time
   switch (campaign_.task) {
     case TaskKind::kSimulate: return Simulate(s, cancel);
     case TaskKind::kCertify: return Certify(s);

@@ -2,8 +2,8 @@
 // The tasks of `ofbtune sweep` (simulate, certify, tune, falsify) run at one campaign point, shared by the
 // thread runner of `ofbtune sweep` and the MPI driver of `ofbtune-mpi`.
 #include <atomic>
+#include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +17,9 @@ namespace ofbtune {
 
 class SweepTasks {
  public:
-  /// Reads every point's scenario (InputError naming the point and the key if one is bad) and,
-  /// for kTune, parses tune_args with `ofbtune tune`'s parser. Writes into `results_dir`: the
+  /// Reads and checks every point's scenario (InputError naming the point and the key if one is
+  /// bad), keeping only why a point is invalid (Run reads a point's scenario again: memory does
+  /// not grow with the campaign) and, for kTune, parses tune_args with `ofbtune tune`'s parser. Writes into `results_dir`: the
   /// tuned gains files (gains/point-<index>.json) and falsify's worst cases
   /// (worst/point-<index>.toml).
   SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir);
@@ -40,8 +41,10 @@ class SweepTasks {
   void CheckPoint(const Point& point, const Scenario& s) const;
 
   const Campaign& campaign_;
-  std::vector<std::optional<Scenario>> scenarios_;  ///< by point index; none: invalid (invalid_[i] says why)
-  std::vector<std::string> invalid_;
+  /// The scenario of a point (PointScenario) after CheckPoint; InputError if it is invalid.
+  Scenario ReadPoint(const Point& point) const;
+
+  std::map<long, std::string> invalid_;  ///< why, by point index, for the invalid points only
   TuningOptions tune_options_;
   std::string results_dir_;
   int joints_ = 0;

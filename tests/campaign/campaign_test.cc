@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -244,6 +245,26 @@ TEST_CASE("results store: a torn last row is dropped on resume, damage inside or
   text = Slurp(dir + "/results.csv");
   std::ofstream(dir + "/results.csv") << Replace(text, "v1", "v9");  // a changed row inside
   CHECK_THROWS_WITH(ResultsStore(dir, header, "fp1", true), Catch::Contains("damaged row before the last"));
+}
+
+TEST_CASE("results store: a results.csv over the 16 MiB input-file limit is read back and resumed", "[campaign]") {
+  const std::string dir = ScratchPath("big-store");
+  const std::vector<std::string> header{"point", "x", "check"};
+  { ResultsStore s(dir, header, "fp", false); }
+  const int rows = 60000;  // 60 000 rows of ~300 bytes: ~17.5 MiB, written directly
+  {
+    std::ofstream out(dir + "/results.csv", std::ios::app | std::ios::binary);
+    const std::string padding(290, 'p');
+    for (int i = 0; i < rows; ++i) out << FormatRow({std::to_string(i), padding});
+  }
+  REQUIRE(std::filesystem::file_size(dir + "/results.csv") > (std::uintmax_t{16} << 20));
+  const ResultsFile f = ReadResultsFile(dir + "/results.csv");
+  CHECK(f.rows.size() == static_cast<size_t>(rows));
+  CHECK(f.dropped == 0);
+  CHECK(f.valid_bytes == std::filesystem::file_size(dir + "/results.csv"));
+  ResultsStore again(dir, header, "fp", true);
+  CHECK(again.finished().size() == static_cast<size_t>(rows));
+  CHECK(again.dropped_rows() == 0);
 }
 
 TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new divergence, a lost figure regress", "[campaign]") {

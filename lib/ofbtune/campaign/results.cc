@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
@@ -96,16 +97,22 @@ size_t ResultsFile::Column(const std::string& name) const {
   throw InputError(path + ": no column '" + name + "'");
 }
 
+// Read line by line, without the input-file size cap of ReadFile: this file is our own output and
+// grows with the campaign (a 10^5-point campaign writes ~30 MiB).
 ResultsFile ReadResultsFile(const std::string& path) {
   ResultsFile f;
   f.path = path;
-  const std::string text = ReadFile(path);
-  size_t start = 0, line_number = 0;
-  while (start < text.size()) {
-    const size_t end = text.find('\n', start);
-    const bool complete = end != std::string::npos;
-    const std::string line = text.substr(start, complete ? end - start : std::string::npos);
-    const size_t next = complete ? end + 1 : text.size();
+  struct stat st {};
+  Require(::stat(path.c_str(), &st) == 0, "cannot read '" + path + "': " + std::strerror(errno));
+  Require(!S_ISDIR(st.st_mode), "cannot read '" + path + "': it is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  Require(static_cast<bool>(in), "cannot read '" + path + "': " + std::strerror(errno));
+  std::string line;
+  std::uint64_t offset = 0;
+  size_t line_number = 0;
+  while (std::getline(in, line)) {
+    const bool complete = !in.eof();  // getline met the '\n' (not the end of the file)
+    const std::uint64_t next = offset + line.size() + (complete ? 1 : 0);
     ++line_number;
     if (line_number == 1) {
       Require(complete, path + ": the header line is incomplete");
@@ -115,22 +122,22 @@ ResultsFile ReadResultsFile(const std::string& path) {
     } else {
       const size_t comma = line.rfind(',');
       const bool good = complete && comma != std::string::npos && line.substr(comma + 1) == RowCheck(line.substr(0, comma + 1));
+      ResultRow row;
       if (good) {
-        ResultRow row = SplitCsv(line);
+        row = SplitCsv(line);
         row.pop_back();
-        if (row.size() + 1 == f.header.size()) {
-          f.rows.push_back(std::move(row));
-          if (f.dropped) f.damaged_inside = true;
-          f.valid_bytes = next;
-        } else {
-          ++f.dropped;
-        }
+      }
+      if (good && row.size() + 1 == f.header.size()) {
+        f.rows.push_back(std::move(row));
+        if (f.dropped) f.damaged_inside = true;
+        f.valid_bytes = next;
       } else {
         ++f.dropped;
       }
     }
-    start = next;
+    offset = next;
   }
+  Require(!in.bad(), "cannot read '" + path + "': read error");
   Require(line_number >= 1, path + ": empty (no header)");
   return f;
 }
