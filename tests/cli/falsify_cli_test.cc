@@ -190,6 +190,31 @@ TEST_CASE("ofbverify falsify: every bad input exits 2 with a message, nothing wr
   CHECK_THAT(r.err, Catch::Contains("delay"));
 }
 
+TEST_CASE("ofbverify falsify: a band below the explicit step is refused before any run, on any thread count") {
+  // Table I row 2 at step_s = 1 ms searched down to 0.8 ms: some signals could not be simulated.
+  // The outcome was thread-dependent (a violation on 1 thread, the step refusal on 4).
+  const std::string scenario = WriteScratch(
+      "row2-step.toml", ofbtune::testing::Replace(ofbtune::testing::Replace(ofbtune::testing::ScenarioText(), "duration_s = 20.0",
+                                                                           "duration_s = 2.0"),
+                                                  "method = \"rk4\"", "method = \"rk4\"\nstep_s = 0.001"));
+  const std::string gains = WriteScratch("row2-step.json", R"({"alpha": 10, "k1": 30, "k2": 15, "k3": 5, "omega": 0.1,
+                                        "gamma_w": 1e4, "gamma_v1": 1e3, "gamma_v2": 1e3})");
+  const std::string base = "falsify " + gains + " --scenario " + scenario +
+                           " --delay-max-ms 10 --delay-rate-max 0.01 --requirement rms-tracking --threshold 0 --restarts 4 -q ";
+  for (const char* seed : {"4", "5", "8"})
+    for (const char* threads : {"1", "4"}) {
+      const CommandResult r = Run("ofbverify", base + "--delay-min-ms 0.8 --seed " + seed + " --threads " + threads);
+      INFO("seed " << seed << ", threads " << threads << "\n" << r.err);
+      CHECK(r.status == 2);
+      CHECK_THAT(r.err, Catch::Contains("--delay-min-ms") && Catch::Contains("step_s"));
+    }
+  const CommandResult ok1 = Run("ofbverify", base + "--delay-min-ms 1 --seed 4 --evaluations 8 --threads 1 --json");
+  const CommandResult ok4 = Run("ofbverify", base + "--delay-min-ms 1 --seed 4 --evaluations 8 --threads 4 --json");
+  INFO(ok1.err << ok4.err);
+  CHECK(ok1.status == 1);  // threshold 0: every run violates
+  CHECK(ok4.status == ok1.status);
+}
+
 TEST_CASE("ofbverify falsify --help lists every flag") {
   const CommandResult help = Run("ofbverify", "falsify --help");
   CHECK(help.status == 0);

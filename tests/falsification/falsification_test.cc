@@ -279,21 +279,37 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
   REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
 }
 
-TEST_CASE("falsification: a run that throws stops the search and the error reaches the caller, on any thread count") {
-  // A fixed RK4 step of 2 ms is longer than the 1 ms delays of the spec: every run is refused
-  // (InputError from the simulator). The error must cross NLopt and the restart threads intact.
+TEST_CASE("falsification: a band below an explicit step is refused before the search, naming the flag and the field") {
+  // A fixed RK4 step of 2 ms is longer than every delay of the band [1, 1.5] ms; with a mismatch
+  // envelope the plant's delay reaches phi0 - W, so 1 ms with W = 0.5 ms and a 0.8 ms step too.
   Scenario s = ShortRow2();
   s.integrator.method = IntegratorMethod::kRk4;
   s.integrator.step_s = 2e-3;
+  FalsificationOptions o = Small(8);
+  o.delay_min_s = 1e-3;
+  o.delay_max_s = 1.5e-3;
+  o.delay_rate_max = 1e-4;
+  REQUIRE_THROWS_WITH(FalsificationProblem(s, o), Catch::Contains("--delay-min-ms") && Catch::Contains("step_s = 0.002"));
+  s.integrator.step_s = 0.8e-3;
+  o.mismatch_s = 0.5e-3;
+  REQUIRE_THROWS_WITH(FalsificationProblem(s, o), Catch::Contains("phi0 - W = 0.5 ms"));
+  o.mismatch_s = 0.2e-3;
+  REQUIRE_NOTHROW(FalsificationProblem(s, o));
+}
+
+TEST_CASE("falsification: a run that throws stops the search and the error reaches the caller, on any thread count") {
+  // Delays of at most 2e-9 s give the automatic step of 2e-9 s: 1e9 steps for a 2 s run, more
+  // than the run-size limit, so every run is refused (InputError from the simulator). The error
+  // must cross NLopt and the restart threads intact.
   for (int threads : {1, 2}) {
     FalsificationOptions o = Small(8);
     o.threads = threads;
-    o.delay_min_s = 1e-3;
-    o.delay_max_s = 1.5e-3;
+    o.delay_min_s = 1e-9;
+    o.delay_max_s = 2e-9;
     o.delay_rate_max = 1e-4;
-    const FalsificationProblem problem(s, o);
-    REQUIRE_THROWS_WITH(Falsify(problem), Catch::Contains("step_s"));
-    REQUIRE_THROWS_WITH(RandomSearch(problem), Catch::Contains("step_s"));
+    const FalsificationProblem problem(ShortRow2(), o);
+    REQUIRE_THROWS_WITH(Falsify(problem), Catch::Contains("integration steps"));
+    REQUIRE_THROWS_WITH(RandomSearch(problem), Catch::Contains("integration steps"));
   }
 }
 

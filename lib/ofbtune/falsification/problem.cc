@@ -45,6 +45,21 @@ void CheckSimulable(const SignalSpec& spec) {
           "tau_c - W would reach 0, which the integrators cannot take; W must be < phi0");
 }
 
+// An explicit integrator.step_s must be no longer than the smallest delay of every run
+// (simulator.h, StepFor): the lowest delay a searched signal can take is phi0 - W (tau_c >= phi0,
+// tau_p >= tau_c - W), so a band that would let one run refuse its step is refused here.
+void CheckStep(const SignalSpec& spec, const Scenario& base, const std::string& where) {
+  if (base.integrator.step_s <= 0.0 || (spec.max_s == 0.0 && spec.mismatch_s == 0.0)) return;
+  const double lowest_s = spec.min_s - spec.mismatch_s;
+  Require(base.integrator.step_s <= lowest_s * (1 + 1e-12),
+          where + ": integrator.step_s = " + FormatNumber(base.integrator.step_s) + " s is longer than the lowest delay "
+          "a searched signal can take, phi0 - W = " + FormatNumber(lowest_s * 1e3) + " ms (phi0 = " +
+          FormatNumber(spec.min_s * 1e3) + " ms from --delay-min-ms or the profile's minimum, W = " +
+          FormatNumber(spec.mismatch_s * 1e3) + " ms): the integrators need step_s <= every delay. Raise --delay-min-ms "
+          "to at least " + FormatNumber((base.integrator.step_s + spec.mismatch_s) * 1e3) +
+          " ms, or use integrator.step_s <= " + FormatNumber(lowest_s) + " (or 0 for the automatic step)");
+}
+
 }  // namespace
 
 const char* ToString(PlantSearch plant) { return EnumToString(plant, kPlantSearchNames); }
@@ -102,6 +117,7 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.min_spacing_s = options_.min_spacing_s;
   spec_.Validate();
   CheckSimulable(spec_);
+  CheckStep(spec_, base_, where);
   // A scenario whose true plant is already drawn (plant_perturbation set, e.g. a campaign point)
   // keeps it: only an open [uncertainty] box is searched.
   if (base_.uncertainty && !base_.plant_perturbation && options_.plant == PlantSearch::kBox) {
@@ -201,9 +217,9 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
     std::vector<std::vector<double>> thetas(n, std::vector<double>(problem.dimension()));
     for (auto& theta : thetas)
       for (double& x : theta) x = uniform(rng);
-    std::vector<FalsificationCase> cases = problem.EvaluateBatch(thetas, threads, callbacks.cancel);
-    for (auto& c : cases) {
-      if (c.run.status == SimulationStatus::kInterrupted) break;  // void: not counted
+    // Counts one draw; true when the search stops there.
+    const auto take = [&](FalsificationCase& c) {
+      if (c.run.status == SimulationStatus::kInterrupted) return true;  // void: not counted
       ++report.simulations;
       if (!c.robustness.valid) ++report.invalid_runs;
       if (!report.have_worst || Worse(c.robustness, report.worst.robustness)) {
@@ -211,8 +227,22 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
         report.have_worst = true;
       }
       if (report.worst.robustness.violated) report.falsified = true;
-      if (report.falsified && !o.maximize) break;
+      return report.falsified && !o.maximize;
+    };
+    std::vector<FalsificationCase> cases;
+    try {
+      cases = problem.EvaluateBatch(thetas, threads, callbacks.cancel);
+    } catch (...) {
+      // A draw that cannot run (checked before the batch runs): the draws before it still count,
+      // so that a violation before it wins whatever the batch size (the thread count) is.
+      for (const auto& theta : thetas) {
+        FalsificationCase c = problem.EvaluateOne(theta, callbacks.cancel);  // rethrows at that draw
+        if (take(c)) break;
+      }
+      continue;
     }
+    for (auto& c : cases)
+      if (take(c)) break;
     const auto now = std::chrono::steady_clock::now();
     if (callbacks.progress && now - last_progress >= std::chrono::seconds(1)) {
       last_progress = now;

@@ -35,15 +35,24 @@ struct Shared {
   Clock::time_point last_progress;
   double best = -std::numeric_limits<double>::infinity();
   std::mutex error_mutex;
-  std::exception_ptr error;      ///< the first exception of any restart, rethrown after the join
-  std::atomic<bool> failed{false};
+  /// The exception of the lowest-index restart that threw (first_failed), rethrown after the join
+  /// if the result depends on that restart. The restarts after it stop (their results no longer
+  /// count), those before it go on: the outcome is that of the lowest restart that violated or
+  /// threw, whichever thread ran what.
+  std::exception_ptr error;
+  std::atomic<int> first_failed{std::numeric_limits<int>::max()};
 
   bool Cancelled() const { return callbacks->cancel && callbacks->cancel->load(); }
-  /// Keeps the first exception; every restart then stops at its next evaluation.
-  void Fail(std::exception_ptr e) {
+  void Fail(int index, std::exception_ptr e) {
     std::lock_guard<std::mutex> lock(error_mutex);
-    if (!error) error = e;
-    failed = true;
+    if (index < first_failed.load()) {
+      error = e;
+      first_failed = index;
+    }
+  }
+  /// True if restart `index` no longer counts: a restart before it threw, or (stop mode) violated.
+  bool Superseded(int index) const {
+    return first_failed.load() < index || (!problem->options().maximize && first_violation.load() < index);
   }
   void Progress(double robustness) {
     const int done = ++simulations;
@@ -69,9 +78,8 @@ struct Restart {
   /// restart before it falsified (its result no longer counts).
   bool MayContinue() const {
     const bool stop_mode = !shared->problem->options().maximize;
-    return result.simulations < budget && !shared->Cancelled() && !shared->failed.load() &&
-           !(stop_mode && result.falsified) &&
-           !(stop_mode && shared->first_violation.load() < index);
+    return result.simulations < budget && !shared->Cancelled() && shared->first_failed.load() > index &&
+           !(stop_mode && result.falsified) && !shared->Superseded(index);
   }
 
   double Objective(const std::vector<double>& theta) {
@@ -85,7 +93,7 @@ struct Restart {
     try {
       c = shared->problem->EvaluateOne(theta, shared->callbacks->cancel);
     } catch (...) {
-      shared->Fail(std::current_exception());
+      shared->Fail(index, std::current_exception());
       opt->force_stop();
       return 0.0;
     }
@@ -173,22 +181,25 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
   const int threads = std::min<int>(R, o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
   std::atomic<int> next{0};
   auto work = [&] {
-    try {
-      for (int r; (r = next.fetch_add(1)) < R && !shared.failed.load();)
-        if (!(!o.maximize && shared.first_violation.load() < r)) restarts[r].Run(o.seed + r, o.global_fraction);
-    } catch (...) {
-      shared.Fail(std::current_exception());
+    for (int r; (r = next.fetch_add(1)) < R;) {
+      if (shared.Superseded(r)) continue;
+      try {
+        restarts[r].Run(o.seed + r, o.global_fraction);
+      } catch (...) {
+        shared.Fail(r, std::current_exception());
+      }
     }
   };
   std::vector<std::thread> pool;
   for (int w = 1; w < threads; ++w) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
-  if (shared.error) std::rethrow_exception(shared.error);
+  const int first = shared.first_violation.load();
+  // Stop mode: the restarts after the first violation do not count, nor do their exceptions.
+  if (shared.error && (o.maximize || shared.first_failed.load() < first)) std::rethrow_exception(shared.error);
 
   SearchReport report;
   report.method = "NLopt GN_ISRES + LN_BOBYQA, " + std::to_string(R) + " restart" + (R == 1 ? "" : "s");
-  const int first = shared.first_violation.load();
   const int last = o.maximize ? R - 1 : std::min(R - 1, first);
   for (int r = 0; r <= last; ++r) {
     report.simulations += restarts[r].result.simulations;
