@@ -286,6 +286,14 @@ TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new dive
   b = a;
   b.figures["margin"] = std::nullopt;
   CHECK(CompareWithBaseline({a}, {b}, tol).regressions.size() == 1);
+  // A figure (key) only one side has: vanished from this run, or appeared in it.
+  b = a;
+  b.figures.erase("margin");
+  for (const auto& [baseline, current] : {std::pair{a, b}, std::pair{b, a}}) {
+    c = CompareWithBaseline({baseline}, {current}, tol);
+    REQUIRE(c.regressions.size() == 1);
+    CHECK(c.regressions[0].figure == "margin");
+  }
   b.key = "1";
   c = CompareWithBaseline({a}, {b}, tol);
   CHECK(c.missing_in_baseline == 1);

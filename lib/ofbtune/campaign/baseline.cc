@@ -1,6 +1,7 @@
 #include "ofbtune/campaign/baseline.h"
 
 #include <cmath>
+#include <set>
 
 #include "ofbtune/error.h"
 
@@ -38,9 +39,15 @@ BaselineComparison CompareWithBaseline(const std::vector<FigureRecord>& baseline
                                                   " -> " + now.status});
       continue;  // the figures of runs that ended differently are not comparable
     }
-    for (const auto& [name, value] : now.figures) {
-      auto w = was.figures.find(name);
-      const std::optional<double> before = w == was.figures.end() ? std::nullopt : w->second;
+    std::set<std::string> names;  // the figures of both runs: one that appeared or vanished regresses
+    for (const FigureRecord* r : {&now, &was})
+      for (const auto& figure : r->figures) names.insert(figure.first);
+    for (const std::string& name : names) {
+      const auto figure = [&](const FigureRecord& r) {
+        auto it = r.figures.find(name);
+        return it == r.figures.end() ? std::nullopt : it->second;
+      };
+      const std::optional<double> value = figure(now), before = figure(was);
       const auto text = [](const std::optional<double>& v) { return v ? FormatNumber(*v) : std::string("(none)"); };
       if (value.has_value() != before.has_value()) {
         out.regressions.push_back({now.key, name, name + ": " + text(before) + " -> " + text(value)});
