@@ -6,6 +6,7 @@
 #include "sweep_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -60,6 +61,24 @@ std::vector<std::string> DecodeRow(const std::string& row) {
   return cells;
 }
 
+// --figure and --heat-axes name columns of the results (`header`): checked before anything runs.
+void CheckColumnFlags(const SweepArguments& a, const std::vector<std::string>& header, const std::string& where) {
+  const auto status = std::find(header.begin(), header.end(), "status");
+  const auto figures_end = std::find(status, header.end(), "rank");
+  Require(status != header.end() && figures_end != header.end(), where + ": not a results header of `ofbtune sweep`");
+  const auto list = [](auto from, auto to) {
+    std::string names;
+    for (auto it = from; it != to; ++it) names += (names.empty() ? "" : ", ") + *it;
+    return names;
+  };
+  Require(a.figure.empty() || std::find(status + 1, figures_end, a.figure) != figures_end,
+          "--figure " + a.figure + ": not a figure column of " + where + "; one of: " + list(status + 1, figures_end));
+  for (const std::string& axis : a.heat_axes)
+    Require(std::find(header.begin() + 1, status, axis) != status,
+            "--heat-axes: '" + axis + "' is not a coordinate column of " + where + "; one of: " +
+                list(header.begin() + 1, status));
+}
+
 // Runs the points not finished yet; returns false if interrupted. With a backend, every rank
 // comes here; rank 0 alone opens the results and prints.
 bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend* backend) {
@@ -73,6 +92,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     points = ExpandPoints(c);
     tasks = std::make_unique<SweepTasks>(c, points, a.output);
     columns = ResultColumns(c, tasks->joints());
+    CheckColumnFlags(a, columns, c.source);
     if (rank == 0) {
       ResultsOptions results_options;
       results_options.sync_interval_s = a.sync_interval_s;
@@ -135,6 +155,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
 
 int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* campaign) {
   const ResultsFile results = ReadResultsFile(CsvPath(dir));
+  CheckColumnFlags(a, results.header, results.path);
   nlohmann::json json;
   if (a.json) {
     json["results"] = CsvPath(dir);
@@ -147,7 +168,6 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
     std::cout << SummaryTable(results);
   }
   const std::string figure = a.figure.empty() ? DefaultHeatMapFigure(results) : a.figure;
-  if (!a.figure.empty()) results.Column(a.figure);  // InputError if there is none
   const std::string png = a.plot.empty() ? (std::filesystem::path(dir) / "summary.png").string() : a.plot;
   if (!a.no_plot && !figure.empty() && CoordinateCount(results) > 2 && !results.rows.empty()) {
     if (GnuplotAvailable()) {

@@ -165,6 +165,21 @@ TEST_CASE("sweep: bad campaign files exit 2 naming the key and line, nothing is 
   }
 }
 
+TEST_CASE("sweep: an unknown --figure or --heat-axes column exits 2 before any point runs", "[cli][sweep]") {
+  const std::string smoke = SourcePath("scenarios/campaigns/smoke.toml");
+  for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--figure bogus", "--figure bogus: not a figure column"},
+           {"--heat-axes bogus,offset_ms", "--heat-axes: 'bogus' is not a coordinate column"},
+           {"--heat-axes offset_ms,status", "--heat-axes: 'status' is not a coordinate column"}}) {
+    const std::string dir = ScratchPath("bad-figure");
+    const auto r = RunCommand(Sweep(smoke + " -o " + dir + " -q " + flags));
+    INFO(flags << "\n" << r.err);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(expected));
+    CHECK_FALSE(Exists(dir + "/results.csv"));
+  }
+}
+
 TEST_CASE("sweep: a task failing on one point is recorded with its message, the others run", "[cli][sweep]") {
   // certify: at frequency 200 rad/s the 2 ms amplitude gives |tau_dot| = 0.4 >= 1/3 (Assumption 3).
   const std::string c = Campaign("fail", R"(
