@@ -313,6 +313,28 @@ TEST_CASE("falsification: a run that throws stops the search and the error reach
   }
 }
 
+TEST_CASE("falsification: an integrator failure gets a search objective worse than any valid run") {
+  const Scenario base = ShortRow2();
+  Robustness invalid;  // valid = false: an integrator failure
+  for (RequirementKind kind : {RequirementKind::kDivergence, RequirementKind::kRmsTracking}) {
+    Requirement req;
+    req.kind = kind;
+    req.threshold = 2.0;
+    Robustness lowest;  // the least violating valid run there can be
+    lowest.valid = true;
+    lowest.robustness = LowestRobustness(req, base);
+    INFO(ToString(kind));
+    REQUIRE(std::isfinite(lowest.robustness));
+    REQUIRE(SearchObjective(invalid, req, base) > SearchObjective(lowest, req, base));
+  }
+  // The nominal run (completed, far from the divergence bound) ranks above a failure too.
+  const FalsificationProblem problem(base, Small(1));
+  const FalsificationCase nominal = problem.Nominal();
+  REQUIRE(nominal.robustness.robustness >= LowestRobustness(problem.options().requirement, base));
+  REQUIRE(SearchObjective(invalid, problem.options().requirement, base) >
+          SearchObjective(nominal.robustness, problem.options().requirement, base));
+}
+
 TEST_CASE("falsification: a spec whose signals touch tau = 0 is refused before the search") {
   FalsificationOptions o = Small(4);
   o.delay_min_s = 0.0;

@@ -198,6 +198,10 @@ bool Worse(const Robustness& candidate, const Robustness& incumbent) {
   return candidate.robustness > incumbent.robustness;
 }
 
+double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario) {
+  return r.valid ? -r.robustness : 1.0 - LowestRobustness(requirement, scenario);
+}
+
 SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {
   const auto start = std::chrono::steady_clock::now();
   const FalsificationOptions& o = problem.options();

@@ -150,6 +150,11 @@ class FalsificationProblem {
 /// runs never are. Used by both searches, so that they rank alike.
 bool Worse(const Robustness& candidate, const Robustness& incumbent);
 
+/// The value a minimising search (NLopt) gets for a run: -robustness for a valid run; for an
+/// invalid one (integrator failure) 1 more than any valid run can get (-LowestRobustness + 1),
+/// so that a failure never attracts the search.
+double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario);
+
 /// The baseline: theta uniform in [0, 1]^dimension from options.seed, the same budget, batches of
 /// simulations through SimulateBatch; stops at the first violation in draw order unless maximize
 /// (so the report does not depend on the thread count).

@@ -15,6 +15,8 @@ constexpr EnumName<RequirementKind> kRequirementNames[] = {{RequirementKind::kDi
                                                            {RequirementKind::kPeakTracking, "peak-tracking"},
                                                            {RequirementKind::kPeakTorque, "peak-torque"}};
 
+constexpr double kSmallestError = 1e-300;  // rad: the divergence measure's floor (log10 of 0 is -inf)
+
 double MaxOf(const std::vector<double>& v) {
   double m = -std::numeric_limits<double>::infinity();
   for (double x : v) m = std::max(m, x);
@@ -78,7 +80,7 @@ Robustness Evaluate(const Requirement& req, const SimulationSummary& run, const 
       r.value = MaxOf(run.peak_tracking_deg);
       const double e_peak_rad = r.value / kDegreesPerRadian;
       // (An error above the bound in a completed run is possible in principle: clamped to 0.)
-      r.robustness = std::min(0.0, std::log10(std::max(e_peak_rad, 1e-300) / scenario.divergence_bound));
+      r.robustness = std::min(0.0, std::log10(std::max(e_peak_rad, kSmallestError) / scenario.divergence_bound));
       r.violated = false;
       return r;
     }
@@ -89,6 +91,11 @@ Robustness Evaluate(const Requirement& req, const SimulationSummary& run, const 
   r.robustness = r.value - req.threshold;
   r.violated = r.robustness > 0.0;
   return r;
+}
+
+double LowestRobustness(const Requirement& req, const Scenario& scenario) {
+  if (req.kind == RequirementKind::kDivergence) return std::min(0.0, std::log10(kSmallestError / scenario.divergence_bound));
+  return -req.threshold;
 }
 
 }  // namespace ofbtune

@@ -60,4 +60,8 @@ constexpr double kDivergedOffset = 1e6;
 
 Robustness Evaluate(const Requirement& requirement, const SimulationSummary& run, const Scenario& scenario);
 
+/// No valid run of `scenario` has a robustness below this: min(0, log10(1e-300 / bound)) for
+/// divergence (the clamp of Evaluate), -threshold for the others (their figures are >= 0).
+double LowestRobustness(const Requirement& requirement, const Scenario& scenario);
+
 }  // namespace ofbtune

@@ -103,7 +103,8 @@ struct Restart {
     }
     ++result.simulations;
     if (!c.robustness.valid) ++result.invalid_runs;
-    const double value = c.robustness.valid ? -c.robustness.robustness : 0.0;  // NLopt minimises
+    const FalsificationProblem& problem = *shared->problem;
+    const double value = SearchObjective(c.robustness, problem.options().requirement, problem.base());  // minimised
     shared->Progress(c.robustness.valid ? c.robustness.robustness : -std::numeric_limits<double>::infinity());
     if (!result.have_worst || Worse(c.robustness, result.worst.robustness)) {
       result.worst = std::move(c);
