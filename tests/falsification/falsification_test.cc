@@ -148,7 +148,7 @@ TEST_CASE("falsification options: each bad value is an InputError naming the fla
   refused([](auto& o) { o.offset_fraction = -0.1; }, "--offset");
   refused([](auto& o) { o.mismatch_s = std::nan(""); }, "--mismatch-ms");
   refused([](auto& o) { o.delay_max_s = -1e-3; }, "--delay-max-ms");
-  refused([](auto& o) { o.delay_rate_max = 0.9, o.mismatch_rate = 0.2; }, "rate");
+  refused([](auto& o) { o.delay_rate_max = 0.9, o.mismatch_rate = 0.2, o.mismatch_s = 1e-3; }, "rate");
   refused([](auto& o) { o.control_points = 1; }, "--control-points");
   refused([](auto& o) { o.delay_min_s = 20e-3; }, "phi1");
   refused(
@@ -333,6 +333,27 @@ TEST_CASE("falsification: an integrator failure gets a search objective worse th
   REQUIRE(nominal.robustness.robustness >= LowestRobustness(problem.options().requirement, base));
   REQUIRE(SearchObjective(invalid, problem.options().requirement, base) >
           SearchObjective(nominal.robustness, problem.options().requirement, base));
+}
+
+TEST_CASE("falsification: a delay outside Assumption 3 (phi2 >= 1/3) is searched; the mismatch rate counts only with W > 0") {
+  Scenario fast = ShortRow2();
+  fast.delay_controller = fast.delay_plant = DelayProfile::Sinusoid(10e-3, 60.0, 20e-3);  // rate 0.6
+  const FalsificationProblem from_profile(fast, Small(4));
+  CHECK(from_profile.spec().max_rate == Approx(0.6));
+  CHECK(from_profile.spec().min_s == Approx(10e-3));
+  CHECK(from_profile.spec().max_s == Approx(30e-3));
+  FalsificationOptions o = Small(4);
+  o.delay_min_s = 10e-3;
+  o.delay_max_s = 30e-3;
+  o.delay_rate_max = 0.6;
+  REQUIRE_NOTHROW(FalsificationProblem(fast, o));  // W = 0: tau_p = tau_c, rate 0.6 < 1
+  o.mismatch_s = 1e-3;  // the mismatch rate defaults to phi2: 1.2
+  REQUIRE_THROWS_WITH(FalsificationProblem(fast, o), Catch::Contains("with W > 0"));
+  o.mismatch_rate = 0.3;
+  REQUIRE_NOTHROW(FalsificationProblem(fast, o));
+  o = Small(4);
+  o.delay_rate_max = 1.0;
+  REQUIRE_THROWS_WITH(FalsificationProblem(fast, o), Catch::Contains("phi2 = 1 is not allowed"));
 }
 
 TEST_CASE("falsification: a spec whose signals touch tau = 0 is refused before the search") {

@@ -8,7 +8,6 @@
 #include <random>
 #include <thread>
 
-#include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 #include "ofbtune/model/plant.h"
@@ -96,11 +95,13 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   const bool all_given = options_.delay_min_s && options_.delay_max_s && options_.delay_rate_max;
   spec_source_ = all_given ? "flags" : "profile range";
   if (!all_given) {
-    // The certificate's delay set of the scenario (design.md §3): the profile's whole range.
-    const DelaySet box = ScenarioDelaySet(base_, false, false, where);
-    spec_.max_s = box.phi1_s;
-    spec_.max_rate = box.phi2;
+    // The controller delay profile's whole range (the window of the certificate's set, design.md
+    // §3), without Theorem 1's Assumption 3 (phi2 < 1/3): a falsification only simulates.
+    Require(base_.has_delay_section, where + ": the scenario has no [delay.controller] section, so it sets no delay "
+                                             "band; give --delay-min-ms, --delay-max-ms and --delay-rate-max");
     spec_.min_s = base_.delay_controller.RangeMinValue();
+    spec_.max_s = base_.delay_controller.RangeMaxValue();
+    spec_.max_rate = base_.delay_controller.RangeMaxAbsRate();
   }
   if (options_.delay_min_s) spec_.min_s = *options_.delay_min_s;
   if (options_.delay_max_s) spec_.max_s = *options_.delay_max_s;

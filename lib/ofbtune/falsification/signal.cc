@@ -67,9 +67,15 @@ void SignalSpec::Validate() const {
           "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms is not allowed: it must be >= 0");
   Require(std::isfinite(mismatch_rate) && mismatch_rate >= 0.0,
           "the mismatch rate bound = " + number(mismatch_rate) + " is not allowed: it must be >= 0");
-  Require(max_rate + mismatch_rate < 1.0, "phi2 + the mismatch rate bound = " + number(max_rate + mismatch_rate) +
-                                              " is not allowed: the plant delay's rate must stay < 1 (else the input "
-                                              "arrives before it is sent, design.md §4)");
+  // design.md §4: a delay's rate < 1, else the input arrives before it is sent; tau_p = tau_c
+  // when W = 0, so the mismatch rate counts only with an envelope.
+  if (mismatch_s > 0.0)
+    Require(max_rate + mismatch_rate < 1.0, "phi2 + the mismatch rate bound = " + number(max_rate + mismatch_rate) +
+                                                " is not allowed with W > 0: the plant delay's rate must stay < 1 (else "
+                                                "the input arrives before it is sent, design.md §4)");
+  else
+    Require(max_rate < 1.0, "phi2 = " + number(max_rate) + " is not allowed: the delay's rate must stay < 1 (else the "
+                                                          "input arrives before it is sent, design.md §4)");
   Require(control_points >= 2 && control_points <= kMaxControlPoints,
           "--control-points = " + std::to_string(control_points) + " is not allowed: it must be in 2.." +
               std::to_string(kMaxControlPoints));
