@@ -72,7 +72,8 @@ int ofbverify::RunOfbverify(int argc, char** argv) {
       ->needs(rscenario);
   r->add_flag("--falsify", region.falsify,
               "With --simulate: also run a short falsification (NLopt, divergence) at every point stable at phi1, over "
-              "tau_c in [0, phi1], |d tau_c/dt| <= phi2, tau_p = tau_c, and mark where it finds no violation")
+              "tau_c in [phi0, phi1] (phi0 = --falsify-delay-min-ms, default phi1 / 2), |d tau_c/dt| <= phi2, tau_p = "
+              "tau_c (or within --falsify-mismatch-ms), and mark where it finds no violation")
       ->needs("--simulate");
   r->add_option("--falsify-evaluations", region.falsify_evaluations, "With --falsify: simulations per grid point")
       ->capture_default_str();

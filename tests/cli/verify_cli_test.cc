@@ -60,6 +60,9 @@ TEST_CASE("ofbverify --help on the program and on each subcommand") {
                            "--falsify", "--falsify-evaluations", "--falsify-mismatch-ms", "--falsify-delay-min-ms",
                            "--seed", "--threads", "--allow-long-runs"})
     CHECK(region.out.find(flag) != std::string::npos);
+  // --falsify searches tau_c from phi0 (default phi1 / 2), as region_command.cc does, not from 0.
+  CHECK(region.out.find("tau_c in [phi0, phi1] (phi0 = --falsify-delay-min-ms, default phi1 / 2)") != std::string::npos);
+  CHECK(region.out.find("[0, phi1]") == std::string::npos);
 }
 
 TEST_CASE("ofbverify check: certified exits 0 with every JSON field, not certified exits 1") {

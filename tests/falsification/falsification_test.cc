@@ -279,6 +279,40 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
   REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
 }
 
+TEST_CASE("empirical margins: a run the simulator refuses (step longer than the delay) is undecided, not stable") {
+  // Row 2 over 2 s (tau = 2 sin(t/10) + 10 ms >= 10 ms) at an explicit 1 ms step: the plant offset
+  // -x makes tau_p >= 10 (1 - x) ms, below 1 ms for x > 0.9, where the step rule refuses the run.
+  Scenario s = ShortRow2();
+  s.integrator.method = IntegratorMethod::kRk4;
+  s.integrator.step_s = 1e-3;
+  EmpiricalMarginOptions o;
+  o.duration_factor = 1.0;
+  o.fraction_tolerance = 0.05;
+  o.threads = 2;
+  const std::vector<EmpiricalMargin> margins = ComputeEmpiricalMargins(s, o);
+  const EmpiricalMargin& minus = margins.at(2);
+  REQUIRE(minus.name == "plant offset -");
+  INFO(minus.limit);
+  REQUIRE_FALSE(minus.unstable.has_value());
+  CHECK_THAT(minus.limit, Catch::Contains("refused the run at") && Catch::Contains("step_s"));
+  CHECK(minus.stable <= 0.9 + 1e-9);
+  // Without the explicit step the same search ends at the admissible range (tau_p >= 0).
+  s.integrator.step_s = 0.0;
+  const EmpiricalMargin automatic = ComputeEmpiricalMargins(s, o).at(2);
+  INFO(automatic.limit);
+  if (!automatic.unstable) CHECK_THAT(automatic.limit, Catch::Contains("end of the admissible range"));
+}
+
+TEST_CASE("falsification: a band at or above the run's duration is refused") {
+  FalsificationOptions o = Small(4);
+  o.delay_min_s = 2.0;  // phi0 = T = 2 s
+  o.delay_max_s = 3.0;
+  o.delay_rate_max = 1e-4;
+  REQUIRE_THROWS_WITH(FalsificationProblem(ShortRow2(), o), Catch::Contains("scenario.duration_s = 2"));
+  o.delay_min_s = 1.9;
+  REQUIRE_NOTHROW(FalsificationProblem(ShortRow2(), o));
+}
+
 TEST_CASE("falsification: a band below an explicit step is refused before the search, naming the flag and the field") {
   // A fixed RK4 step of 2 ms is longer than every delay of the band [1, 1.5] ms; with a mismatch
   // envelope the plant's delay reaches phi0 - W, so 1 ms with W = 0.5 ms and a 0.8 ms step too.

@@ -13,6 +13,7 @@ namespace {
 
 struct Probe {
   bool admissible = true;  ///< the perturbed scenario is valid (e.g. tau_p >= 0)
+  std::string refused;     ///< the simulator refused the valid scenario (its step or size rule): why
   bool integrator_failed = false;  ///< neither stable nor diverged: undecided
   bool stable = false;
   std::optional<double> diverged_at_s;
@@ -26,6 +27,10 @@ Probe Run(const std::function<Scenario(double)>& at, double x, const EmpiricalMa
     s = at(x);
     s.duration_s *= o.duration_factor;
     s.Validate();
+    // The end of the admissible range: a delay that touches 0 without being identically 0
+    // (tau_p = 0 at the end of a negative offset), which the integrators cannot take.
+    for (const DelayProfile* d : {&s.delay_controller, &s.delay_plant})
+      Require(d->MaxValue(s.duration_s) <= 0.0 || d->MinValue(s.duration_s) > 0.0, "a delay touches 0");
   } catch (const InputError&) {
     p.admissible = false;
     return p;
@@ -33,8 +38,9 @@ Probe Run(const std::function<Scenario(double)>& at, double x, const EmpiricalMa
   SimulationSummary r;
   try {
     r = Simulate(s);
-  } catch (const InputError&) {  // e.g. beyond the run-size limits (limits.h) at a long delay's step
+  } catch (const InputError& e) {  // e.g. integrator.step_s above the delay, or beyond the run-size limits
     p.admissible = false;
+    p.refused = e.what();
     return p;
   }
   ++*simulations;
@@ -53,10 +59,20 @@ EmpiricalMargin Bisect(std::string name, EmpiricalMargin::Unit unit, int sign, c
   m.name = std::move(name);
   m.unit = unit;
   m.sign = sign;
-  auto note_failure = [&m](const Probe& p, double x) {
+  std::optional<double> refused_at;  // the smallest value the simulator refused, and why
+  std::string refused_why;
+  auto note_failure = [&](const Probe& p, double x) {
     if (p.integrator_failed && (!m.integrator_failed_at || x < *m.integrator_failed_at)) m.integrator_failed_at = x;
+    if (!p.refused.empty() && (!refused_at || x < *refused_at)) {
+      refused_at = x;
+      refused_why = p.refused;
+    }
   };
   const Probe zero = Run(at, 0.0, o, &m.simulations);
+  if (!zero.refused.empty()) {
+    m.limit = "undecided: the simulator refused the unperturbed run (" + zero.refused + ")";
+    return m;
+  }
   if (zero.integrator_failed) {
     m.integrator_failed_at = 0.0;
     m.limit = "the integrator failed without the perturbation: undecided";
@@ -101,6 +117,9 @@ EmpiricalMargin Bisect(std::string name, EmpiricalMargin::Unit unit, int sign, c
   m.stable = lo;
   if (diverged_seen) m.unstable = hi;
   else if (m.integrator_failed_at) m.limit = "the integrator failed above it: undecided there";
+  else if (refused_at)
+    m.limit = "undecided above it: the simulator refused the run at " + FormatNumber(*refused_at) + " " +
+              ToString(unit) + " (" + refused_why + ")";
   else m.limit = "stable up to the end of the admissible range (tau_p >= 0)";
   return m;
 }
@@ -114,8 +133,12 @@ const char* ToString(EmpiricalMargin::Unit unit) {
 void EmpiricalMarginOptions::Validate() const {
   Require(std::isfinite(duration_factor) && duration_factor >= 1.0,
           "empirical margin 'duration_factor' = " + FormatNumber(duration_factor) + ": must be >= 1");
-  Require(delay_tolerance_s > 0.0 && fraction_tolerance > 0.0 && max_delay_s > 0.0 && max_fraction > 0.0,
-          "empirical margin tolerances and caps must be > 0");
+  for (const auto& [name, value] : {std::pair<const char*, double>{"delay_tolerance_s", delay_tolerance_s},
+                                    {"fraction_tolerance", fraction_tolerance},
+                                    {"max_delay_s", max_delay_s},
+                                    {"max_fraction", max_fraction}})
+    Require(std::isfinite(value) && value > 0.0,
+            std::string("empirical margin '") + name + "' = " + FormatNumber(value) + ": must be a finite number > 0");
   Require(threads >= 0, "threads = " + std::to_string(threads) + ": must be >= 0");
 }
 

@@ -119,6 +119,13 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.Validate();
   CheckSimulable(spec_);
   CheckStep(spec_, base_, where);
+  // With tau_c >= phi0 >= T the controller's delayed torque comes from before t = 0 for the whole
+  // run (design.md §1: tau_u(s) = 0 for s < 0): the band's signals do not act as delays, and
+  // "not falsified" would say nothing about them.
+  Require(spec_.min_s < base_.duration_s,
+          where + ": the delay's lower bound phi0 = " + FormatNumber(spec_.min_s * 1e3) + " ms (--delay-min-ms, or the "
+          "profile's minimum) is not below the run's duration scenario.duration_s = " + FormatNumber(base_.duration_s) +
+          " s: no delayed torque would arrive within the run; use a band below it or a longer run");
   // A scenario whose true plant is already drawn (plant_perturbation set, e.g. a campaign point)
   // keeps it: only an open [uncertainty] box is searched.
   if (base_.uncertainty && !base_.plant_perturbation && options_.plant == PlantSearch::kBox) {
