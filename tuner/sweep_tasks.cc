@@ -153,16 +153,18 @@ PointResult SweepTasks::Certify(const Scenario& s) const {
   const DelaySet set = ScenarioDelaySet(s, false, false, s.source);
   const CertificateRecord c = CertifyRecord(s.gains, set);
   PointResult out;
-  out.figures["certified"] = c.certified ? 1.0 : 0.0;
+  // design.md §3: (21) is for tau_p = tau_c and the known M. A point with more is not covered:
+  // its `certified` cell stays empty (a certificate never says more than it proves).
+  const bool mismatch = !s.delay_plant.SameAs(s.delay_controller), uncertain = s.uncertainty.has_value();
+  out.figures["covered"] = mismatch || uncertain ? 0.0 : 1.0;
+  if (!mismatch && !uncertain) out.figures["certified"] = c.certified ? 1.0 : 0.0;
   out.figures["margin"] = c.margin;
   out.gains = s.gains;
   out.gains->omega = c.omega;
   out.gains->psi = c.psi;
   out.message = c.verdict;
-  // design.md §3: (21) is for tau_p = tau_c and the known M; say so where the point has more.
-  if (!s.delay_plant.SameAs(s.delay_controller))
-    out.message += "; covers the controller delay only, not this point's plant-delay mismatch";
-  if (s.uncertainty) out.message += "; does not cover the [uncertainty] plant samples";
+  if (mismatch) out.message += "; covers the controller delay only, not this point's plant-delay mismatch";
+  if (uncertain) out.message += "; does not cover the [uncertainty] plant";
   if (c.solver_failed) {
     out.status = PointStatus::kFailed;
     out.message = "Ipopt: " + c.solver_status + " " + c.reason;

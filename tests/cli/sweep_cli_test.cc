@@ -200,6 +200,8 @@ values = [0.1, 200]
   for (const auto& row : f.rows) by_point[row[0]] = row;
   CHECK(by_point["0"][f.Column("status")] == "ok");
   CHECK(by_point["0"][f.Column("margin")] != "");
+  CHECK(by_point["0"][f.Column("covered")] == "1");
+  CHECK(by_point["0"][f.Column("certified")] != "");
   CHECK(by_point["1"][f.Column("status")] == "failed");
   CHECK_THAT(by_point["1"][f.Column("message")], Catch::Contains("1/3"));
   CHECK_THAT(r.out, Catch::Contains("1 failed") && Catch::Contains("1 ok"));
@@ -220,6 +222,37 @@ values = [0.1, 200]
   for (const auto& row : g.rows) {
     CHECK(row[g.Column("status")] == (row[0] == "0" ? "failed" : "ok"));
     if (row[0] == "0") CHECK_THAT(row[g.Column("message")], Catch::StartsWith("invalid point: "));
+  }
+}
+
+TEST_CASE("sweep certify: a point (21) does not cover (plant-delay mismatch) has covered = 0 and no certified value",
+          "[cli][sweep]") {
+  const std::string c = Campaign("cover", R"(
+[task]
+kind = "certify"
+[[axis]]
+name = "mismatch"
+shortcut = "mismatch_offset_ms"
+values = [0, 1]
+)");
+  const std::string dir = ScratchPath("cover-out");
+  const auto r = RunCommand(Sweep(c + " -o " + dir + " -q --no-plot"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(dir + "/results.csv");
+  REQUIRE(f.rows.size() == 2);
+  for (const auto& row : f.rows) {
+    INFO("point " << row[0] << ": " << row[f.Column("message")]);
+    CHECK(row[f.Column("status")] == "ok");
+    CHECK(row[f.Column("margin")] != "");
+    if (row[0] == "0") {  // tau_p = tau_c: covered, certified 0 or 1
+      CHECK(row[f.Column("covered")] == "1");
+      CHECK((row[f.Column("certified")] == "0" || row[f.Column("certified")] == "1"));
+    } else {  // tau_p = tau_c + 1 ms: not covered, no verdict
+      CHECK(row[f.Column("covered")] == "0");
+      CHECK(row[f.Column("certified")] == "");
+      CHECK_THAT(row[f.Column("message")], Catch::Contains("not this point's plant-delay mismatch"));
+    }
   }
 }
 

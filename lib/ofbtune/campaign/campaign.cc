@@ -229,7 +229,7 @@ namespace ofbtune {
 const std::vector<std::string>& TaskFigureNames(TaskKind task) {
   static const std::vector<std::string> simulate{"diverged", "diverged_at_s", "rms_tracking_deg",
                                                  "rms_estimation_deg_per_s", "rms_torque_Nm", "peak_torque_Nm"};
-  static const std::vector<std::string> certify{"certified", "margin"};
+  static const std::vector<std::string> certify{"certified", "covered", "margin"};
   static const std::vector<std::string> tune{"found", "certified", "margin", "fast_margin", "cost_before", "cost_after", "diverged",
                                              "rms_tracking_deg", "rms_estimation_deg_per_s", "peak_torque_Nm",
                                              "long_run_diverged", "evaluations"};
