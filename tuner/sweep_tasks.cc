@@ -55,7 +55,19 @@ TuningOptions ParseTuneArgs(const Campaign& c) {
 
 std::string CampaignFingerprint(const Campaign& c) {
   std::string all = c.text;
-  for (const std::string& t : c.scenario_texts) all += "\n\x1f" + t;
+  for (size_t i = 0; i < c.scenario_texts.size(); ++i) {
+    all += "\n\x1f" + c.scenario_texts[i];
+    // The files a scenario names (a URDF): a changed robot is a changed campaign.
+    for (const std::string& file : PlantFilesOf(c.scenario_texts[i], c.scenario_files[i])) {
+      std::string contents;
+      try {
+        contents = ReadFile(file);
+      } catch (const InputError&) {
+        contents = "(unreadable)";  // its points fail, and say why
+      }
+      all += "\n\x1e" + file + "\n" + contents;
+    }
+  }
   return RowCheck(all) + " " + std::to_string(all.size());
 }
 

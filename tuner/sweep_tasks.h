@@ -50,7 +50,7 @@ class SweepTasks {
   int joints_ = 0;
 };
 
-/// The fingerprint of a campaign: its text and its scenario files.
+/// The fingerprint of a campaign: its text, its scenario files and the files they name (URDF).
 std::string CampaignFingerprint(const Campaign& campaign);
 
 }  // namespace ofbtune

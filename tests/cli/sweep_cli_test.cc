@@ -180,6 +180,26 @@ TEST_CASE("sweep: an unknown --figure or --heat-axes column exits 2 before any p
   }
 }
 
+TEST_CASE("sweep --resume: a changed URDF the scenario names is a changed campaign", "[cli][sweep]") {
+  const std::string urdf = WriteScratch("fp-arm.urdf", Slurp(SourcePath("robots/two_link_arm.urdf")));
+  const std::string scenario = WriteScratch(
+      "fp-arm.toml", Replace(Replace(Slurp(SourcePath("scenarios/robots/two_link_arm.toml")), "duration_s = 20.0",
+                                     "duration_s = 0.2"),
+                             "file = \"../../robots/two_link_arm.urdf\"", "file = \"fp-arm.urdf\""));
+  const std::string campaign = WriteScratch("fp.toml", "[campaign]\nscenarios = [\"" + scenario +
+                                                           "\"]\n[[axis]]\nname = 'offset_ms'\nshortcut = "
+                                                           "'delay_offset_ms'\nvalues = [10]\n");
+  const std::string dir = ScratchPath("fp-out");
+  const auto first = RunCommand(Sweep(campaign + " -o " + dir + " -q --no-plot"));
+  INFO(first.err);
+  REQUIRE(first.status == 0);
+  REQUIRE(RunCommand(Sweep(campaign + " -o " + dir + " --resume -q --no-plot")).status == 0);  // unchanged
+  std::ofstream(urdf, std::ios::app) << "<!-- edited -->\n";
+  const auto changed = RunCommand(Sweep(campaign + " -o " + dir + " --resume -q --no-plot"));
+  CHECK(changed.status == 2);
+  CHECK_THAT(changed.err, Catch::Contains("fingerprint differs"));
+}
+
 TEST_CASE("sweep: a task failing on one point is recorded with its message, the others run", "[cli][sweep]") {
   // certify: at frequency 200 rad/s the 2 ms amplitude gives |tau_dot| = 0.4 >= 1/3 (Assumption 3).
   const std::string c = Campaign("fail", R"(

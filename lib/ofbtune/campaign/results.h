@@ -4,8 +4,8 @@
 // that a half-written last row (power cut mid-write) is detected and dropped on --resume; rows
 // are written with one write(2) each (a killed process loses nothing written) and fsync'ed at
 // most every ResultsOptions::sync_interval_s (a power cut loses at most that much, re-run on
-// resume). RESULTS_DIR/fingerprint holds the hash of the campaign and its scenario files, so
-// that --resume refuses a campaign that changed.
+// resume). RESULTS_DIR/fingerprint holds the hash of the campaign, its scenario files and the
+// files they name (CampaignFingerprint), so that --resume refuses a campaign that changed.
 #include <cstdint>
 #include <map>
 #include <set>

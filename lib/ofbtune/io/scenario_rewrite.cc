@@ -1,6 +1,7 @@
 #include "ofbtune/io/scenario_rewrite.h"
 
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -37,7 +38,31 @@ void WriteDelay(std::ostream& s, const char* name, const DelayProfile& p) {
   }
 }
 
+// Calls f(key, path as written) for each path key of the [plant] table's generic model.
+void ForEachPlantFile(const toml::table& plant_table, const std::function<void(const std::string&, const std::string&)>& f) {
+  std::shared_ptr<const PlantModel> model;
+  if (auto name = plant_table["model"].value<std::string>()) try {
+      model = FindPlantModel(*name);
+    } catch (const InputError&) {
+    }
+  for (const PlantTextParameter& p : model ? model->text_parameters : std::vector<PlantTextParameter>{})
+    if (auto path = plant_table[p.name].value<std::string>(); path && p.path) f(p.name, *path);
+}
+
 }  // namespace
+
+std::vector<std::string> PlantFilesOf(const std::string& toml_text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error&) {
+    return {};
+  }
+  std::vector<std::string> files;
+  if (const toml::table* plant_table = root["plant"].as_table())
+    ForEachPlantFile(*plant_table, [&](const std::string&, const std::string& path) { files.push_back(PathBeside(path, source)); });
+  return files;
+}
 
 std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
                                 const DelayProfile& plant, const Gains& gains, const std::string& comment,
@@ -53,16 +78,10 @@ std::string RewriteScenarioToml(const std::string& toml_text, const std::string&
   if (uncertainty) root.erase("uncertainty");
   // A generic plant's file keys (a URDF) are relative to the scenario file: made absolute, so
   // that the rewritten file runs wherever it is written.
-  if (toml::table* plant_table = root["plant"].as_table()) {
-    std::shared_ptr<const PlantModel> model;
-    if (auto name = (*plant_table)["model"].value<std::string>()) try {
-        model = FindPlantModel(*name);
-      } catch (const InputError&) {
-      }
-    for (const PlantTextParameter& p : model ? model->text_parameters : std::vector<PlantTextParameter>{})
-      if (auto path = (*plant_table)[p.name].value<std::string>(); path && p.path)
-        plant_table->insert_or_assign(p.name, std::filesystem::absolute(PathBeside(*path, source)).lexically_normal().string());
-  }
+  if (toml::table* plant_table = root["plant"].as_table())
+    ForEachPlantFile(*plant_table, [&](const std::string& key, const std::string& path) {
+      plant_table->insert_or_assign(key, std::filesystem::absolute(PathBeside(path, source)).lexically_normal().string());
+    });
   std::ostringstream s;
   s << std::setprecision(17);
   std::istringstream lines(comment);

@@ -2,6 +2,7 @@
 // A scenario file rewritten with other delays and gains: the file a falsification writes for its
 // worst case (`ofbverify falsify --write-scenario`), which `ofbtune simulate` re-runs as it is.
 #include <string>
+#include <vector>
 
 #include "ofbtune/model/delay_profile.h"
 #include "ofbtune/model/gains.h"
@@ -18,5 +19,10 @@ namespace ofbtune {
 std::string RewriteScenarioToml(const std::string& toml_text, const std::string& source, const DelayProfile& controller,
                                 const DelayProfile& plant, const Gains& gains, const std::string& comment,
                                 const UncertaintySpec* uncertainty = nullptr);
+
+/// The files the scenario file `toml_text` (at `source`) names in its [plant] table (a generic
+/// model's path keys, e.g. a URDF's `file`), resolved as the scenario reader does (PathBeside).
+/// Empty if it names none or its text is not TOML (the scenario reader reports that).
+std::vector<std::string> PlantFilesOf(const std::string& toml_text, const std::string& source);
 
 }  // namespace ofbtune
