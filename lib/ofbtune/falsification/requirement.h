@@ -10,11 +10,13 @@
 namespace ofbtune {
 
 enum class RequirementKind {
-  /// "divergence" (default): the run diverges (design.md §2: non-finite state or beyond
-  /// Scenario::divergence_bound). Robustness: a completed run has log10(e_peak / bound) < 0, the
-  /// decades its peak tracking error e_peak = max_j max_t |q_j - x_dj| (rad, all samples) stays
-  /// short of the divergence bound (a diverging run's error grows to the bound, since |x_d| is
-  /// bounded); a run diverged at t_div has 2 - t_div / T in [1, 2) (the earlier, the worse).
+  /// "divergence" (default): the run diverges (design.md §2: a non-finite state, or |q|, |qd|,
+  /// |xhat| or |xhatdot| beyond Scenario::divergence_bound). Robustness: a completed run has
+  /// log10(e_peak / bound) <= 0, the decades its peak tracking error e_peak = max_j max_t
+  /// |q_j - x_dj| (rad, all samples) stays short of the bound. That is a proxy, not the distance
+  /// to divergence: a run is usually declared diverged by its velocity first, so a run close to
+  /// diverging can still score well below 0 (about -3). A run diverged at t_div has
+  /// 2 - t_div / T in [1, 2) (the earlier, the worse).
   kDivergence,
   /// "rms-tracking": max_j RMS(q_j - x_dj) > threshold deg. Robustness: that max - threshold.
   kRmsTracking,
