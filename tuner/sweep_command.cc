@@ -231,7 +231,7 @@ int RunSweep(int argc, char** argv, const SweepBackend* backend) {
       ->expected(1, 2);
   app.add_option("--plot", a.plot, "Heat-map PNG (default RESULTS_DIR/summary.png)");
   app.add_flag("--no-plot", a.no_plot, "No heat maps");
-  app.add_option("--sync-interval-s", a.sync_interval_s, "fsync results.csv at most this often, s (default 0.2; 0 = every row)")
+  app.add_option("--sync-interval-s", a.sync_interval_s, "fsync the pending rows of results.csv this often, s, at most 3600 (default 0.2; 0 = every row)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", a.json, "Print the summary (and baseline regressions) as JSON");
   app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");

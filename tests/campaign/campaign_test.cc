@@ -5,12 +5,14 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include "../cli_util.h"
 #include "../test_util.h"
@@ -265,6 +267,24 @@ TEST_CASE("results store: a results.csv over the 16 MiB input-file limit is read
   ResultsStore again(dir, header, "fp", true);
   CHECK(again.finished().size() == static_cast<size_t>(rows));
   CHECK(again.dropped_rows() == 0);
+}
+
+TEST_CASE("results store: a row is fsync'ed within the sync interval even if no other row follows", "[campaign]") {
+  ResultsOptions options;
+  options.sync_interval_s = 0.05;
+  ResultsStore s(ScratchPath("sync-store"), {"point", "x", "check"}, "fp", false, options);
+  s.Append({"0", "a"});  // a long point may follow: nothing else would sync this row
+  for (int i = 0; i < 100 && !s.synced(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(s.synced());
+  ResultsOptions every_row;
+  every_row.sync_interval_s = 0.0;
+  ResultsStore t(ScratchPath("sync-store-0"), {"point", "x", "check"}, "fp", false, every_row);
+  t.Append({"0", "a"});
+  CHECK(t.synced());
+  ResultsOptions too_long;
+  too_long.sync_interval_s = 1e300;
+  CHECK_THROWS_WITH(ResultsStore(ScratchPath("sync-store-long"), {"point", "x", "check"}, "fp", false, too_long),
+                    Catch::Contains("--sync-interval-s = 1e+300"));
 }
 
 TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new divergence, a lost figure regress", "[campaign]") {

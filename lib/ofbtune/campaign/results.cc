@@ -17,10 +17,6 @@
 namespace ofbtune {
 namespace {
 
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 std::string Cell(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
@@ -143,8 +139,8 @@ ResultsFile ReadResultsFile(const std::string& path) {
 }
 
 void ResultsOptions::Validate() const {
-  Require(std::isfinite(sync_interval_s) && sync_interval_s >= 0.0,
-          "ResultsOptions::sync_interval_s = " + FormatNumber(sync_interval_s) + " must be a finite number >= 0");
+  Require(std::isfinite(sync_interval_s) && sync_interval_s >= 0.0 && sync_interval_s <= 3600.0,
+          "--sync-interval-s = " + FormatNumber(sync_interval_s) + " is not allowed: it must be in [0, 3600] s");
 }
 
 ResultsStore::ResultsStore(const std::string& dir, const std::vector<std::string>& header, const std::string& fingerprint,
@@ -183,10 +179,23 @@ ResultsStore::ResultsStore(const std::string& dir, const std::vector<std::string
   }
   Require(::lseek(fd_, 0, SEEK_END) >= 0, csv + ": cannot seek: " + std::strerror(errno));
   ::fsync(fd_);
-  last_sync_ = Now();
+  if (options_.sync_interval_s > 0.0)
+    syncer_ = std::thread([this] {
+      const auto interval = std::chrono::duration<double>(options_.sync_interval_s);
+      std::unique_lock<std::mutex> lock(stop_mutex_);
+      while (!stop_signal_.wait_for(lock, interval, [this] { return stop_; })) Sync();
+    });
 }
 
 ResultsStore::~ResultsStore() {
+  if (syncer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(stop_mutex_);
+      stop_ = true;
+    }
+    stop_signal_.notify_one();
+    syncer_.join();
+  }
   if (fd_ >= 0) {
     Sync();
     ::close(fd_);
@@ -197,14 +206,12 @@ void ResultsStore::Append(const std::vector<std::string>& cells) {
   WriteAll(fd_, FormatRow(cells), dir_ + "/results.csv");
   finished_.insert(std::stol(cells.at(0)));
   dirty_ = true;
-  if (Now() - last_sync_ >= options_.sync_interval_s) Sync();
+  if (options_.sync_interval_s == 0.0) Sync();
 }
 
 void ResultsStore::Sync() {
-  if (!dirty_) return;
-  ::fsync(fd_);
-  dirty_ = false;
-  last_sync_ = Now();
+  // fsync covers every write before it: a row written after the flag was cleared sets it again.
+  if (dirty_.exchange(false)) ::fsync(fd_);
 }
 
 }  // namespace ofbtune

@@ -2,14 +2,18 @@
 // RESULTS_DIR/results.csv of `ofbtune sweep`: a header, then one row per finished point,
 // appended as it finishes. Every row ends with `check`, the FNV-1a hash of the row before it, so
 // that a half-written last row (power cut mid-write) is detected and dropped on --resume; rows
-// are written with one write(2) each (a killed process loses nothing written) and fsync'ed at
-// most every ResultsOptions::sync_interval_s (a power cut loses at most that much, re-run on
-// resume). RESULTS_DIR/fingerprint holds the hash of the campaign, its scenario files and the
+// are written with one write(2) each (a killed process loses nothing written) and fsync'ed
+// within ResultsOptions::sync_interval_s of being written, by a thread of the store (a power cut
+// loses at most that much, re-run on resume). RESULTS_DIR/fingerprint holds the hash of the campaign, its scenario files and the
 // files they name (CampaignFingerprint), so that --resume refuses a campaign that changed.
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace ofbtune {
@@ -39,14 +43,15 @@ struct ResultsFile {
 ResultsFile ReadResultsFile(const std::string& path);
 
 struct ResultsOptions {
-  /// fsync results.csv at most this often (s); 0 = after every row. Default 0.2 (measured cost
-  /// in README "`ofbtune sweep`"): a power cut loses at most 0.2 s of rows, which --resume re-runs.
+  /// fsync results.csv this often (s) while rows are pending, so that every row is synced within
+  /// this time of being written; 0 = after every row. Default 0.2 (measured cost in README
+  /// "`ofbtune sweep`"): a power cut loses at most 0.2 s of rows, which --resume re-runs.
   double sync_interval_s = 0.2;
   void Validate() const;
 };
 
 /// The writer of one results directory (one per campaign run; not thread-safe: the caller
-/// serialises Append).
+/// serialises Append). With sync_interval_s > 0 a thread of its own fsyncs the pending rows.
 class ResultsStore {
  public:
   /// Creates `dir` (and dir/gains) if needed. New run: refuses an existing non-empty
@@ -66,6 +71,8 @@ class ResultsStore {
   void Append(const std::vector<std::string>& cells);
   /// fsyncs what was appended.
   void Sync();
+  /// True if every appended row has been fsync'ed.
+  bool synced() const { return !dirty_.load(); }
 
  private:
   std::string dir_;
@@ -73,8 +80,12 @@ class ResultsStore {
   ResultsOptions options_;
   std::set<long> finished_;
   int dropped_ = 0;
-  double last_sync_ = 0.0;
-  bool dirty_ = false;
+  std::atomic<bool> dirty_{false};
+  // The sync thread (sync_interval_s > 0): wakes every interval, fsyncs if rows are pending.
+  std::thread syncer_;
+  std::mutex stop_mutex_;
+  std::condition_variable stop_signal_;
+  bool stop_ = false;
 };
 
 }  // namespace ofbtune
