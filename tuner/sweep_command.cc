@@ -40,6 +40,7 @@ struct SweepArguments {
 std::string CsvPath(const std::string& dir) { return (std::filesystem::path(dir) / "results.csv").string(); }
 
 constexpr char kCellSeparator = '\x1f';  // never inside a cell (messages are cleaned)
+using PointFiles = std::vector<std::pair<std::string, std::string>>;
 
 std::string EncodeRow(const std::vector<std::string>& cells) {
   std::string row;
@@ -122,20 +123,37 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     r.rank = rank;
     return r;
   };
-  const auto record = [&](const std::vector<std::string>& cells) {
+  // Rank 0 alone writes into the results folder: the point's files, then its row.
+  const auto record = [&](const std::vector<std::string>& cells, const PointFiles& files) {
+    for (const auto& [name, contents] : files) {
+      const std::filesystem::path path = std::filesystem::path(a.output) / name;
+      std::error_code ec;
+      std::filesystem::create_directories(path.parent_path(), ec);
+      WriteFileAtomically(path.string(), contents);
+    }
     store->Append(cells);
     const PointStatus status = ParsePointStatus(cells.at(status_column), "results row");
     if (auto line = meter.Count(status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
   };
   if (backend) {
-    // Rows travel between ranks encoded; an empty one is a point Ctrl-C stopped.
+    // Rows travel between ranks encoded, the point's files (name, contents) after its cells; an
+    // empty one is a point Ctrl-C stopped.
     const EncodedTask encoded = [&](long index, int thread) {
       const Point& p = points.at(static_cast<size_t>(index));
       const PointResult r = RunTimed(run, p, thread);
-      return r.incomplete ? std::string() : EncodeRow(ResultCells(c, cell_columns, p, r));
+      if (r.incomplete) return std::string();
+      std::vector<std::string> cells = ResultCells(c, cell_columns, p, r);
+      for (const auto& [name, contents] : r.files) cells.insert(cells.end(), {name, contents});
+      return EncodeRow(cells);
     };
-    backend->distribute(todo, a.threads, encoded, [&](const std::string& row) { record(DecodeRow(row)); },
-                        [] { return Interrupted(); });
+    const auto decode = [&](const std::string& row) {
+      std::vector<std::string> cells = DecodeRow(row);
+      PointFiles files;
+      for (size_t i = cell_columns.size(); i + 1 < cells.size(); i += 2) files.push_back({cells[i], cells[i + 1]});
+      cells.resize(std::min(cells.size(), cell_columns.size()));
+      record(cells, files);
+    };
+    backend->distribute(todo, a.threads, encoded, decode, [] { return Interrupted(); });
   } else {
     std::vector<Point> todo_points;
     for (long i : todo) todo_points.push_back(points[static_cast<size_t>(i)]);
@@ -145,7 +163,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     RunPoints(
         todo_points, run,
         [&](const Point& p, PointResult& r) {
-          if (!r.incomplete) record(ResultCells(c, cell_columns, p, r));
+          if (!r.incomplete) record(ResultCells(c, cell_columns, p, r), r.files);
         },
         options);
   }

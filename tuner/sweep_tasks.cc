@@ -226,8 +226,8 @@ PointResult SweepTasks::Tune(const Point& point, const Scenario& s, const std::a
     PerJoint(out.figures, "peak_torque_Nm", a.peak_torque_Nm);
   }
   if (t.any_diverged_after) out.status = PointStatus::kDiverged;
-  // Written before the row: a row that says "tuned" always has its gains file.
-  WriteFileAtomically(results_dir_ + "/gains/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n");
+  // Written before the row (by the results' writer): a row that says "tuned" has its gains file.
+  out.files.push_back({"gains/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n"});
   return out;
 }
 
@@ -264,9 +264,10 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
   out.message = (falsified ? "violates " : "not falsified: ") + problem.options().requirement.Describe() +
                 " (" + found_by + ")";
   if (falsified && campaign_.write_worst) {
-    // Written before the row (a row that says falsified has its file), re-read and re-simulated
-    // as `ofbverify falsify` does: the figures of the row are those of the file.
-    const std::string path = results_dir_ + "/worst/point-" + std::to_string(point.index) + ".toml";
+    // Written before the row (by the results' writer: a row that says falsified has its file),
+    // re-read and re-simulated as `ofbverify falsify` does: the figures of the row are the file's.
+    const std::string name = "worst/point-" + std::to_string(point.index) + ".toml";
+    const std::string path = results_dir_ + "/" + name;
     const std::string text = WorstCaseText(point, s, problem, w, found_by);
     Scenario again = ParseScenario(text, path);
     SetFixedUncertaintyPlant(&again);
@@ -276,9 +277,7 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
     if (w.robustness.valid && w.robustness.violated != violated)
       out.message += "; its file re-simulated does not violate (robustness " + FormatNumber(w.robustness.robustness) +
                      "): on the threshold to rounding, the verdict is the search's";
-    std::error_code ec;  // several threads may create it at once: fine
-    std::filesystem::create_directories(results_dir_ + "/worst", ec);
-    WriteFileAtomically(path, text);
+    out.files.push_back({name, text});
   }
   out.figures["robustness"] = w.robustness.robustness;
   if (std::isfinite(w.robustness.value)) out.figures["worst_value"] = w.robustness.value;  // void when diverged

@@ -19,9 +19,10 @@ class SweepTasks {
  public:
   /// Reads and checks every point's scenario (InputError naming the point and the key if one is
   /// bad), keeping only why a point is invalid (Run reads a point's scenario again: memory does
-  /// not grow with the campaign) and, for kTune, parses tune_args with `ofbtune tune`'s parser. Writes into `results_dir`: the
-  /// tuned gains files (gains/point-<index>.json) and falsify's worst cases
-  /// (worst/point-<index>.toml).
+  /// not grow with the campaign) and, for kTune, parses tune_args with `ofbtune tune`'s parser.
+  /// Run writes nothing: it returns the point's files (PointResult::files, relative to
+  /// `results_dir`): the tuned gains (gains/point-<index>.json) and falsify's worst case
+  /// (worst/point-<index>.toml), for the results' writer.
   SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir);
 
   /// The joint count of the base scenarios (all the same).

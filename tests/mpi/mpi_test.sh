@@ -3,7 +3,7 @@
 # wall_time_s, rank, thread, check), for the smoke campaign and a falsify campaign; a rank killed (SIGKILL) mid-campaign, then --resume with 3
 # ranks, completes it with the same rows as an uninterrupted run. Usage: mpi_test.sh BUILD SOURCE
 set -eu
-build=$1
+build=$(cd "$1" && pwd)
 source=$(cd "$2" && pwd)
 bin=$build/bin
 work=$(mktemp -d /tmp/ofbtune-mpi-test-XXXXXX)
@@ -51,6 +51,18 @@ for w in "$work"/f1/worst/*.toml; do
   cmp -s "$w" "$work/f3/worst/$(basename "$w")" || { echo "FAIL: falsify: worst case $(basename "$w") differs"; exit 1; }
 done
 echo "ok: falsify: 1 and 3 ranks give the same 4 rows and worst cases"
+
+# Rank 0 is the one writer: with rank 0 in one folder and the workers (who run every point) in
+# another, as on nodes without a shared file system, a relative -o gets every worst case beside
+# rank 0's results.csv and nothing beside the workers.
+mkdir -p "$work/node0" "$work/node1"
+args="sweep $falsify -o out --threads 1 --rank0-threads 0 -q --no-plot"
+timeout 120 $mpirun -n 1 -wdir "$work/node0" "$bin/ofbtune-mpi" $args : -n 2 -wdir "$work/node1" "$bin/ofbtune-mpi" $args > /dev/null
+[ ! -e "$work/node1/out" ] || { echo "FAIL: a worker rank wrote into its own folder: $(find "$work/node1/out" | head -3)"; exit 1; }
+worst=$(ls "$work/f1/worst" | wc -l)
+[ "$worst" -gt 0 ] && [ "$(ls "$work/node0/out/worst" 2>/dev/null | wc -l)" -eq "$worst" ] ||
+  { echo "FAIL: rank 0's folder lacks worst cases (expected $worst)"; exit 1; }
+echo "ok: worker ranks write nothing; rank 0 wrote the $worst worst cases"
 
 # 192 points of 20 s runs, one thread per rank (~1.5 s on 2 cores): killed after a few rows.
 sh "$source/scripts/campaign-variant.sh" "$smoke" offset_ms='range = [5, 30]

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ofbtune/campaign/campaign.h"
@@ -31,6 +32,9 @@ struct PointResult {
   int rank = 0, thread = 0;
   /// The cancel flag stopped the task: the point is not finished (not recorded; runs on --resume).
   bool incomplete = false;
+  /// The point's files (a tuned gains file, a worst case): path relative to the results folder
+  /// and contents, written by the results' one writer (rank 0) before the point's row.
+  std::vector<std::pair<std::string, std::string>> files;
 };
 
 /// The cells of the point's row in `columns` order (ResultColumns without check). A figure
