@@ -1,4 +1,4 @@
-// Speed of a falsification (issue 10): `ofbverify falsify`'s two searches on Table I row 2 (20 s
+// Speed of a falsification: `ofbverify falsify`'s two searches on Table I row 2 (20 s
 // runs) with a budget of 500 simulations each, spent whole (--maximize), baseline gains, mismatch
 // envelope +-30 % (offset), on --threads threads. Prints the medians of repeated runs.
 // Usage: build/bin/falsify-bench [--repeats N] [--evaluations N] [--threads N]

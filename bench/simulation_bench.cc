@@ -1,4 +1,4 @@
-// Simulation benchmark (issue 2): median CPU time of one 20 s simulation of Table I row 2
+// Simulation benchmark: median CPU time of one 20 s simulation of Table I row 2
 // (N = 5) on one core at the default settings the tuner and a sweep point use (its 1 kHz figure
 // sampling included), and how far its RMS figures are from converged references (CVODE rtol 1e-9
 // and RK4 at 0.1 ms). Times are the calling thread's CPU time (Simulate runs in it): on a shared

@@ -1,4 +1,4 @@
-// URDF plant benchmark (issue 9 §4): median CPU time of one 20 s run of the PUMA 560 scenario
+// URDF plant benchmark: median CPU time of one 20 s run of the PUMA 560 scenario
 // (6 joints, N = 5, the default step) on one core; the URDF two-link arm against the built-in
 // arm (the same Table I row 2 run, interleaved, one benchmark run); and the cost of the 6-joint
 // plant's right-hand side pieces (M(q) alone, as each figure sample needs it; M(q) with its

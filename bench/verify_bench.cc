@@ -1,4 +1,4 @@
-// Speed of the certificate (issue 3): fast evaluator, Ipopt certifier, `ofbverify check` wall time
+// Speed of the certificate: fast evaluator, Ipopt certifier, `ofbverify check` wall time
 // including process start, and a 50 x 50 certified region. Prints medians of repeated runs.
 // Usage: build/bin/verify-bench [--repeats N]
 #include <spawn.h>

@@ -1,5 +1,5 @@
 // `ofbtune sweep CAMPAIGN.toml -o RESULTS_DIR [--resume] [--threads N] [--baseline OLD_DIR] ...`
-// and `ofbtune sweep --summarize RESULTS_DIR` (issue 11; README "`ofbtune sweep`"): expands the
+// and `ofbtune sweep --summarize RESULTS_DIR` (README "`ofbtune sweep`"): expands the
 // campaign into points, runs the task of each on threads (dynamic: a free thread takes the next
 // point), appends a row per finished point to RESULTS_DIR/results.csv, then prints the summary,
 // draws the heat maps and compares with a baseline.

@@ -269,12 +269,9 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
     const std::string name = "worst/point-" + std::to_string(point.index) + ".toml";
     const std::string path = results_dir_ + "/" + name;
     const std::string text = WorstCaseText(point, s, problem, w, found_by);
-    Scenario again = ParseScenario(text, path);
-    SetFixedUncertaintyPlant(&again);
-    const bool violated = w.robustness.violated;
-    w.run = ofbtune::Simulate(again, problem.RunOptions(nullptr));
-    w.robustness = Evaluate(problem.options().requirement, w.run, again);
-    if (w.robustness.valid && w.robustness.violated != violated)
+    bool verdict_changed = false;
+    w = ReplayWorstCase(problem, w, text, path, problem.RunOptions(nullptr), &verdict_changed);
+    if (verdict_changed)
       out.message += "; its file re-simulated does not violate (robustness " + FormatNumber(w.robustness.robustness) +
                      "): on the threshold to rounding, the verdict is the search's";
     out.files.push_back({name, text});

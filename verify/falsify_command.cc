@@ -1,5 +1,5 @@
-// ofbverify falsify: search the admissible delay signals for one that breaks a requirement
-// (issue 10): the NLopt search and the uniform random baseline, same budget and seed.
+// ofbverify falsify: search the admissible delay signals for one that breaks a requirement:
+// the NLopt search and the uniform random baseline, same budget and seed.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -227,19 +227,17 @@ int RunFalsify(const FalsifyArgs& a) {
   const std::string worst_text =
       ofbtune::RewriteScenarioToml(text, a.scenario_file, winner.worst.signals.controller, winner.worst.signals.plant,
                                    base.gains, comment.str(), pinned ? &*pinned : nullptr);
-  FalsificationCase worst = winner.worst;
   ofbtune::SimulationOptions run_options = problem.RunOptions(nullptr);
   run_options.record_series = !a.plot_file.empty();
-  ofbtune::Scenario worst_scenario =
-      ofbtune::ParseScenario(worst_text, a.write_scenario.empty() ? "worst case" : a.write_scenario);
-  if (pinned) worst_scenario = ofbtune::PlantSampleScenarios(worst_scenario).front();  // its only sample
-  worst.run = ofbtune::Simulate(worst_scenario, run_options);
-  worst.robustness = ofbtune::Evaluate(problem.options().requirement, worst.run, worst_scenario);
+  bool verdict_changed = false;
+  const FalsificationCase worst = ofbtune::ReplayWorstCase(
+      problem, winner.worst, worst_text, a.write_scenario.empty() ? "worst case" : a.write_scenario, run_options,
+      &verdict_changed);
   const bool falsified = optimiser.falsified || random.falsified;
   // The file's delays are the search's to ~1 ulp (17 digits in ms): only a worst case within
   // rounding of the threshold can change its verdict on re-reading. Say so rather than let the
   // verdict and the written file disagree in silence.
-  if (worst.robustness.valid && worst.robustness.violated != winner.worst.robustness.violated)
+  if (verdict_changed)
     std::cerr << "ofbverify falsify: warning: the worst case " << (winner.falsified ? "violates" : "does not violate")
               << " the requirement in the search (robustness " << FormatNumber(winner.worst.robustness.robustness)
               << ") but " << (worst.robustness.violated ? "does" : "not") << " when re-simulated from its scenario "

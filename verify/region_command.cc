@@ -1,5 +1,5 @@
 // ofbverify region: the map of (alpha, k) the theorem can certify for a delay box; with --simulate
-// and --falsify, where simulation and a short falsification break the loop (issue 10).
+// and --falsify, where simulation and a short falsification break the loop.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -76,7 +76,7 @@ TEST_CASE("falsification signals: every point of the box is admissible at every 
       spec.min_s = 1e-3 * 10 * u(rng);
       spec.max_s = spec.min_s + 1e-3 * 10 * u(rng);
       spec.max_rate = trial % 3 == 0 ? 0.0 : 0.3 * u(rng);
-      spec.mismatch_s = trial % 4 == 0 ? 0.0 : 1e-3 * 20 * u(rng);  // may exceed phi0: tau_p >= 0 clips d
+      spec.mismatch_s = trial % 4 == 0 ? 0.0 : spec.min_s * u(rng);  // W < phi0
       spec.mismatch_rate = 0.3 * u(rng);
       spec.control_points = (timing == KnotTiming::kSearched ? 3 : 2) + trial % 9;
       spec.duration_s = 5.0;

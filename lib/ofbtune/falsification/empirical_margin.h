@@ -1,5 +1,5 @@
 #pragma once
-// Empirical margins (issue 10): the largest constant delay, and the largest plant-delay offset
+// Empirical margins: the largest constant delay, and the largest plant-delay offset
 // and magnitude mismatch (paper Table II), that a loop survives in a long run, found by bracketing
 // and bisection with simulations. Next to the certified delay margin of (21) they show how far
 // the theorem is from the truth.

@@ -10,6 +10,7 @@
 
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
+#include "ofbtune/io/scenario_file.h"
 #include "ofbtune/model/plant.h"
 
 namespace ofbtune {
@@ -38,10 +39,6 @@ void CheckSimulable(const SignalSpec& spec) {
   Require(spec.min_s > 0.0, "the delay's lower bound phi0 = 0 ms (--delay-min-ms, or the profile's minimum) is not "
                             "allowed for a falsification: a searched delay signal would touch 0 without being "
                             "identically 0, which the integrators cannot take; use phi0 > 0 (e.g. 0.1 ms)");
-  Require(spec.mismatch_s < spec.min_s,
-          "the mismatch envelope W = " + FormatNumber(spec.mismatch_s * 1e3) + " ms (--offset, --magnitude, "
-          "--mismatch-ms) is not allowed with phi0 = " + FormatNumber(spec.min_s * 1e3) + " ms: the plant's delay "
-          "tau_c - W would reach 0, which the integrators cannot take; W must be < phi0");
 }
 
 // An explicit integrator.step_s must be no longer than the smallest delay of every run
@@ -83,7 +80,7 @@ void FalsificationOptions::Validate() const {
   Require(restarts >= 1 && restarts <= kMaxRestarts,
           "--restarts = " + std::to_string(restarts) + " is not allowed: it must be in 1.." + std::to_string(kMaxRestarts));
   Require(std::isfinite(global_fraction) && global_fraction >= 0.0 && global_fraction <= 1.0,
-          "--global-fraction = " + FormatNumber(global_fraction) + " is not allowed: it must be in [0, 1]");
+          "FalsificationOptions::global_fraction = " + FormatNumber(global_fraction) + " is not allowed: it must be in [0, 1]");
 }
 
 FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOptions& options)
@@ -204,6 +201,21 @@ bool Worse(const Robustness& candidate, const Robustness& incumbent) {
   if (!candidate.valid) return false;
   if (!incumbent.valid) return true;
   return candidate.robustness > incumbent.robustness;
+}
+
+FalsificationCase ReplayWorstCase(const FalsificationProblem& problem, const FalsificationCase& found,
+                                  const std::string& text, const std::string& source, const SimulationOptions& options,
+                                  bool* verdict_changed) {
+  FalsificationCase replay = found;
+  Scenario s = ParseScenario(text, source);
+  if (found.plant) {  // the file's [uncertainty] is that plant, pinned or fixed: its only draw
+    assert(s.uncertainty && s.uncertainty->dimensions() == 0);
+    s = PlantSampleScenarios(s).front();
+  }
+  replay.run = Simulate(s, options);
+  replay.robustness = Evaluate(problem.options().requirement, replay.run, s);
+  if (verdict_changed) *verdict_changed = replay.robustness.valid && replay.robustness.violated != found.robustness.violated;
+  return replay;
 }
 
 double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario) {

@@ -1,5 +1,5 @@
 #pragma once
-// What counts as broken in a falsification (issue 10), and its robustness measure: a number that
+// What counts as broken in a falsification, and its robustness measure: a number that
 // is positive exactly when the requirement is violated, and that grows the further past the
 // threshold a run goes; short of a violation it is how close the run came (0 = at the threshold).
 #include <string>

@@ -65,6 +65,10 @@ void SignalSpec::Validate() const {
           "the delay's rate bound phi2 = " + number(max_rate) + " is not allowed: it must be >= 0");
   Require(std::isfinite(mismatch_s) && mismatch_s >= 0.0,
           "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms is not allowed: it must be >= 0");
+  Require(mismatch_s == 0.0 || mismatch_s < min_s,
+          "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms (--offset, --magnitude, --mismatch-ms) is not "
+          "allowed with phi0 = " + number(min_s * 1e3) + " ms: the plant's delay tau_c - W would reach 0, which the "
+          "integrators cannot take; W must be < phi0");
   Require(std::isfinite(mismatch_rate) && mismatch_rate >= 0.0,
           "the mismatch rate bound = " + number(mismatch_rate) + " is not allowed: it must be >= 0");
   // design.md §4: a delay's rate < 1, else the input arrives before it is sent; tau_p = tau_c
@@ -131,7 +135,7 @@ std::vector<double> SignalSpec::KnotTimes(const double* time_theta) const {
   return t;
 }
 
-double SignalSpec::mismatch_min_s() const { return -std::min(mismatch_s, min_s); }
+double SignalSpec::mismatch_min_s() const { return -mismatch_s; }  // W < phi0 (Validate): tau_p > 0
 
 std::string SignalSpec::Describe() const {
   std::ostringstream s;
@@ -159,7 +163,7 @@ DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>&
   out.controller_s = KnotValues(spec.min_s, spec.max_s, spec.max_rate, th.data(), out.knot_times_s, spec.interpolation);
   out.plant_s = out.controller_s;
   if (spec.mismatch_s > 0.0) {
-    // tau_p = tau_c + d: in the band [phi0 + d_min, phi1 + W] with d_min >= -phi0 (tau_p >= 0), and
+    // tau_p = tau_c + d: in the band [phi0 - W, phi1 + W], above 0 since W < phi0, and
     // |slope| <= phi2 + mismatch rate in linear mode.
     const std::vector<double> d = KnotValues(spec.mismatch_min_s(), spec.mismatch_s, spec.mismatch_rate, th.data() + K,
                                              out.knot_times_s, spec.interpolation);

@@ -1,5 +1,5 @@
 #pragma once
-// The admissible delay signals of a falsification (issue 10), parameterised so that every point
+// The admissible delay signals of a falsification, parameterised so that every point
 // of the search box [0, 1]^dimension is admissible: no penalty, no rejection.
 //  - tau_c(t): phi0 <= tau_c <= phi1 and |d tau_c/dt| <= phi2 (Assumption 3's box, with a floor);
 //  - tau_p(t) = tau_c(t) + d(t): the plant's delay within a mismatch envelope |d| <= W around the
@@ -43,7 +43,7 @@ struct SignalSpec {
   double min_s = 0.0;       ///< phi0: tau_c >= phi0, s
   double max_s = 0.0;       ///< phi1: tau_c <= phi1, s
   double max_rate = 0.0;    ///< phi2: |d tau_c/dt| <= phi2 (linear mode)
-  double mismatch_s = 0.0;  ///< W: |tau_p - tau_c| <= W (and tau_p >= 0); 0 = tau_p = tau_c
+  double mismatch_s = 0.0;  ///< W < phi0: |tau_p - tau_c| <= W; 0 = tau_p = tau_c
   double mismatch_rate = 0.0;  ///< |d (tau_p - tau_c)/dt| <= this (linear mode)
   int control_points = 6;      ///< K >= 2
   Interpolation interpolation = Interpolation::kLinear;
@@ -55,7 +55,8 @@ struct SignalSpec {
   double min_spacing_s = 0.0;
 
   /// Throws InputError naming the field, its value and the rule: 0 <= phi0 <= phi1, phi2 >= 0,
-  /// phi2 + mismatch rate < 1 (the input never arrives before it is sent), K in 2..1000, W >= 0,
+  /// phi2 < 1 and with W > 0 phi2 + mismatch rate < 1 (the input never arrives before it is
+  /// sent), K in 2..1000, W = 0 or 0 <= W < phi0,
   /// searched times with K >= 3 and h_min in (0, T/(K-1)], and in constant mode every ramp
   /// shorter than the least knot spacing.
   void Validate() const;
@@ -70,7 +71,7 @@ struct SignalSpec {
   /// The knot times: fixed, or from the time coordinates `time_theta` (time_dimension() of them,
   /// clamped to [0, 1]) when searched.
   std::vector<double> KnotTimes(const double* time_theta = nullptr) const;
-  /// The lower bound of d: -min(W, phi0), so that tau_p = tau_c + d >= 0.
+  /// The lower bound of d: -W (tau_p = tau_c + d > 0, since W < phi0).
   double mismatch_min_s() const;
   /// e.g. "tau_c in [8, 12] ms, |rate| <= 0.0002; |tau_p - tau_c| <= 3 ms, |rate| <= 0.0002; 6 linear points".
   std::string Describe() const;

@@ -1,5 +1,5 @@
 #pragma once
-// The NLopt search of `ofbverify falsify` (issue 10) on a FalsificationProblem: independent
+// The NLopt search of `ofbverify falsify` on a FalsificationProblem: independent
 // restarts, each a global stage (GN_ISRES, seeded) then a local polish (LN_BOBYQA) from its best
 // point, maximising the robustness of the requirement. No NLopt header here.
 #include <atomic>
