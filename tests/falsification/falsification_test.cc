@@ -369,7 +369,7 @@ TEST_CASE("falsification: an integrator failure gets a search objective worse th
           SearchObjective(nominal.robustness, problem.options().requirement, base));
 }
 
-TEST_CASE("falsification: a delay outside Assumption 3 (phi2 >= 1/3) is searched; the mismatch rate counts only with W > 0") {
+TEST_CASE("falsification: a delay outside Assumption 3 (phi2 >= 1/3) is searched, the mismatch rate counts only with W > 0") {
   Scenario fast = ShortRow2();
   fast.delay_controller = fast.delay_plant = DelayProfile::Sinusoid(10e-3, 60.0, 20e-3);  // rate 0.6
   const FalsificationProblem from_profile(fast, Small(4));
