@@ -90,7 +90,7 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   options_.requirement.Validate(base_.duration_s);
   const std::string where = base_.source.empty() ? base_.name : base_.source;
   const bool all_given = options_.delay_min_s && options_.delay_max_s && options_.delay_rate_max;
-  spec_source_ = all_given ? "flags" : "profile range";
+  spec_source_ = all_given ? DelaySet::Source::kGiven : DelaySet::Source::kProfileRange;
   if (!all_given) {
     // The controller delay profile's whole range (the window of the certificate's set, design.md
     // §3), without Theorem 1's Assumption 3 (phi2 < 1/3): a falsification only simulates.
