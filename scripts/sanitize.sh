@@ -61,11 +61,12 @@ if [ $run_tsan -eq 1 ]; then
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
   # The tests that run code on several threads: SimulateBatch, tuning (threads = 0 means all
   # cores, 2 here) in tests/tuning and tests/nlopt, the falsifier and empirical margins in
-  # tests/falsification, the campaign runner on 4 threads (tests/campaign), and the CLI runs with
+  # tests/falsification, the campaign runner on 4 threads and the results store's sync thread
+  # (tests/campaign), and the CLI runs with
   # --threads 2: tune, sweep (simulate and falsify campaigns) and simulate --uncertainty (the n-joint
   # test program).
   (cd build-tsan && ctest -j2 --output-on-failure --timeout 1500 \
-     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|falsification_tests:|campaign_tests:runner:|cli_tests:(tune CLI: export|sweep: the smoke campaign|sweep: a falsify campaign|simulate --uncertainty))') \
+     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|falsification_tests:|campaign_tests:(runner|results store):|cli_tests:(tune CLI: export|sweep: the smoke campaign|sweep: a falsify campaign|simulate --uncertainty))') \
      > build-tsan/ctest.log 2>&1 || {
     grep -E 'tests passed|Failed|\*\*\*' build-tsan/ctest.log | tail -30; echo "sanitize: TSan FAILED (build-tsan/ctest.log)"; exit 1; }
   echo "sanitize: TSan: $(grep 'tests passed' build-tsan/ctest.log)"
