@@ -1,11 +1,12 @@
 // `ofbtune sweep CAMPAIGN.toml -o RESULTS_DIR [--resume] [--threads N] [--baseline OLD_DIR] ...`
-// and `ofbtune sweep --summarize RESULTS_DIR` (issue 11; README "`ofbtune sweep`"): expands the
+// and `ofbtune sweep --summarize RESULTS_DIR` (README "`ofbtune sweep`"): expands the
 // campaign into points, runs the task of each on threads (dynamic: a free thread takes the next
 // point), appends a row per finished point to RESULTS_DIR/results.csv, then prints the summary,
 // draws the heat maps and compares with a baseline.
 #include "sweep_command.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +40,7 @@ struct SweepArguments {
 std::string CsvPath(const std::string& dir) { return (std::filesystem::path(dir) / "results.csv").string(); }
 
 constexpr char kCellSeparator = '\x1f';  // never inside a cell (messages are cleaned)
+using PointFiles = std::vector<std::pair<std::string, std::string>>;
 
 std::string EncodeRow(const std::vector<std::string>& cells) {
   std::string row;
@@ -60,6 +62,24 @@ std::vector<std::string> DecodeRow(const std::string& row) {
   return cells;
 }
 
+// --figure and --heat-axes name columns of the results (`header`): checked before anything runs.
+void CheckColumnFlags(const SweepArguments& a, const std::vector<std::string>& header, const std::string& where) {
+  const auto status = std::find(header.begin(), header.end(), "status");
+  const auto figures_end = std::find(status, header.end(), "rank");
+  Require(status != header.end() && figures_end != header.end(), where + ": not a results header of `ofbtune sweep`");
+  const auto list = [](auto from, auto to) {
+    std::string names;
+    for (auto it = from; it != to; ++it) names += (names.empty() ? "" : ", ") + *it;
+    return names;
+  };
+  Require(a.figure.empty() || std::find(status + 1, figures_end, a.figure) != figures_end,
+          "--figure " + a.figure + ": not a figure column of " + where + "; one of: " + list(status + 1, figures_end));
+  for (const std::string& axis : a.heat_axes)
+    Require(std::find(header.begin() + 1, status, axis) != status,
+            "--heat-axes: '" + axis + "' is not a coordinate column of " + where + "; one of: " +
+                list(header.begin() + 1, status));
+}
+
 // Runs the points not finished yet; returns false if interrupted. With a backend, every rank
 // comes here; rank 0 alone opens the results and prints.
 bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend* backend) {
@@ -73,6 +93,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     points = ExpandPoints(c);
     tasks = std::make_unique<SweepTasks>(c, points, a.output);
     columns = ResultColumns(c, tasks->joints());
+    CheckColumnFlags(a, columns, c.source);
     if (rank == 0) {
       ResultsOptions results_options;
       results_options.sync_interval_s = a.sync_interval_s;
@@ -102,20 +123,37 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     r.rank = rank;
     return r;
   };
-  const auto record = [&](const std::vector<std::string>& cells) {
+  // Rank 0 alone writes into the results folder: the point's files, then its row.
+  const auto record = [&](const std::vector<std::string>& cells, const PointFiles& files) {
+    for (const auto& [name, contents] : files) {
+      const std::filesystem::path path = std::filesystem::path(a.output) / name;
+      std::error_code ec;
+      std::filesystem::create_directories(path.parent_path(), ec);
+      WriteFileAtomically(path.string(), contents);
+    }
     store->Append(cells);
     const PointStatus status = ParsePointStatus(cells.at(status_column), "results row");
     if (auto line = meter.Count(status); line && !a.quiet) std::fprintf(stderr, "%s\n", line->c_str());
   };
   if (backend) {
-    // Rows travel between ranks encoded; an empty one is a point Ctrl-C stopped.
+    // Rows travel between ranks encoded, the point's files (name, contents) after its cells; an
+    // empty one is a point Ctrl-C stopped.
     const EncodedTask encoded = [&](long index, int thread) {
       const Point& p = points.at(static_cast<size_t>(index));
       const PointResult r = RunTimed(run, p, thread);
-      return r.incomplete ? std::string() : EncodeRow(ResultCells(c, cell_columns, p, r));
+      if (r.incomplete) return std::string();
+      std::vector<std::string> cells = ResultCells(c, cell_columns, p, r);
+      for (const auto& [name, contents] : r.files) cells.insert(cells.end(), {name, contents});
+      return EncodeRow(cells);
     };
-    backend->distribute(todo, a.threads, encoded, [&](const std::string& row) { record(DecodeRow(row)); },
-                        [] { return Interrupted(); });
+    const auto decode = [&](const std::string& row) {
+      std::vector<std::string> cells = DecodeRow(row);
+      PointFiles files;
+      for (size_t i = cell_columns.size(); i + 1 < cells.size(); i += 2) files.push_back({cells[i], cells[i + 1]});
+      cells.resize(std::min(cells.size(), cell_columns.size()));
+      record(cells, files);
+    };
+    backend->distribute(todo, a.threads, encoded, decode, [] { return Interrupted(); });
   } else {
     std::vector<Point> todo_points;
     for (long i : todo) todo_points.push_back(points[static_cast<size_t>(i)]);
@@ -125,7 +163,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     RunPoints(
         todo_points, run,
         [&](const Point& p, PointResult& r) {
-          if (!r.incomplete) record(ResultCells(c, cell_columns, p, r));
+          if (!r.incomplete) record(ResultCells(c, cell_columns, p, r), r.files);
         },
         options);
   }
@@ -135,6 +173,7 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
 
 int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* campaign) {
   const ResultsFile results = ReadResultsFile(CsvPath(dir));
+  CheckColumnFlags(a, results.header, results.path);
   nlohmann::json json;
   if (a.json) {
     json["results"] = CsvPath(dir);
@@ -147,7 +186,6 @@ int Summarize(const SweepArguments& a, const std::string& dir, const Campaign* c
     std::cout << SummaryTable(results);
   }
   const std::string figure = a.figure.empty() ? DefaultHeatMapFigure(results) : a.figure;
-  if (!a.figure.empty()) results.Column(a.figure);  // InputError if there is none
   const std::string png = a.plot.empty() ? (std::filesystem::path(dir) / "summary.png").string() : a.plot;
   if (!a.no_plot && !figure.empty() && CoordinateCount(results) > 2 && !results.rows.empty()) {
     if (GnuplotAvailable()) {
@@ -211,7 +249,7 @@ int RunSweep(int argc, char** argv, const SweepBackend* backend) {
       ->expected(1, 2);
   app.add_option("--plot", a.plot, "Heat-map PNG (default RESULTS_DIR/summary.png)");
   app.add_flag("--no-plot", a.no_plot, "No heat maps");
-  app.add_option("--sync-interval-s", a.sync_interval_s, "fsync results.csv at most this often, s (default 0.2; 0 = every row)")
+  app.add_option("--sync-interval-s", a.sync_interval_s, "fsync the pending rows of results.csv this often, s, at most 3600 (default 0.2; 0 = every row)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", a.json, "Print the summary (and baseline regressions) as JSON");
   app.add_flag("-q,--quiet", a.quiet, "No progress on stderr");

@@ -55,7 +55,19 @@ TuningOptions ParseTuneArgs(const Campaign& c) {
 
 std::string CampaignFingerprint(const Campaign& c) {
   std::string all = c.text;
-  for (const std::string& t : c.scenario_texts) all += "\n\x1f" + t;
+  for (size_t i = 0; i < c.scenario_texts.size(); ++i) {
+    all += "\n\x1f" + c.scenario_texts[i];
+    // The files a scenario names (a URDF): a changed robot is a changed campaign.
+    for (const std::string& file : PlantFilesOf(c.scenario_texts[i], c.scenario_files[i])) {
+      std::string contents;
+      try {
+        contents = ReadFile(file);
+      } catch (const InputError&) {
+        contents = "(unreadable)";  // its points fail, and say why
+      }
+      all += "\n\x1e" + file + "\n" + contents;
+    }
+  }
   return RowCheck(all) + " " + std::to_string(all.size());
 }
 
@@ -63,26 +75,26 @@ SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& point
     : campaign_(campaign), results_dir_(std::move(results_dir)) {
   if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
   for (const Point& p : points) {
-    std::optional<Scenario> scenario;
-    std::string why;
+    int n = 0;
     try {
-      scenario = PointScenario(campaign, p);
-      CheckPoint(p, *scenario);
+      n = static_cast<int>(ReadPoint(p).trajectory.amplitude_rad.size());
     } catch (const InputError& e) {
       if (!campaign.record_invalid_points) throw;
-      scenario.reset();
-      why = std::string("invalid point: ") + e.what();
+      invalid_[p.index] = std::string("invalid point: ") + e.what();
+      continue;
     }
-    scenarios_.push_back(std::move(scenario));
-    invalid_.push_back(std::move(why));
-    if (!scenarios_.back()) continue;
-    const int n = static_cast<int>(scenarios_.back()->trajectory.amplitude_rad.size());
     if (joints_ == 0) joints_ = n;
     Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
                               " joints, another has " + std::to_string(joints_) + " (base scenarios must agree)");
   }
   Require(joints_ > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
-                           (invalid_.empty() ? std::string("no points") : invalid_.front()));
+                           (invalid_.empty() ? std::string("no points") : invalid_.begin()->second));
+}
+
+Scenario SweepTasks::ReadPoint(const Point& p) const {
+  Scenario s = PointScenario(campaign_, p);
+  CheckPoint(p, s);
+  return s;
 }
 
 void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
@@ -103,14 +115,13 @@ void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
 }
 
 PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
-  const std::optional<Scenario>& scenario = scenarios_.at(static_cast<size_t>(point.index));
-  if (!scenario) {
+  if (auto invalid = invalid_.find(point.index); invalid != invalid_.end()) {
     PointResult out;
     out.status = PointStatus::kFailed;
-    out.message = invalid_[static_cast<size_t>(point.index)];
+    out.message = invalid->second;
     return out;
   }
-  const Scenario& s = *scenario;
+  const Scenario s = ReadPoint(point);  // checked by the constructor: the same every time
   switch (campaign_.task) {
     case TaskKind::kSimulate: return Simulate(s, cancel);
     case TaskKind::kCertify: return Certify(s);
@@ -154,16 +165,18 @@ PointResult SweepTasks::Certify(const Scenario& s) const {
   const DelaySet set = ScenarioDelaySet(s, false, false, s.source);
   const CertificateRecord c = CertifyRecord(s.gains, set);
   PointResult out;
-  out.figures["certified"] = c.certified ? 1.0 : 0.0;
+  // design.md §3: (21) is for tau_p = tau_c and the known M. A point with more is not covered:
+  // its `certified` cell stays empty (a certificate never says more than it proves).
+  const bool mismatch = !s.delay_plant.SameAs(s.delay_controller), uncertain = s.uncertainty.has_value();
+  out.figures["covered"] = mismatch || uncertain ? 0.0 : 1.0;
+  if (!mismatch && !uncertain) out.figures["certified"] = c.certified ? 1.0 : 0.0;
   out.figures["margin"] = c.margin;
   out.gains = s.gains;
   out.gains->omega = c.omega;
   out.gains->psi = c.psi;
   out.message = c.verdict;
-  // design.md §3: (21) is for tau_p = tau_c and the known M; say so where the point has more.
-  if (!s.delay_plant.SameAs(s.delay_controller))
-    out.message += "; covers the controller delay only, not this point's plant-delay mismatch";
-  if (s.uncertainty) out.message += "; does not cover the [uncertainty] plant samples";
+  if (mismatch) out.message += "; covers the controller delay only, not this point's plant-delay mismatch";
+  if (uncertain) out.message += "; does not cover the [uncertainty] plant";
   if (c.solver_failed) {
     out.status = PointStatus::kFailed;
     out.message = "Ipopt: " + c.solver_status + " " + c.reason;
@@ -213,8 +226,8 @@ PointResult SweepTasks::Tune(const Point& point, const Scenario& s, const std::a
     PerJoint(out.figures, "peak_torque_Nm", a.peak_torque_Nm);
   }
   if (t.any_diverged_after) out.status = PointStatus::kDiverged;
-  // Written before the row: a row that says "tuned" always has its gains file.
-  WriteFileAtomically(results_dir_ + "/gains/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n");
+  // Written before the row (by the results' writer): a row that says "tuned" has its gains file.
+  out.files.push_back({"gains/point-" + std::to_string(point.index) + ".json", t.GainsFileJson().dump(2) + "\n"});
   return out;
 }
 
@@ -251,21 +264,17 @@ PointResult SweepTasks::Falsify(const Point& point, const Scenario& s, const std
   out.message = (falsified ? "violates " : "not falsified: ") + problem.options().requirement.Describe() +
                 " (" + found_by + ")";
   if (falsified && campaign_.write_worst) {
-    // Written before the row (a row that says falsified has its file), re-read and re-simulated
-    // as `ofbverify falsify` does: the figures of the row are those of the file.
-    const std::string path = results_dir_ + "/worst/point-" + std::to_string(point.index) + ".toml";
+    // Written before the row (by the results' writer: a row that says falsified has its file),
+    // re-read and re-simulated as `ofbverify falsify` does: the figures of the row are the file's.
+    const std::string name = "worst/point-" + std::to_string(point.index) + ".toml";
+    const std::string path = results_dir_ + "/" + name;
     const std::string text = WorstCaseText(point, s, problem, w, found_by);
-    Scenario again = ParseScenario(text, path);
-    SetFixedUncertaintyPlant(&again);
-    const bool violated = w.robustness.violated;
-    w.run = ofbtune::Simulate(again, problem.RunOptions(nullptr));
-    w.robustness = Evaluate(problem.options().requirement, w.run, again);
-    if (w.robustness.valid && w.robustness.violated != violated)
+    bool verdict_changed = false;
+    w = ReplayWorstCase(problem, w, text, path, problem.RunOptions(nullptr), &verdict_changed);
+    if (verdict_changed)
       out.message += "; its file re-simulated does not violate (robustness " + FormatNumber(w.robustness.robustness) +
                      "): on the threshold to rounding, the verdict is the search's";
-    std::error_code ec;  // several threads may create it at once: fine
-    std::filesystem::create_directories(results_dir_ + "/worst", ec);
-    WriteFileAtomically(path, text);
+    out.files.push_back({name, text});
   }
   out.figures["robustness"] = w.robustness.robustness;
   if (std::isfinite(w.robustness.value)) out.figures["worst_value"] = w.robustness.value;  // void when diverged

@@ -5,11 +5,14 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include "../cli_util.h"
 #include "../test_util.h"
@@ -338,6 +341,44 @@ TEST_CASE("results store: a torn last row is dropped on resume, damage inside or
   CHECK_THROWS_WITH(ResultsStore(dir, header, "fp1", true), Catch::Contains("damaged row before the last"));
 }
 
+TEST_CASE("results store: a results.csv over the 16 MiB input-file limit is read back and resumed", "[campaign]") {
+  const std::string dir = ScratchPath("big-store");
+  const std::vector<std::string> header{"point", "x", "check"};
+  { ResultsStore s(dir, header, "fp", false); }
+  const int rows = 60000;  // 60 000 rows of ~300 bytes: ~17.5 MiB, written directly
+  {
+    std::ofstream out(dir + "/results.csv", std::ios::app | std::ios::binary);
+    const std::string padding(290, 'p');
+    for (int i = 0; i < rows; ++i) out << FormatRow({std::to_string(i), padding});
+  }
+  REQUIRE(std::filesystem::file_size(dir + "/results.csv") > (std::uintmax_t{16} << 20));
+  const ResultsFile f = ReadResultsFile(dir + "/results.csv");
+  CHECK(f.rows.size() == static_cast<size_t>(rows));
+  CHECK(f.dropped == 0);
+  CHECK(f.valid_bytes == std::filesystem::file_size(dir + "/results.csv"));
+  ResultsStore again(dir, header, "fp", true);
+  CHECK(again.finished().size() == static_cast<size_t>(rows));
+  CHECK(again.dropped_rows() == 0);
+}
+
+TEST_CASE("results store: a row is fsync'ed within the sync interval even if no other row follows", "[campaign]") {
+  ResultsOptions options;
+  options.sync_interval_s = 0.05;
+  ResultsStore s(ScratchPath("sync-store"), {"point", "x", "check"}, "fp", false, options);
+  s.Append({"0", "a"});  // a long point may follow: nothing else would sync this row
+  for (int i = 0; i < 100 && !s.synced(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  CHECK(s.synced());
+  ResultsOptions every_row;
+  every_row.sync_interval_s = 0.0;
+  ResultsStore t(ScratchPath("sync-store-0"), {"point", "x", "check"}, "fp", false, every_row);
+  t.Append({"0", "a"});
+  CHECK(t.synced());
+  ResultsOptions too_long;
+  too_long.sync_interval_s = 1e300;
+  CHECK_THROWS_WITH(ResultsStore(ScratchPath("sync-store-long"), {"point", "x", "check"}, "fp", false, too_long),
+                    Catch::Contains("--sync-interval-s = 1e+300"));
+}
+
 TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new divergence, a lost figure regress", "[campaign]") {
   FigureRecord a{"0", "ok", {{"rms_1", 1.0}, {"margin", 0.5}}};
   FigureRecord b = a;
@@ -366,6 +407,14 @@ TEST_CASE("baseline: tolerances pass small changes, a changed figure, a new dive
   b = a;
   b.figures["margin"] = std::nullopt;
   CHECK(CompareWithBaseline({a}, {b}, tol).regressions.size() == 1);
+  // A figure (key) only one side has: vanished from this run, or appeared in it.
+  b = a;
+  b.figures.erase("margin");
+  for (const auto& [baseline, current] : {std::pair{a, b}, std::pair{b, a}}) {
+    c = CompareWithBaseline({baseline}, {current}, tol);
+    REQUIRE(c.regressions.size() == 1);
+    CHECK(c.regressions[0].figure == "margin");
+  }
   b.key = "1";
   c = CompareWithBaseline({a}, {b}, tol);
   CHECK(c.missing_in_baseline == 1);

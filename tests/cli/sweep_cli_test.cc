@@ -165,6 +165,41 @@ TEST_CASE("sweep: bad campaign files exit 2 naming the key and line, nothing is 
   }
 }
 
+TEST_CASE("sweep: an unknown --figure or --heat-axes column exits 2 before any point runs", "[cli][sweep]") {
+  const std::string smoke = SourcePath("scenarios/campaigns/smoke.toml");
+  for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"--figure bogus", "--figure bogus: not a figure column"},
+           {"--heat-axes bogus,offset_ms", "--heat-axes: 'bogus' is not a coordinate column"},
+           {"--heat-axes offset_ms,status", "--heat-axes: 'status' is not a coordinate column"}}) {
+    const std::string dir = ScratchPath("bad-figure");
+    const auto r = RunCommand(Sweep(smoke + " -o " + dir + " -q " + flags));
+    INFO(flags << "\n" << r.err);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(expected));
+    CHECK_FALSE(Exists(dir + "/results.csv"));
+  }
+}
+
+TEST_CASE("sweep --resume: a changed URDF the scenario names is a changed campaign", "[cli][sweep]") {
+  const std::string urdf = WriteScratch("fp-arm.urdf", Slurp(SourcePath("robots/two_link_arm.urdf")));
+  const std::string scenario = WriteScratch(
+      "fp-arm.toml", Replace(Replace(Slurp(SourcePath("scenarios/robots/two_link_arm.toml")), "duration_s = 20.0",
+                                     "duration_s = 0.2"),
+                             "file = \"../../robots/two_link_arm.urdf\"", "file = \"fp-arm.urdf\""));
+  const std::string campaign = WriteScratch("fp.toml", "[campaign]\nscenarios = [\"" + scenario +
+                                                           "\"]\n[[axis]]\nname = 'offset_ms'\nshortcut = "
+                                                           "'delay_offset_ms'\nvalues = [10]\n");
+  const std::string dir = ScratchPath("fp-out");
+  const auto first = RunCommand(Sweep(campaign + " -o " + dir + " -q --no-plot"));
+  INFO(first.err);
+  REQUIRE(first.status == 0);
+  REQUIRE(RunCommand(Sweep(campaign + " -o " + dir + " --resume -q --no-plot")).status == 0);  // unchanged
+  std::ofstream(urdf, std::ios::app) << "<!-- edited -->\n";
+  const auto changed = RunCommand(Sweep(campaign + " -o " + dir + " --resume -q --no-plot"));
+  CHECK(changed.status == 2);
+  CHECK_THAT(changed.err, Catch::Contains("fingerprint differs"));
+}
+
 TEST_CASE("sweep: a task failing on one point is recorded with its message, the others run", "[cli][sweep]") {
   // certify: at frequency 200 rad/s the 2 ms amplitude gives |tau_dot| = 0.4 >= 1/3 (Assumption 3).
   const std::string c = Campaign("fail", R"(
@@ -185,6 +220,8 @@ values = [0.1, 200]
   for (const auto& row : f.rows) by_point[row[0]] = row;
   CHECK(by_point["0"][f.Column("status")] == "ok");
   CHECK(by_point["0"][f.Column("margin")] != "");
+  CHECK(by_point["0"][f.Column("covered")] == "1");
+  CHECK(by_point["0"][f.Column("certified")] != "");
   CHECK(by_point["1"][f.Column("status")] == "failed");
   CHECK_THAT(by_point["1"][f.Column("message")], Catch::Contains("1/3"));
   CHECK_THAT(r.out, Catch::Contains("1 failed") && Catch::Contains("1 ok"));
@@ -205,6 +242,37 @@ values = [0.1, 200]
   for (const auto& row : g.rows) {
     CHECK(row[g.Column("status")] == (row[0] == "0" ? "failed" : "ok"));
     if (row[0] == "0") CHECK_THAT(row[g.Column("message")], Catch::StartsWith("invalid point: "));
+  }
+}
+
+TEST_CASE("sweep certify: a point (21) does not cover (plant-delay mismatch) has covered = 0 and no certified value",
+          "[cli][sweep]") {
+  const std::string c = Campaign("cover", R"(
+[task]
+kind = "certify"
+[[axis]]
+name = "mismatch"
+shortcut = "mismatch_offset_ms"
+values = [0, 1]
+)");
+  const std::string dir = ScratchPath("cover-out");
+  const auto r = RunCommand(Sweep(c + " -o " + dir + " -q --no-plot"));
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const ofbtune::ResultsFile f = ofbtune::ReadResultsFile(dir + "/results.csv");
+  REQUIRE(f.rows.size() == 2);
+  for (const auto& row : f.rows) {
+    INFO("point " << row[0] << ": " << row[f.Column("message")]);
+    CHECK(row[f.Column("status")] == "ok");
+    CHECK(row[f.Column("margin")] != "");
+    if (row[0] == "0") {  // tau_p = tau_c: covered, certified 0 or 1
+      CHECK(row[f.Column("covered")] == "1");
+      CHECK((row[f.Column("certified")] == "0" || row[f.Column("certified")] == "1"));
+    } else {  // tau_p = tau_c + 1 ms: not covered, no verdict
+      CHECK(row[f.Column("covered")] == "0");
+      CHECK(row[f.Column("certified")] == "");
+      CHECK_THAT(row[f.Column("message")], Catch::Contains("not this point's plant-delay mismatch"));
+    }
   }
 }
 

@@ -76,7 +76,7 @@ TEST_CASE("falsification signals: every point of the box is admissible at every 
       spec.min_s = 1e-3 * 10 * u(rng);
       spec.max_s = spec.min_s + 1e-3 * 10 * u(rng);
       spec.max_rate = trial % 3 == 0 ? 0.0 : 0.3 * u(rng);
-      spec.mismatch_s = trial % 4 == 0 ? 0.0 : 1e-3 * 20 * u(rng);  // may exceed phi0: tau_p >= 0 clips d
+      spec.mismatch_s = trial % 4 == 0 ? 0.0 : spec.min_s * u(rng);  // W < phi0
       spec.mismatch_rate = 0.3 * u(rng);
       spec.control_points = (timing == KnotTiming::kSearched ? 3 : 2) + trial % 9;
       spec.duration_s = 5.0;
@@ -171,7 +171,7 @@ TEST_CASE("falsification options: each bad value is an InputError naming the fla
   refused([](auto& o) { o.offset_fraction = -0.1; }, "--offset");
   refused([](auto& o) { o.mismatch_s = std::nan(""); }, "--mismatch-ms");
   refused([](auto& o) { o.delay_max_s = -1e-3; }, "--delay-max-ms");
-  refused([](auto& o) { o.delay_rate_max = 0.9, o.mismatch_rate = 0.2; }, "rate");
+  refused([](auto& o) { o.delay_rate_max = 0.9, o.mismatch_rate = 0.2, o.mismatch_s = 1e-3; }, "rate");
   refused([](auto& o) { o.control_points = 1; }, "--control-points");
   refused([](auto& o) { o.delay_min_s = 20e-3; }, "phi1");
   refused(
@@ -302,22 +302,115 @@ TEST_CASE("empirical margins: the bracket is stable below and diverged above, to
   REQUIRE(Simulate(s).status == SimulationStatus::kDiverged);
 }
 
-TEST_CASE("falsification: a run that throws stops the search and the error reaches the caller, on any thread count") {
-  // A fixed RK4 step of 2 ms is longer than the 1 ms delays of the spec: every run is refused
-  // (InputError from the simulator). The error must cross NLopt and the restart threads intact.
+TEST_CASE("empirical margins: a run the simulator refuses (step longer than the delay) is undecided, not stable") {
+  // Row 2 over 2 s (tau = 2 sin(t/10) + 10 ms >= 10 ms) at an explicit 1 ms step: the plant offset
+  // -x makes tau_p >= 10 (1 - x) ms, below 1 ms for x > 0.9, where the step rule refuses the run.
+  Scenario s = ShortRow2();
+  s.integrator.method = IntegratorMethod::kRk4;
+  s.integrator.step_s = 1e-3;
+  EmpiricalMarginOptions o;
+  o.duration_factor = 1.0;
+  o.fraction_tolerance = 0.05;
+  o.threads = 2;
+  const std::vector<EmpiricalMargin> margins = ComputeEmpiricalMargins(s, o);
+  const EmpiricalMargin& minus = margins.at(2);
+  REQUIRE(minus.name == "plant offset -");
+  INFO(minus.limit);
+  REQUIRE_FALSE(minus.unstable.has_value());
+  CHECK_THAT(minus.limit, Catch::Contains("refused the run at") && Catch::Contains("step_s"));
+  CHECK(minus.stable <= 0.9 + 1e-9);
+  // Without the explicit step the same search ends at the admissible range (tau_p >= 0).
+  s.integrator.step_s = 0.0;
+  const EmpiricalMargin automatic = ComputeEmpiricalMargins(s, o).at(2);
+  INFO(automatic.limit);
+  if (!automatic.unstable) CHECK_THAT(automatic.limit, Catch::Contains("end of the admissible range"));
+}
+
+TEST_CASE("falsification: a band at or above the run's duration is refused") {
+  FalsificationOptions o = Small(4);
+  o.delay_min_s = 2.0;  // phi0 = T = 2 s
+  o.delay_max_s = 3.0;
+  o.delay_rate_max = 1e-4;
+  REQUIRE_THROWS_WITH(FalsificationProblem(ShortRow2(), o), Catch::Contains("scenario.duration_s = 2"));
+  o.delay_min_s = 1.9;
+  REQUIRE_NOTHROW(FalsificationProblem(ShortRow2(), o));
+}
+
+TEST_CASE("falsification: a band below an explicit step is refused before the search, naming the flag and the field") {
+  // A fixed RK4 step of 2 ms is longer than every delay of the band [1, 1.5] ms; with a mismatch
+  // envelope the plant's delay reaches phi0 - W, so 1 ms with W = 0.5 ms and a 0.8 ms step too.
   Scenario s = ShortRow2();
   s.integrator.method = IntegratorMethod::kRk4;
   s.integrator.step_s = 2e-3;
+  FalsificationOptions o = Small(8);
+  o.delay_min_s = 1e-3;
+  o.delay_max_s = 1.5e-3;
+  o.delay_rate_max = 1e-4;
+  REQUIRE_THROWS_WITH(FalsificationProblem(s, o), Catch::Contains("--delay-min-ms") && Catch::Contains("step_s = 0.002"));
+  s.integrator.step_s = 0.8e-3;
+  o.mismatch_s = 0.5e-3;
+  REQUIRE_THROWS_WITH(FalsificationProblem(s, o), Catch::Contains("phi0 - W = 0.5 ms"));
+  o.mismatch_s = 0.2e-3;
+  REQUIRE_NOTHROW(FalsificationProblem(s, o));
+}
+
+TEST_CASE("falsification: a run that throws stops the search and the error reaches the caller, on any thread count") {
+  // Delays of at most 2e-9 s give the automatic step of 2e-9 s: 1e9 steps for a 2 s run, more
+  // than the run-size limit, so every run is refused (InputError from the simulator). The error
+  // must cross NLopt and the restart threads intact.
   for (int threads : {1, 2}) {
     FalsificationOptions o = Small(8);
     o.threads = threads;
-    o.delay_min_s = 1e-3;
-    o.delay_max_s = 1.5e-3;
+    o.delay_min_s = 1e-9;
+    o.delay_max_s = 2e-9;
     o.delay_rate_max = 1e-4;
-    const FalsificationProblem problem(s, o);
-    REQUIRE_THROWS_WITH(Falsify(problem), Catch::Contains("step_s"));
-    REQUIRE_THROWS_WITH(RandomSearch(problem), Catch::Contains("step_s"));
+    const FalsificationProblem problem(ShortRow2(), o);
+    REQUIRE_THROWS_WITH(Falsify(problem), Catch::Contains("integration steps"));
+    REQUIRE_THROWS_WITH(RandomSearch(problem), Catch::Contains("integration steps"));
   }
+}
+
+TEST_CASE("falsification: an integrator failure gets a search objective worse than any valid run") {
+  const Scenario base = ShortRow2();
+  Robustness invalid;  // valid = false: an integrator failure
+  for (RequirementKind kind : {RequirementKind::kDivergence, RequirementKind::kRmsTracking}) {
+    Requirement req;
+    req.kind = kind;
+    req.threshold = 2.0;
+    Robustness lowest;  // the least violating valid run there can be
+    lowest.valid = true;
+    lowest.robustness = LowestRobustness(req, base);
+    INFO(ToString(kind));
+    REQUIRE(std::isfinite(lowest.robustness));
+    REQUIRE(SearchObjective(invalid, req, base) > SearchObjective(lowest, req, base));
+  }
+  // The nominal run (completed, far from the divergence bound) ranks above a failure too.
+  const FalsificationProblem problem(base, Small(1));
+  const FalsificationCase nominal = problem.Nominal();
+  REQUIRE(nominal.robustness.robustness >= LowestRobustness(problem.options().requirement, base));
+  REQUIRE(SearchObjective(invalid, problem.options().requirement, base) >
+          SearchObjective(nominal.robustness, problem.options().requirement, base));
+}
+
+TEST_CASE("falsification: a delay outside Assumption 3 (phi2 >= 1/3) is searched, the mismatch rate counts only with W > 0") {
+  Scenario fast = ShortRow2();
+  fast.delay_controller = fast.delay_plant = DelayProfile::Sinusoid(10e-3, 60.0, 20e-3);  // rate 0.6
+  const FalsificationProblem from_profile(fast, Small(4));
+  CHECK(from_profile.spec().max_rate == Approx(0.6));
+  CHECK(from_profile.spec().min_s == Approx(10e-3));
+  CHECK(from_profile.spec().max_s == Approx(30e-3));
+  FalsificationOptions o = Small(4);
+  o.delay_min_s = 10e-3;
+  o.delay_max_s = 30e-3;
+  o.delay_rate_max = 0.6;
+  REQUIRE_NOTHROW(FalsificationProblem(fast, o));  // W = 0: tau_p = tau_c, rate 0.6 < 1
+  o.mismatch_s = 1e-3;  // the mismatch rate defaults to phi2: 1.2
+  REQUIRE_THROWS_WITH(FalsificationProblem(fast, o), Catch::Contains("with W > 0"));
+  o.mismatch_rate = 0.3;
+  REQUIRE_NOTHROW(FalsificationProblem(fast, o));
+  o = Small(4);
+  o.delay_rate_max = 1.0;
+  REQUIRE_THROWS_WITH(FalsificationProblem(fast, o), Catch::Contains("phi2 = 1 is not allowed"));
 }
 
 TEST_CASE("falsification: a spec whose signals touch tau = 0 is refused before the search") {

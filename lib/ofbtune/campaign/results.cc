@@ -9,16 +9,13 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "ofbtune/error.h"
 #include "ofbtune/io/files.h"
 
 namespace ofbtune {
 namespace {
-
-double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 std::string Cell(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
@@ -96,16 +93,22 @@ size_t ResultsFile::Column(const std::string& name) const {
   throw InputError(path + ": no column '" + name + "'");
 }
 
+// Read line by line, without the input-file size cap of ReadFile: this file is our own output and
+// grows with the campaign (a 10^5-point campaign writes ~30 MiB).
 ResultsFile ReadResultsFile(const std::string& path) {
   ResultsFile f;
   f.path = path;
-  const std::string text = ReadFile(path);
-  size_t start = 0, line_number = 0;
-  while (start < text.size()) {
-    const size_t end = text.find('\n', start);
-    const bool complete = end != std::string::npos;
-    const std::string line = text.substr(start, complete ? end - start : std::string::npos);
-    const size_t next = complete ? end + 1 : text.size();
+  struct stat st {};
+  Require(::stat(path.c_str(), &st) == 0, "cannot read '" + path + "': " + std::strerror(errno));
+  Require(!S_ISDIR(st.st_mode), "cannot read '" + path + "': it is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  Require(static_cast<bool>(in), "cannot read '" + path + "': " + std::strerror(errno));
+  std::string line;
+  std::uint64_t offset = 0;
+  size_t line_number = 0;
+  while (std::getline(in, line)) {
+    const bool complete = !in.eof();  // getline met the '\n' (not the end of the file)
+    const std::uint64_t next = offset + line.size() + (complete ? 1 : 0);
     ++line_number;
     if (line_number == 1) {
       Require(complete, path + ": the header line is incomplete");
@@ -115,29 +118,29 @@ ResultsFile ReadResultsFile(const std::string& path) {
     } else {
       const size_t comma = line.rfind(',');
       const bool good = complete && comma != std::string::npos && line.substr(comma + 1) == RowCheck(line.substr(0, comma + 1));
+      ResultRow row;
       if (good) {
-        ResultRow row = SplitCsv(line);
+        row = SplitCsv(line);
         row.pop_back();
-        if (row.size() + 1 == f.header.size()) {
-          f.rows.push_back(std::move(row));
-          if (f.dropped) f.damaged_inside = true;
-          f.valid_bytes = next;
-        } else {
-          ++f.dropped;
-        }
+      }
+      if (good && row.size() + 1 == f.header.size()) {
+        f.rows.push_back(std::move(row));
+        if (f.dropped) f.damaged_inside = true;
+        f.valid_bytes = next;
       } else {
         ++f.dropped;
       }
     }
-    start = next;
+    offset = next;
   }
+  Require(!in.bad(), "cannot read '" + path + "': read error");
   Require(line_number >= 1, path + ": empty (no header)");
   return f;
 }
 
 void ResultsOptions::Validate() const {
-  Require(std::isfinite(sync_interval_s) && sync_interval_s >= 0.0,
-          "ResultsOptions::sync_interval_s = " + FormatNumber(sync_interval_s) + " must be a finite number >= 0");
+  Require(std::isfinite(sync_interval_s) && sync_interval_s >= 0.0 && sync_interval_s <= 3600.0,
+          "--sync-interval-s = " + FormatNumber(sync_interval_s) + " is not allowed: it must be in [0, 3600] s");
 }
 
 ResultsStore::ResultsStore(const std::string& dir, const std::vector<std::string>& header, const std::string& fingerprint,
@@ -176,10 +179,23 @@ ResultsStore::ResultsStore(const std::string& dir, const std::vector<std::string
   }
   Require(::lseek(fd_, 0, SEEK_END) >= 0, csv + ": cannot seek: " + std::strerror(errno));
   ::fsync(fd_);
-  last_sync_ = Now();
+  if (options_.sync_interval_s > 0.0)
+    syncer_ = std::thread([this] {
+      const auto interval = std::chrono::duration<double>(options_.sync_interval_s);
+      std::unique_lock<std::mutex> lock(stop_mutex_);
+      while (!stop_signal_.wait_for(lock, interval, [this] { return stop_; })) Sync();
+    });
 }
 
 ResultsStore::~ResultsStore() {
+  if (syncer_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(stop_mutex_);
+      stop_ = true;
+    }
+    stop_signal_.notify_one();
+    syncer_.join();
+  }
   if (fd_ >= 0) {
     Sync();
     ::close(fd_);
@@ -190,14 +206,12 @@ void ResultsStore::Append(const std::vector<std::string>& cells) {
   WriteAll(fd_, FormatRow(cells), dir_ + "/results.csv");
   finished_.insert(std::stol(cells.at(0)));
   dirty_ = true;
-  if (Now() - last_sync_ >= options_.sync_interval_s) Sync();
+  if (options_.sync_interval_s == 0.0) Sync();
 }
 
 void ResultsStore::Sync() {
-  if (!dirty_) return;
-  ::fsync(fd_);
-  dirty_ = false;
-  last_sync_ = Now();
+  // fsync covers every write before it: a row written after the flag was cleared sets it again.
+  if (dirty_.exchange(false)) ::fsync(fd_);
 }
 
 }  // namespace ofbtune

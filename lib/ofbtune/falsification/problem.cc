@@ -8,9 +8,9 @@
 #include <random>
 #include <thread>
 
-#include "ofbtune/certificate/scenario_delay_set.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
+#include "ofbtune/io/scenario_file.h"
 #include "ofbtune/model/plant.h"
 
 namespace ofbtune {
@@ -39,10 +39,21 @@ void CheckSimulable(const SignalSpec& spec) {
   Require(spec.min_s > 0.0, "the delay's lower bound phi0 = 0 ms (--delay-min-ms, or the profile's minimum) is not "
                             "allowed for a falsification: a searched delay signal would touch 0 without being "
                             "identically 0, which the integrators cannot take; use phi0 > 0 (e.g. 0.1 ms)");
-  Require(spec.mismatch_s < spec.min_s,
-          "the mismatch envelope W = " + FormatNumber(spec.mismatch_s * 1e3) + " ms (--offset, --magnitude, "
-          "--mismatch-ms) is not allowed with phi0 = " + FormatNumber(spec.min_s * 1e3) + " ms: the plant's delay "
-          "tau_c - W would reach 0, which the integrators cannot take; W must be < phi0");
+}
+
+// An explicit integrator.step_s must be no longer than the smallest delay of every run
+// (simulator.h, StepFor): the lowest delay a searched signal can take is phi0 - W (tau_c >= phi0,
+// tau_p >= tau_c - W), so a band that would let one run refuse its step is refused here.
+void CheckStep(const SignalSpec& spec, const Scenario& base, const std::string& where) {
+  if (base.integrator.step_s <= 0.0 || (spec.max_s == 0.0 && spec.mismatch_s == 0.0)) return;
+  const double lowest_s = spec.min_s - spec.mismatch_s;
+  Require(base.integrator.step_s <= lowest_s * (1 + 1e-12),
+          where + ": integrator.step_s = " + FormatNumber(base.integrator.step_s) + " s is longer than the lowest delay "
+          "a searched signal can take, phi0 - W = " + FormatNumber(lowest_s * 1e3) + " ms (phi0 = " +
+          FormatNumber(spec.min_s * 1e3) + " ms from --delay-min-ms or the profile's minimum, W = " +
+          FormatNumber(spec.mismatch_s * 1e3) + " ms): the integrators need step_s <= every delay. Raise --delay-min-ms "
+          "to at least " + FormatNumber((base.integrator.step_s + spec.mismatch_s) * 1e3) +
+          " ms, or use integrator.step_s <= " + FormatNumber(lowest_s) + " (or 0 for the automatic step)");
 }
 
 }  // namespace
@@ -69,7 +80,7 @@ void FalsificationOptions::Validate() const {
   Require(restarts >= 1 && restarts <= kMaxRestarts,
           "--restarts = " + std::to_string(restarts) + " is not allowed: it must be in 1.." + std::to_string(kMaxRestarts));
   Require(std::isfinite(global_fraction) && global_fraction >= 0.0 && global_fraction <= 1.0,
-          "--global-fraction = " + FormatNumber(global_fraction) + " is not allowed: it must be in [0, 1]");
+          "FalsificationOptions::global_fraction = " + FormatNumber(global_fraction) + " is not allowed: it must be in [0, 1]");
 }
 
 FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOptions& options)
@@ -81,11 +92,13 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   const bool all_given = options_.delay_min_s && options_.delay_max_s && options_.delay_rate_max;
   spec_source_ = all_given ? DelaySet::Source::kGiven : DelaySet::Source::kProfileRange;
   if (!all_given) {
-    // The certificate's delay set of the scenario (design.md §3): the profile's whole range.
-    const DelaySet box = ScenarioDelaySet(base_, false, false, where);
-    spec_.max_s = box.phi1_s;
-    spec_.max_rate = box.phi2;
+    // The controller delay profile's whole range (the window of the certificate's set, design.md
+    // §3), without Theorem 1's Assumption 3 (phi2 < 1/3): a falsification only simulates.
+    Require(base_.has_delay_section, where + ": the scenario has no [delay.controller] section, so it sets no delay "
+                                             "band; give --delay-min-ms, --delay-max-ms and --delay-rate-max");
     spec_.min_s = base_.delay_controller.RangeMinValue();
+    spec_.max_s = base_.delay_controller.RangeMaxValue();
+    spec_.max_rate = base_.delay_controller.RangeMaxAbsRate();
   }
   if (options_.delay_min_s) spec_.min_s = *options_.delay_min_s;
   if (options_.delay_max_s) spec_.max_s = *options_.delay_max_s;
@@ -102,6 +115,14 @@ FalsificationProblem::FalsificationProblem(Scenario base, const FalsificationOpt
   spec_.min_spacing_s = options_.min_spacing_s;
   spec_.Validate();
   CheckSimulable(spec_);
+  CheckStep(spec_, base_, where);
+  // With tau_c >= phi0 >= T the controller's delayed torque comes from before t = 0 for the whole
+  // run (design.md §1: tau_u(s) = 0 for s < 0): the band's signals do not act as delays, and
+  // "not falsified" would say nothing about them.
+  Require(spec_.min_s < base_.duration_s,
+          where + ": the delay's lower bound phi0 = " + FormatNumber(spec_.min_s * 1e3) + " ms (--delay-min-ms, or the "
+          "profile's minimum) is not below the run's duration scenario.duration_s = " + FormatNumber(base_.duration_s) +
+          " s: no delayed torque would arrive within the run; use a band below it or a longer run");
   // A scenario whose true plant is already drawn (plant_perturbation set, e.g. a campaign point)
   // keeps it: only an open [uncertainty] box is searched.
   if (base_.uncertainty && !base_.plant_perturbation && options_.plant == PlantSearch::kBox) {
@@ -182,6 +203,25 @@ bool Worse(const Robustness& candidate, const Robustness& incumbent) {
   return candidate.robustness > incumbent.robustness;
 }
 
+FalsificationCase ReplayWorstCase(const FalsificationProblem& problem, const FalsificationCase& found,
+                                  const std::string& text, const std::string& source, const SimulationOptions& options,
+                                  bool* verdict_changed) {
+  FalsificationCase replay = found;
+  Scenario s = ParseScenario(text, source);
+  if (found.plant) {  // the file's [uncertainty] is that plant, pinned or fixed: its only draw
+    assert(s.uncertainty && s.uncertainty->dimensions() == 0);
+    s = PlantSampleScenarios(s).front();
+  }
+  replay.run = Simulate(s, options);
+  replay.robustness = Evaluate(problem.options().requirement, replay.run, s);
+  if (verdict_changed) *verdict_changed = replay.robustness.valid && replay.robustness.violated != found.robustness.violated;
+  return replay;
+}
+
+double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario) {
+  return r.valid ? -r.robustness : 1.0 - LowestRobustness(requirement, scenario);
+}
+
 SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {
   const auto start = std::chrono::steady_clock::now();
   const FalsificationOptions& o = problem.options();
@@ -201,9 +241,9 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
     std::vector<std::vector<double>> thetas(n, std::vector<double>(problem.dimension()));
     for (auto& theta : thetas)
       for (double& x : theta) x = uniform(rng);
-    std::vector<FalsificationCase> cases = problem.EvaluateBatch(thetas, threads, callbacks.cancel);
-    for (auto& c : cases) {
-      if (c.run.status == SimulationStatus::kInterrupted) break;  // void: not counted
+    // Counts one draw; true when the search stops there.
+    const auto take = [&](FalsificationCase& c) {
+      if (c.run.status == SimulationStatus::kInterrupted) return true;  // void: not counted
       ++report.simulations;
       if (!c.robustness.valid) ++report.invalid_runs;
       if (!report.have_worst || Worse(c.robustness, report.worst.robustness)) {
@@ -211,8 +251,22 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
         report.have_worst = true;
       }
       if (report.worst.robustness.violated) report.falsified = true;
-      if (report.falsified && !o.maximize) break;
+      return report.falsified && !o.maximize;
+    };
+    std::vector<FalsificationCase> cases;
+    try {
+      cases = problem.EvaluateBatch(thetas, threads, callbacks.cancel);
+    } catch (...) {
+      // A draw that cannot run (checked before the batch runs): the draws before it still count,
+      // so that a violation before it wins whatever the batch size (the thread count) is.
+      for (const auto& theta : thetas) {
+        FalsificationCase c = problem.EvaluateOne(theta, callbacks.cancel);  // rethrows at that draw
+        if (take(c)) break;
+      }
+      continue;
     }
+    for (auto& c : cases)
+      if (take(c)) break;
     const auto now = std::chrono::steady_clock::now();
     if (callbacks.progress && now - last_progress >= std::chrono::seconds(1)) {
       last_progress = now;

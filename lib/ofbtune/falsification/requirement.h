@@ -1,5 +1,5 @@
 #pragma once
-// What counts as broken in a falsification (issue 10), and its robustness measure: a number that
+// What counts as broken in a falsification, and its robustness measure: a number that
 // is positive exactly when the requirement is violated, and that grows the further past the
 // threshold a run goes; short of a violation it is how close the run came (0 = at the threshold).
 #include <string>
@@ -10,11 +10,13 @@
 namespace ofbtune {
 
 enum class RequirementKind {
-  /// "divergence" (default): the run diverges (design.md §2: non-finite state or beyond
-  /// Scenario::divergence_bound). Robustness: a completed run has log10(e_peak / bound) < 0, the
-  /// decades its peak tracking error e_peak = max_j max_t |q_j - x_dj| (rad, all samples) stays
-  /// short of the divergence bound (a diverging run's error grows to the bound, since |x_d| is
-  /// bounded); a run diverged at t_div has 2 - t_div / T in [1, 2) (the earlier, the worse).
+  /// "divergence" (default): the run diverges (design.md §2: a non-finite state, or |q|, |qd|,
+  /// |xhat| or |xhatdot| beyond Scenario::divergence_bound). Robustness: a completed run has
+  /// log10(e_peak / bound) <= 0, the decades its peak tracking error e_peak = max_j max_t
+  /// |q_j - x_dj| (rad, all samples) stays short of the bound. That is a proxy, not the distance
+  /// to divergence: a run is usually declared diverged by its velocity first, so a run close to
+  /// diverging can still score well below 0 (about -3). A run diverged at t_div has
+  /// 2 - t_div / T in [1, 2) (the earlier, the worse).
   kDivergence,
   /// "rms-tracking": max_j RMS(q_j - x_dj) > threshold deg. Robustness: that max - threshold.
   kRmsTracking,
@@ -59,5 +61,9 @@ struct Robustness {
 constexpr double kDivergedOffset = 1e6;
 
 Robustness Evaluate(const Requirement& requirement, const SimulationSummary& run, const Scenario& scenario);
+
+/// No valid run of `scenario` has a robustness below this: min(0, log10(1e-300 / bound)) for
+/// divergence (the clamp of Evaluate), -threshold for the others (their figures are >= 0).
+double LowestRobustness(const Requirement& requirement, const Scenario& scenario);
 
 }  // namespace ofbtune

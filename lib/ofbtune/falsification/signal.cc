@@ -65,11 +65,21 @@ void SignalSpec::Validate() const {
           "the delay's rate bound phi2 = " + number(max_rate) + " is not allowed: it must be >= 0");
   Require(std::isfinite(mismatch_s) && mismatch_s >= 0.0,
           "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms is not allowed: it must be >= 0");
+  Require(mismatch_s == 0.0 || mismatch_s < min_s,
+          "the mismatch envelope W = " + number(mismatch_s * 1e3) + " ms (--offset, --magnitude, --mismatch-ms) is not "
+          "allowed with phi0 = " + number(min_s * 1e3) + " ms: the plant's delay tau_c - W would reach 0, which the "
+          "integrators cannot take; W must be < phi0");
   Require(std::isfinite(mismatch_rate) && mismatch_rate >= 0.0,
           "the mismatch rate bound = " + number(mismatch_rate) + " is not allowed: it must be >= 0");
-  Require(max_rate + mismatch_rate < 1.0, "phi2 + the mismatch rate bound = " + number(max_rate + mismatch_rate) +
-                                              " is not allowed: the plant delay's rate must stay < 1 (else the input "
-                                              "arrives before it is sent, design.md §4)");
+  // design.md §4: a delay's rate < 1, else the input arrives before it is sent; tau_p = tau_c
+  // when W = 0, so the mismatch rate counts only with an envelope.
+  if (mismatch_s > 0.0)
+    Require(max_rate + mismatch_rate < 1.0, "phi2 + the mismatch rate bound = " + number(max_rate + mismatch_rate) +
+                                                " is not allowed with W > 0: the plant delay's rate must stay < 1 (else "
+                                                "the input arrives before it is sent, design.md §4)");
+  else
+    Require(max_rate < 1.0, "phi2 = " + number(max_rate) + " is not allowed: the delay's rate must stay < 1 (else the "
+                                                          "input arrives before it is sent, design.md §4)");
   Require(control_points >= 2 && control_points <= kMaxControlPoints,
           "--control-points = " + std::to_string(control_points) + " is not allowed: it must be in 2.." +
               std::to_string(kMaxControlPoints));
@@ -125,7 +135,7 @@ std::vector<double> SignalSpec::KnotTimes(const double* time_theta) const {
   return t;
 }
 
-double SignalSpec::mismatch_min_s() const { return -std::min(mismatch_s, min_s); }
+double SignalSpec::mismatch_min_s() const { return -mismatch_s; }  // W < phi0 (Validate): tau_p > 0
 
 std::string SignalSpec::Describe() const {
   std::ostringstream s;
@@ -153,7 +163,7 @@ DelaySignals MakeDelaySignals(const SignalSpec& spec, const std::vector<double>&
   out.controller_s = KnotValues(spec.min_s, spec.max_s, spec.max_rate, th.data(), out.knot_times_s, spec.interpolation);
   out.plant_s = out.controller_s;
   if (spec.mismatch_s > 0.0) {
-    // tau_p = tau_c + d: in the band [phi0 + d_min, phi1 + W] with d_min >= -phi0 (tau_p >= 0), and
+    // tau_p = tau_c + d: in the band [phi0 - W, phi1 + W], above 0 since W < phi0, and
     // |slope| <= phi2 + mismatch rate in linear mode.
     const std::vector<double> d = KnotValues(spec.mismatch_min_s(), spec.mismatch_s, spec.mismatch_rate, th.data() + K,
                                              out.knot_times_s, spec.interpolation);
