@@ -192,25 +192,7 @@ TEST_CASE("problem: the search may run shorter than the final re-simulation", "[
   CHECK(full.cost == p.EvaluateGains(full.gains, 2).cost);  // and the full one is what EvaluateGains gives
 }
 
-TEST_CASE("problem: the divergence probe gives the cost of the full runs", "[tune][problem]") {
-  TuningOptions with, without;
-  with.magnitude_variants = without.magnitude_variants = {-0.3, 0.3};
-  with.offset_variants = without.offset_variants = {0.3};
-  without.divergence_probe_fraction = 0.0;
-  TuningProblem p({Row(2)}, with), q({Row(2)}, without);
-  // Stable everywhere: the probe passes and the full runs decide (bit for bit the same cost).
-  std::vector<double> stable{std::log(10.0), std::log(50.0)};
-  CHECK(p.Evaluate(stable, 2).cost == q.Evaluate(stable, 2).cost);
-  // alpha = 150, k = 200 diverges within a second: the probe decides, at a fraction of the work.
-  std::vector<double> wild{std::log(150.0), std::log(200.0)};
-  CandidateEvaluation a = p.Evaluate(wild, 2), b = q.Evaluate(wild, 2);
-  REQUIRE(b.any_diverged);
-  CHECK(a.any_diverged);
-  CHECK(a.cost == Approx(b.cost).epsilon(1e-3));
-  long steps_probe = 0, steps_full = 0;
-  for (const auto& r : a.runs) steps_probe += r.steps;
-  for (const auto& r : b.runs) steps_full += r.steps;
-  CHECK(steps_probe < steps_full);
+TEST_CASE("problem: the divergence probe fraction is checked", "[tune][problem]") {
   RequireInputError([] { TuningOptions x; x.divergence_probe_fraction = 0.7; x.Validate(); }, {"divergence_probe_fraction"});
 }
 

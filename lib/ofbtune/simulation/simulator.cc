@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <functional>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -118,63 +122,49 @@ void CheckRunSize(const Scenario& s, double step_s, const SimulationOptions& opt
                 lift);
 }
 
-SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options) {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+// The checks of a run before it starts (InputError): the scenario, its step, its size.
+double CheckedStep(const Scenario& scenario, const SimulationOptions& options) {
   scenario.Validate();
   const double step = StepFor(scenario);
   CheckRunSize(scenario, step, options);
-  SimulationSummary summary;
-  summary.scenario = scenario.name;
-  summary.method = scenario.integrator.method;
-  summary.step_s = step;
-  auto start = std::chrono::steady_clock::now();
-  ClosedLoop loop(scenario);
+  return step;
+}
+
+// The history is read at t - tau(t) >= (last step) - max tau, and the samples of a step at
+// t_sample - tau_c >= last time - step - max tau: a window of the largest delay and two steps
+// (design.md §1) holds every point read, with a margin for the delays' own rounding.
+InputHistory HistoryFor(const ClosedLoop& loop, const Scenario& scenario, double step) {
   const double T = scenario.duration_s;
-  // The history is read at t - tau(t) >= (last step) - max tau, and the samples of a step at
-  // t_sample - tau_c >= last time - step - max tau: a window of the largest delay and two steps
-  // (design.md §1) holds every point read, with a margin for the delays' own rounding.
   const double max_delay = std::max(scenario.delay_controller.MaxValue(T), scenario.delay_plant.MaxValue(T));
   const double window = 1.01 * max_delay + 2.0 * step + 1e-9;
   const double window_points = std::min(T, 2.0 * window) / std::max(step, 1e-7);
-  InputHistory history(loop.n(), static_cast<long>(std::min(window_points, 1e7)) + 72, window);
-  RunRecorder recorder(loop, scenario, options);
-  RunMonitor monitor(options, T);
-  IntegrationResult r =
-      scenario.integrator.method == IntegratorMethod::kCvode
-          ? IntegrateCvode(loop, T, step, scenario.integrator.rtol, scenario.integrator.atol, history, recorder, monitor)
-          : IntegrateRk4(loop, T, step, history, recorder, monitor);
-  recorder.Finish(&summary);
-  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.status = r.status;
-  summary.message = r.message;
-  summary.diverged = r.status != SimulationStatus::kCompleted;
-  summary.diverged_at_s = r.diverged_at_s;
-  summary.steps = r.steps;
-  summary.rhs_evaluations = r.rhs_evaluations;
-  return summary;
+  return InputHistory(loop.n(), static_cast<long>(std::min(window_points, 1e7)) + 72, window);
 }
 
-std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
-                                             const SimulationOptions& options) {
-  for (const auto& s : scenarios) {  // input errors surface on the caller's thread, before any run
-    s.Validate();
-    CheckRunSize(s, StepFor(s), options);
-  }
-  std::vector<SimulationSummary> results(scenarios.size());
+// Calls work(i) for every i in [0, count) on up to `threads` threads (0 = hardware concurrency).
+// Each call must depend on i only, so the order of work changes nothing; the first exception in
+// index order is rethrown once every call has ended.
+void ParallelFor(size_t count, int threads, const std::function<void(size_t)>& work) {
   if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<int>(threads, static_cast<int>(scenarios.size()));
+  threads = static_cast<int>(std::min<size_t>(threads, count));
   if (threads <= 1) {
-    for (size_t i = 0; i < scenarios.size(); ++i) results[i] = Simulate(scenarios[i], options);
-    return results;
+    for (size_t i = 0; i < count; ++i) work(i);
+    return;
   }
-  // Each result depends only on its scenario, so the order of work does not change any figure.
   std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(scenarios.size());
+  std::vector<std::exception_ptr> errors(count);
   std::vector<std::thread> pool;
   for (int w = 0; w < threads; ++w)
     pool.emplace_back([&] {
-      for (size_t i; (i = next.fetch_add(1)) < scenarios.size();) {
+      for (size_t i; (i = next.fetch_add(1)) < count;) {
         try {
-          results[i] = Simulate(scenarios[i], options);
+          work(i);
         } catch (...) {
           errors[i] = std::current_exception();
         }
@@ -183,7 +173,131 @@ std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenar
   for (auto& t : pool) t.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+}
+
+// Input errors surface on the caller's thread, before any run.
+void CheckBatch(const std::vector<Scenario>& scenarios, const SimulationOptions& options) {
+  for (const auto& s : scenarios) CheckedStep(s, options);
+}
+
+}  // namespace
+
+// Everything a run holds between pieces. Not movable: the recorder, monitor and integrator keep
+// references to the members before them.
+struct SimulationRun::State {
+  State(const Scenario& s, const SimulationOptions& o)
+      : options(o), name(s.name), integrator(s.integrator), duration_s(s.duration_s), step(CheckedStep(s, options)),
+        loop(s), history(HistoryFor(loop, s, step)), recorder(loop, s, options), monitor(options, duration_s) {
+    if (integrator.method == IntegratorMethod::kRk4) rk4.emplace(loop, duration_s, step, history, recorder, monitor);
+  }
+  const IntegrationResult& result() const { return rk4 ? rk4->result() : cvode; }
+
+  const SimulationOptions options;
+  const std::string name;
+  const IntegratorSpec integrator;
+  const double duration_s;
+  const double step;  // StepFor: the RK4 step before rounding to the uniform grid, or CVODE's max step
+  ClosedLoop loop;
+  InputHistory history;
+  RunRecorder recorder;
+  RunMonitor monitor;
+  std::optional<Rk4Integrator> rk4;
+  IntegrationResult cvode;  // CVODE: the whole run, once cvode_done
+  bool cvode_done = false;
+  bool finished = false;
+  double wall_time_s = 0.0;
+};
+
+SimulationRun::SimulationRun(const Scenario& scenario, const SimulationOptions& options) {
+  const auto start = Clock::now();
+  state_ = std::make_unique<State>(scenario, options);
+  state_->wall_time_s += Seconds(start);
+}
+
+SimulationRun::SimulationRun(SimulationRun&&) noexcept = default;
+SimulationRun& SimulationRun::operator=(SimulationRun&&) noexcept = default;
+SimulationRun::~SimulationRun() = default;
+
+void SimulationRun::Advance(double t_s) {
+  State& s = *state_;
+  assert(!s.finished && !std::isnan(t_s));
+  const auto start = Clock::now();
+  if (s.rk4) {
+    const double h = s.rk4->step_s();
+    s.rk4->Advance(t_s >= s.duration_s ? s.rk4->steps() : static_cast<long>(std::floor(std::max(t_s, 0.0) / h + 1e-9)));
+  } else if (!s.cvode_done) {
+    s.cvode = IntegrateCvode(s.loop, s.duration_s, s.step, s.integrator.rtol, s.integrator.atol, s.history, s.recorder,
+                             s.monitor);
+    s.cvode_done = true;
+  }
+  s.wall_time_s += Seconds(start);
+}
+
+bool SimulationRun::resumable() const { return state_->rk4.has_value(); }
+
+double SimulationRun::step_s() const { return state_->rk4 ? state_->rk4->step_s() : state_->step; }
+
+double SimulationRun::duration_s() const { return state_->duration_s; }
+
+double SimulationRun::time_s() const {
+  if (state_->rk4) return state_->rk4->taken() * state_->rk4->step_s();
+  return state_->cvode_done ? state_->duration_s : 0.0;
+}
+
+SimulationStatus SimulationRun::status() const { return state_->result().status; }
+
+SimulationSummary SimulationRun::Finish() {
+  State& s = *state_;
+  assert(!s.finished);
+  s.finished = true;
+  const auto start = Clock::now();
+  SimulationSummary summary;
+  summary.scenario = s.name;
+  summary.method = s.integrator.method;
+  summary.step_s = s.step;
+  s.recorder.Finish(&summary);
+  const IntegrationResult& r = s.result();
+  summary.status = r.status;
+  summary.message = r.message;
+  summary.diverged = r.status != SimulationStatus::kCompleted;
+  summary.diverged_at_s = r.diverged_at_s;
+  summary.steps = r.steps;
+  summary.rhs_evaluations = r.rhs_evaluations;
+  summary.wall_time_s = s.wall_time_s + Seconds(start);
+  return summary;
+}
+
+SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& options) {
+  SimulationRun run(scenario, options);
+  run.Advance(scenario.duration_s);
+  return run.Finish();
+}
+
+std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
+                                             const SimulationOptions& options) {
+  CheckBatch(scenarios, options);
+  std::vector<SimulationSummary> results(scenarios.size());
+  ParallelFor(scenarios.size(), threads, [&](size_t i) { results[i] = Simulate(scenarios[i], options); });
   return results;
+}
+
+ProbedBatch SimulateBatchWithProbe(const std::vector<Scenario>& scenarios, double probe_fraction, int threads,
+                                   const SimulationOptions& options) {
+  assert(probe_fraction > 0.0 && probe_fraction <= 1.0);
+  CheckBatch(scenarios, options);
+  std::vector<std::optional<SimulationRun>> runs(scenarios.size());
+  ParallelFor(scenarios.size(), threads, [&](size_t i) {
+    SimulationRun& run = runs[i].emplace(scenarios[i], options);
+    assert(run.resumable() && "the probe needs RK4 runs");
+    const double h = run.step_s();
+    run.Advance(std::max(1.0, std::round(probe_fraction * run.duration_s() / h)) * h);  // the grid step nearest
+  });
+  ProbedBatch batch;
+  for (const auto& run : runs) batch.stopped_in_probe = batch.stopped_in_probe || run->status() != SimulationStatus::kCompleted;
+  if (!batch.stopped_in_probe)
+    ParallelFor(runs.size(), threads, [&](size_t i) { runs[i]->Advance(runs[i]->duration_s()); });
+  for (auto& run : runs) batch.runs.push_back(run->Finish());
+  return batch;
 }
 
 namespace {

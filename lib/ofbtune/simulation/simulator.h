@@ -112,4 +112,54 @@ SimulationSummary Simulate(const Scenario& scenario, const SimulationOptions& op
 std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenarios, int threads,
                                              const SimulationOptions& options = {});
 
+/// One run simulated in pieces: Advance(t1), Advance(t2), ..., Finish() gives the summary of the
+/// run up to the time reached. Advanced to duration_s, the figures equal Simulate's bit for bit
+/// (Simulate is this), however many pieces: the history window, the recorder and the size checks
+/// are those of the whole run from the start, and the RK4 state (y, its slope, the step index)
+/// is kept between pieces. Only RK4 is resumable (resumable()): a CVODE run's adaptive steps and
+/// breakpoint restarts are not, so its first Advance runs it to the end whatever the time given.
+/// Holds the closed loop and the integrator's state (a few kB for a 6-joint arm).
+class SimulationRun {
+ public:
+  /// Validates the scenario and checks its size like Simulate (throws InputError), then sets up
+  /// y(0). `options` is copied.
+  SimulationRun(const Scenario& scenario, const SimulationOptions& options = {});
+  SimulationRun(SimulationRun&&) noexcept;
+  SimulationRun& operator=(SimulationRun&&) noexcept;
+  ~SimulationRun();
+
+  /// Takes the steps that end at or before min(t_s, duration_s) (within 1e-9 of a step), or fewer
+  /// if the run stops (diverged, interrupted). Nothing once stopped or finished.
+  void Advance(double t_s);
+  bool resumable() const;     ///< RK4
+  double step_s() const;      ///< the uniform RK4 step duration_s / ceil(duration_s / StepFor)
+  double duration_s() const;  ///< of the whole run
+  double time_s() const;      ///< reached (duration_s once a CVODE run has been advanced)
+  /// kCompleted while the run goes on or once it reached duration_s; otherwise why it stopped.
+  SimulationStatus status() const;
+  /// The summary up to time_s() (RMS over the samples reached). Ends the run: call it once.
+  SimulationSummary Finish();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Runs of a divergence probe (SimulateBatchWithProbe).
+struct ProbedBatch {
+  /// In input order: the whole runs, or, when stopped_in_probe, every run up to its probe time
+  /// (or where it stopped).
+  std::vector<SimulationSummary> runs;
+  bool stopped_in_probe = false;  ///< some run diverged (or was interrupted) within its probe time
+};
+
+/// SimulateBatch in two stages, on `threads` threads each: every run is advanced to its probe
+/// time, the step of its grid nearest probe_fraction x duration_s (at least one step); if one
+/// stopped there, the summaries are taken there and the rest is not simulated; otherwise every run
+/// continues from where it stopped to its end, and the summaries equal SimulateBatch's bit for
+/// bit. All the runs' states are held between the stages. Every scenario must be RK4 (resumable),
+/// probe_fraction in (0, 1]. Results independent of the thread count.
+ProbedBatch SimulateBatchWithProbe(const std::vector<Scenario>& scenarios, double probe_fraction, int threads,
+                                   const SimulationOptions& options = {});
+
 }  // namespace ofbtune

@@ -96,11 +96,13 @@ struct TuningOptions {
   /// Default: the full duration.
   std::optional<double> search_duration_s;
   /// Divergence probe (search only, aggregation worst, RK4 scenarios): every candidate first runs
-  /// the first probe_fraction of each scenario (same step as the full run); if one diverges
+  /// the first probe_fraction of each scenario (the first steps of the full run); if one diverges
   /// there, its penalty P (2 - t_div / T) is already the worst cost of the set (any run that
-  /// survives the probe diverges later or not at all), so the full runs are skipped. Saves the
-  /// full runs of early-diverging candidates (~15 % of a typical search) and keeps the threads
-  /// balanced. 0 = off. Default 0.1, in [0, 0.5].
+  /// survives the probe diverges later or not at all), so the rest of the runs is skipped;
+  /// otherwise every run continues from where its probe stopped (SimulateBatchWithProbe: the
+  /// same figures as without the probe, bit for bit). Saves the rest of the runs of
+  /// early-diverging candidates (~15 % of a typical search) and keeps the threads balanced.
+  /// 0 = off. Default 0.1, in [0, 0.5].
   double divergence_probe_fraction = 0.1;
   /// After the search, the tuned gains are also run for long_run_factor x the duration on the
   /// whole set, to catch a slowly growing instability the search runs were too short to see

@@ -333,9 +333,10 @@ Scenario TuningProblem::WithGains(Scenario s, const Gains& gains) const {
 }
 
 std::vector<SimulationSummary> TuningProblem::Run(const std::vector<Scenario>& runs, int threads,
-                                                 const std::atomic<bool>* cancel) const {
+                                                 const std::atomic<bool>* cancel, double probe_fraction) const {
   SimulationOptions options = simulation_options_;
   options.cancel = cancel;
+  if (probe_fraction > 0.0) return SimulateBatchWithProbe(runs, probe_fraction, threads, options).runs;
   return SimulateBatch(runs, threads, options);
 }
 
@@ -446,32 +447,14 @@ CandidateEvaluation TuningProblem::Evaluate(const std::vector<double>& x, int th
   const auto& set = full ? scenarios_ : search_scenarios_;
   std::vector<Scenario> runs;
   for (const auto& s : set) runs.push_back(WithGains(s, e.gains));
-  if (!full && options_.aggregation == Aggregation::kWorst && options_.divergence_probe_fraction > 0.0) {
-    // Divergence probe: the first part of every run, on the full run's time grid.
-    std::vector<Scenario> probe = runs;
-    bool usable = true;
-    for (auto& s : probe) {
-      if (s.integrator.method != IntegratorMethod::kRk4) usable = false;
-      const double T = s.duration_s;
-      const double step = s.integrator.step_s > 0.0 ? s.integrator.step_s : DefaultStep(s);
-      const double h = T / std::max(1.0, std::ceil(T / step - 1e-9));  // the full run's uniform step
-      const double m = std::max(1.0, std::round(options_.divergence_probe_fraction * T / h));
-      s.integrator.step_s = h;
-      s.duration_s = m * h;
-    }
-    if (usable) {
-      std::vector<SimulationSummary> probed = Run(probe, threads, cancel);
-      bool diverged = false;
-      for (const auto& r : probed) diverged = diverged || r.status != SimulationStatus::kCompleted;
-      if (diverged) {
-        // max over the set = the penalty of the earliest divergence: survivors of the probe can
-        // only diverge later (smaller penalty) or not at all (a stable cost << the penalty).
-        e.runs = std::move(probed);
-        return Aggregate(std::move(e), set);  // penalties normalised by the full duration T
-      }
-    }
-  }
-  e.runs = Run(runs, threads, cancel);
+  const bool rk4 = std::all_of(runs.begin(), runs.end(),
+                               [](const Scenario& s) { return s.integrator.method == IntegratorMethod::kRk4; });
+  // Divergence probe: the first part of every run; the full runs continue from there unless one
+  // diverged. Then max over the set = the penalty of the earliest divergence: survivors of the
+  // probe can only diverge later (smaller penalty) or not at all (a stable cost << the penalty),
+  // so the probe summaries are aggregated (penalties normalised by the full duration T).
+  const bool probe = !full && options_.aggregation == Aggregation::kWorst && rk4;
+  e.runs = Run(runs, threads, cancel, probe ? options_.divergence_probe_fraction : 0.0);
   return Aggregate(std::move(e), set);
 }
 

@@ -171,8 +171,10 @@ class TuningProblem {
   void PlanRuns();
   /// `s` with `gains`, on the automatic step if its explicit RK4 step is unstable at them.
   Scenario WithGains(Scenario s, const Gains& gains) const;
+  /// The runs, with a divergence probe of that fraction if > 0 (SimulateBatchWithProbe: the
+  /// probe summaries if one diverged there, else the whole runs; RK4 only).
   std::vector<SimulationSummary> Run(const std::vector<Scenario>& runs, int threads,
-                                     const std::atomic<bool>* cancel = nullptr) const;
+                                     const std::atomic<bool>* cancel = nullptr, double probe_fraction = 0.0) const;
 
   TuningOptions options_;
   std::vector<Scenario> base_;
