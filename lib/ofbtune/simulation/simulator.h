@@ -118,7 +118,8 @@ std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenar
 /// are those of the whole run from the start, and the RK4 state (y, its slope, the step index)
 /// is kept between pieces. Only RK4 is resumable (resumable()): a CVODE run's adaptive steps and
 /// breakpoint restarts are not, so its first Advance runs it to the end whatever the time given.
-/// Holds the closed loop and the integrator's state (a few kB for a 6-joint arm).
+/// Holds the closed loop (its plants), the history and the integrator state: ~40 kB for the
+/// 6-joint arm.
 class SimulationRun {
  public:
   /// Validates the scenario and checks its size like Simulate (throws InputError), then sets up
