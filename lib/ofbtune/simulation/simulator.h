@@ -157,8 +157,7 @@ struct ProbedBatch {
 /// SimulateBatch in two stages, on `threads` threads each: every run is advanced to its probe
 /// time, the step of its grid nearest probe_fraction x duration_s (at least one step); if one
 /// stopped there, the summaries are taken there and the rest is not simulated; otherwise every run
-/// continues from where it stopped to its end, and the summaries equal SimulateBatch's bit for
-/// bit. All the runs' states are held between the stages. Every scenario must be RK4 (resumable),
+/// continues from its probe time to its end, and the summaries equal SimulateBatch's bit for bit. All the runs' states are held between the stages. Every scenario must be RK4 (resumable),
 /// probe_fraction in (0, 1]. Results independent of the thread count.
 ProbedBatch SimulateBatchWithProbe(const std::vector<Scenario>& scenarios, double probe_fraction, int threads,
                                    const SimulationOptions& options = {});
