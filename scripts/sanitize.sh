@@ -2,7 +2,8 @@
 # Runs the tests under sanitizers (README "Reliability"):
 #   1. AddressSanitizer + UndefinedBehaviorSanitizer (gcc; UBSan plus float-cast-overflow, which
 #      -fsanitize=undefined leaves out): the whole project in ./build-asan, the WHOLE ctest suite.
-#   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — SimulateBatch, every test that
+#   2. ThreadSanitizer (gcc): the threaded code in ./build-tsan — the thread pool (ParallelFor),
+#      SimulateBatch, every test that
 #      tunes on 2 threads (the tuning problem, the NLopt tuner, `ofbtune tune --threads 2`), the
 #      falsifier and the empirical margins on 2 threads, the campaign runner (`ofbtune sweep`, 1
 #      vs 2 threads) and the plant-uncertainty batch (`simulate --uncertainty --threads 2`).
@@ -59,14 +60,14 @@ if [ $run_tsan -eq 1 ]; then
     --target simulation_tests tuning_tests nlopt_tests falsification_tests campaign_tests cli_tests ofbtune ofbverify
   echo "sanitize: TSan build ok ($(( $(date +%s) - t0 )) s)"
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
-  # The tests that run code on several threads: SimulateBatch, tuning (threads = 0 means all
+  # The tests that run code on several threads: the thread pool, SimulateBatch, tuning (threads = 0 means all
   # cores, 2 here) in tests/tuning and tests/nlopt, the falsifier and empirical margins in
   # tests/falsification, the campaign runner on 4 threads and the results store's sync thread
   # (tests/campaign), and the CLI runs with
   # --threads 2: tune, sweep (simulate and falsify campaigns) and simulate --uncertainty (the n-joint
   # test program).
   (cd build-tsan && ctest -j2 --output-on-failure --timeout 1500 \
-     -R '^(simulation_tests:.*batch|tuning_tests:|nlopt_tests:|falsification_tests:|campaign_tests:(runner|results store):|cli_tests:(tune CLI: export|sweep: the smoke campaign|sweep: a falsify campaign|simulate --uncertainty))') \
+     -R '^(simulation_tests:(.*batch|parallel for:)|tuning_tests:|nlopt_tests:|falsification_tests:|campaign_tests:(runner|results store):|cli_tests:(tune CLI: export|sweep: the smoke campaign|sweep: a falsify campaign|simulate --uncertainty))') \
      > build-tsan/ctest.log 2>&1 || {
     grep -E 'tests passed|Failed|\*\*\*' build-tsan/ctest.log | tail -30; echo "sanitize: TSan FAILED (build-tsan/ctest.log)"; exit 1; }
   echo "sanitize: TSan: $(grep 'tests passed' build-tsan/ctest.log)"

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 
@@ -84,33 +84,22 @@ void RunnerOptions::Validate() const {
 void RunPoints(const std::vector<Point>& todo, const PointTask& task,
                const std::function<void(const Point&, PointResult&)>& sink, const RunnerOptions& options) {
   options.Validate();
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, todo.size())));
-  std::atomic<size_t> next{0};
   std::mutex sink_mutex;
-  std::exception_ptr sink_error;
-  auto work = [&](int thread) {
-    for (;;) {
-      if (options.cancel && options.cancel->load()) return;
-      const size_t i = next.fetch_add(1);
-      if (i >= todo.size()) return;
-      PointResult r = RunTimed(task, todo[i], thread);
-      std::lock_guard<std::mutex> lock(sink_mutex);
-      if (sink_error) return;
-      try {
-        sink(todo[i], r);
-      } catch (...) {  // e.g. the disk is full: stop every thread, report it once
-        sink_error = std::current_exception();
-        next.store(todo.size());
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& t : pool) t.join();
-  if (sink_error) std::rethrow_exception(sink_error);
+  bool sink_failed = false;  // e.g. the disk is full: no sink call after it, reported once
+  ParallelFor(
+      todo.size(), options.threads,
+      [&](size_t i, int thread) {
+        PointResult r = RunTimed(task, todo[i], thread);
+        std::lock_guard<std::mutex> lock(sink_mutex);
+        if (sink_failed) return;
+        try {
+          sink(todo[i], r);
+        } catch (...) {
+          sink_failed = true;
+          throw;  // stops the hand-out; rethrown after the join
+        }
+      },
+      options.cancel);
 }
 
 ProgressMeter::ProgressMeter(long total, long already_done)

@@ -1,10 +1,9 @@
 #include "ofbtune/falsification/empirical_margin.h"
 
-#include <atomic>
 #include <cmath>
 #include <functional>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/error.h"
 #include "ofbtune/simulation/simulator.h"
 
@@ -165,15 +164,7 @@ std::vector<EmpiricalMargin> ComputeEmpiricalMargins(const Scenario& base, const
       [&] { return Bisect("plant magnitude -", EmpiricalMargin::Unit::kFraction, -1, [&](double x) { return plant(-x, 0); }, 0.1, 1.0, o.fraction_tolerance, o); },
   };
   std::vector<EmpiricalMargin> out(jobs.size());
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < jobs.size();) out[i] = jobs[i]();
-  };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < std::min<int>(threads, jobs.size()); ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  ParallelFor(jobs.size(), o.threads, [&](size_t i, int) { out[i] = jobs[i](); });
   return out;
 }
 

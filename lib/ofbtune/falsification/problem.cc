@@ -6,8 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 #include "ofbtune/io/scenario_file.h"
@@ -229,7 +229,7 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
   report.method = "uniform random";
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = WorkerCount(o.threads);
   // Draws in a fixed order; a batch only decides how many run at once, so the first violation
   // in draw order, and so the report, is the same on any thread count.
   const int batch = 4 * threads;

@@ -10,7 +10,8 @@
 #include <mutex>
 #include <random>
 #include <nlopt.hpp>
-#include <thread>
+
+#include "ofbtune/detail/parallel_for.h"
 
 namespace ofbtune {
 namespace {
@@ -179,22 +180,17 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
     restarts[r].index = r;
     restarts[r].budget = o.evaluations / R + (r < o.evaluations % R ? 1 : 0);
   }
-  const int threads = std::min<int>(R, o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency()));
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int r; (r = next.fetch_add(1)) < R;) {
-      if (shared.Superseded(r)) continue;
-      try {
-        restarts[r].Run(o.seed + r, o.global_fraction);
-      } catch (...) {
-        shared.Fail(r, std::current_exception());
-      }
+  // The restarts keep their exceptions themselves (Shared::Fail): the outcome depends on restart
+  // order (Superseded), not on which failed first.
+  ParallelFor(static_cast<size_t>(R), o.threads, [&](size_t i, int) {
+    const int r = static_cast<int>(i);
+    if (shared.Superseded(r)) return;
+    try {
+      restarts[r].Run(o.seed + r, o.global_fraction);
+    } catch (...) {
+      shared.Fail(r, std::current_exception());
     }
-  };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  });
   const int first = shared.first_violation.load();
   // Stop mode: the restarts after the first violation do not count, nor do their exceptions.
   if (shared.error && (o.maximize || shared.first_failed.load() < first)) std::rethrow_exception(shared.error);
@@ -247,37 +243,21 @@ std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Ga
   std::vector<SearchReport> reports(gains.size());
   SearchCallbacks callbacks;
   callbacks.cancel = cancel;
-  std::atomic<size_t> next{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   auto last_progress = Clock::now();
-  std::exception_ptr error;  // the first point whose search threw: rethrown after the join
-  std::atomic<bool> failed{false};
-  auto work = [&] {
-    for (size_t i; !failed.load() && (i = next.fetch_add(1)) < gains.size();) {
-      try {
-        if (problems[i] && !(cancel && cancel->load())) reports[i] = Falsify(*problems[i], callbacks);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-        continue;
-      }
-      if (cancel && cancel->load()) reports[i].interrupted = true;
-      const int finished = ++done;
-      if (!progress) continue;
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      if (Clock::now() - last_progress < std::chrono::seconds(1)) continue;
-      last_progress = Clock::now();
-      progress(finished, static_cast<int>(gains.size()));
-    }
-  };
-  const int threads = options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> pool;
-  for (int w = 1; w < std::min<int>(threads, static_cast<int>(gains.size())); ++w) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  // A point whose search throws stops the hand-out; the lowest such point's exception is rethrown.
+  // The cancel flag does not: the points after it are still handed out and marked interrupted.
+  ParallelFor(gains.size(), options.threads, [&](size_t i, int) {
+    if (problems[i] && !(cancel && cancel->load())) reports[i] = Falsify(*problems[i], callbacks);
+    if (cancel && cancel->load()) reports[i].interrupted = true;
+    const int finished = ++done;
+    if (!progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    if (Clock::now() - last_progress < std::chrono::seconds(1)) return;
+    last_progress = Clock::now();
+    progress(finished, static_cast<int>(gains.size()));
+  });
   if (progress) progress(done.load(), static_cast<int>(gains.size()));
   return reports;
 }

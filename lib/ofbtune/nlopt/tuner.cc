@@ -8,8 +8,8 @@
 #include <limits>
 #include <map>
 #include <nlopt.hpp>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/error.h"
 
 namespace ofbtune {
@@ -186,7 +186,7 @@ TuningSummary DescribeSearch(const TuningProblem& problem, const TuningOptions& 
     if (s.plant_perturbation && s.uncertainty && summary.uncertainty.empty())
       summary.uncertainty = std::to_string(s.uncertainty->sample_count()) + " plant samples (" +
                             ToString(s.uncertainty->sampling) + ") of " + Describe(*s.uncertainty);
-  summary.threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  summary.threads = WorkerCount(o.threads);
   summary.start_gains = problem.base_gains();
   summary.global_algorithm = algorithms.global->name;
   summary.local_algorithm = algorithms.local ? algorithms.local->name : "";
