@@ -5,8 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/simulation/detail/closed_loop.h"
 #include "ofbtune/simulation/detail/cvode_integrator.h"
 #include "ofbtune/error.h"
@@ -160,29 +160,8 @@ std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenar
     CheckRunSize(s, StepFor(s), options);
   }
   std::vector<SimulationSummary> results(scenarios.size());
-  if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<int>(threads, static_cast<int>(scenarios.size()));
-  if (threads <= 1) {
-    for (size_t i = 0; i < scenarios.size(); ++i) results[i] = Simulate(scenarios[i], options);
-    return results;
-  }
   // Each result depends only on its scenario, so the order of work does not change any figure.
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(scenarios.size());
-  std::vector<std::thread> pool;
-  for (int w = 0; w < threads; ++w)
-    pool.emplace_back([&] {
-      for (size_t i; (i = next.fetch_add(1)) < scenarios.size();) {
-        try {
-          results[i] = Simulate(scenarios[i], options);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  ParallelFor(scenarios.size(), threads, [&](size_t i, int) { results[i] = Simulate(scenarios[i], options); });
   return results;
 }
 
