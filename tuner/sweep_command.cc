@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -62,6 +63,22 @@ std::vector<std::string> DecodeRow(const std::string& row) {
   return cells;
 }
 
+// The check's outcome as one message from rank 0 to the workers: joints, then (index, why) pairs.
+std::string EncodePointsCheck(const PointsCheck& check) {
+  std::vector<std::string> cells = {std::to_string(check.joints)};
+  for (const auto& [index, why] : check.invalid) cells.insert(cells.end(), {std::to_string(index), why});
+  return EncodeRow(cells);
+}
+
+PointsCheck DecodePointsCheck(const std::string& message) {
+  const std::vector<std::string> cells = DecodeRow(message);
+  assert(cells.size() % 2 == 1);
+  PointsCheck check;
+  check.joints = std::stoi(cells[0]);
+  for (size_t i = 1; i + 1 < cells.size(); i += 2) check.invalid[std::stol(cells[i])] = cells[i + 1];
+  return check;
+}
+
 // --figure and --heat-axes name columns of the results (`header`): checked before anything runs.
 void CheckColumnFlags(const SweepArguments& a, const std::vector<std::string>& header, const std::string& where) {
   const auto status = std::find(header.begin(), header.end(), "status");
@@ -91,10 +108,10 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
   std::exception_ptr error;
   try {
     points = ExpandPoints(c);
-    tasks = std::make_unique<SweepTasks>(c, points, a.output);
-    columns = ResultColumns(c, tasks->joints());
-    CheckColumnFlags(a, columns, c.source);
-    if (rank == 0) {
+    if (rank == 0) {  // rank 0 alone reads every point's scenario: the workers get the outcome
+      tasks = std::make_unique<SweepTasks>(c, points, a.output);
+      columns = ResultColumns(c, tasks->joints());
+      CheckColumnFlags(a, columns, c.source);
       ResultsOptions results_options;
       results_options.sync_interval_s = a.sync_interval_s;
       store = std::make_unique<ResultsStore>(a.output, columns, CampaignFingerprint(c), a.resume, results_options);
@@ -107,6 +124,13 @@ bool RunCampaign(const SweepArguments& a, const Campaign& c, const SweepBackend*
     throw InputError("another rank stopped");  // rank 0 reports the cause
   }
   if (error) std::rethrow_exception(error);
+  if (backend) {
+    const std::string check = backend->broadcast(rank == 0 ? EncodePointsCheck(tasks->check()) : std::string());
+    if (rank != 0) {
+      tasks = std::make_unique<SweepTasks>(c, DecodePointsCheck(check), a.output);
+      columns = ResultColumns(c, tasks->joints());
+    }
+  }
   std::vector<long> todo;
   if (rank == 0)
     for (const Point& p : points)

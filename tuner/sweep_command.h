@@ -20,6 +20,8 @@ struct SweepBackend {
   int rank = 0;
   /// Collective: true iff `ok` on every rank (so that an error on one rank ends all of them).
   std::function<bool(bool ok)> all_ok;
+  /// Collective: rank 0's `message`, on every rank (the others' argument is ignored).
+  std::function<std::string(const std::string& message)> broadcast;
   /// Collective: runs every index of `todo` (rank 0's list) with `run` on `threads` threads per
   /// rank; `record` (rank 0) gets each row; `stop` (rank 0) ends the hand-out.
   std::function<void(const std::vector<long>& todo, int threads, const EncodedTask& run,

@@ -72,23 +72,28 @@ std::string CampaignFingerprint(const Campaign& c) {
 }
 
 SweepTasks::SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir)
-    : campaign_(campaign), results_dir_(std::move(results_dir)) {
-  if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
+    : SweepTasks(campaign, PointsCheck{}, std::move(results_dir)) {
+  int& joints = check_.joints;
   for (const Point& p : points) {
     int n = 0;
     try {
       n = static_cast<int>(ReadPoint(p).trajectory.amplitude_rad.size());
     } catch (const InputError& e) {
       if (!campaign.record_invalid_points) throw;
-      invalid_[p.index] = std::string("invalid point: ") + e.what();
+      check_.invalid[p.index] = std::string("invalid point: ") + e.what();
       continue;
     }
-    if (joints_ == 0) joints_ = n;
-    Require(n == joints_, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
-                              " joints, another has " + std::to_string(joints_) + " (base scenarios must agree)");
+    if (joints == 0) joints = n;
+    Require(n == joints, campaign.source + ": point " + std::to_string(p.index) + " has " + std::to_string(n) +
+                             " joints, another has " + std::to_string(joints) + " (base scenarios must agree)");
   }
-  Require(joints_ > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
-                           (invalid_.empty() ? std::string("no points") : invalid_.begin()->second));
+  Require(joints > 0, campaign.source + ": every point is invalid (record_invalid_points = true); see the first: " +
+                          (check_.invalid.empty() ? std::string("no points") : check_.invalid.begin()->second));
+}
+
+SweepTasks::SweepTasks(const Campaign& campaign, PointsCheck check, std::string results_dir)
+    : campaign_(campaign), results_dir_(std::move(results_dir)), check_(std::move(check)) {
+  if (campaign.task == TaskKind::kTune) tune_options_ = ParseTuneArgs(campaign);
 }
 
 Scenario SweepTasks::ReadPoint(const Point& p) const {
@@ -115,7 +120,7 @@ void SweepTasks::CheckPoint(const Point& p, const Scenario& s) const {
 }
 
 PointResult SweepTasks::Run(const Point& point, const std::atomic<bool>* cancel) const {
-  if (auto invalid = invalid_.find(point.index); invalid != invalid_.end()) {
+  if (auto invalid = check_.invalid.find(point.index); invalid != check_.invalid.end()) {
     PointResult out;
     out.status = PointStatus::kFailed;
     out.message = invalid->second;

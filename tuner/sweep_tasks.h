@@ -15,6 +15,13 @@
 
 namespace ofbtune {
 
+/// What checking every point of a campaign found: the base scenarios' joint count and, with
+/// record_invalid_points, why each invalid point is invalid (by point index).
+struct PointsCheck {
+  int joints = 0;
+  std::map<long, std::string> invalid;
+};
+
 class SweepTasks {
  public:
   /// Reads and checks every point's scenario (InputError naming the point and the key if one is
@@ -24,9 +31,15 @@ class SweepTasks {
   /// `results_dir`): the tuned gains (gains/point-<index>.json) and falsify's worst case
   /// (worst/point-<index>.toml), for the results' writer.
   SweepTasks(const Campaign& campaign, const std::vector<Point>& points, std::string results_dir);
+  /// The tasks with the outcome of that check made elsewhere (rank 0 of `ofbtune-mpi` checks,
+  /// its workers take the outcome): reads no point.
+  SweepTasks(const Campaign& campaign, PointsCheck check, std::string results_dir);
+
+  /// The outcome of the check of every point.
+  const PointsCheck& check() const { return check_; }
 
   /// The joint count of the base scenarios (all the same).
-  int joints() const { return joints_; }
+  int joints() const { return check_.joints; }
   /// Runs the task at `point`; PointResult::incomplete when `cancel` stopped it.
   PointResult Run(const Point& point, const std::atomic<bool>* cancel) const;
 
@@ -45,10 +58,9 @@ class SweepTasks {
   /// The scenario of a point (PointScenario) after CheckPoint; InputError if it is invalid.
   Scenario ReadPoint(const Point& point) const;
 
-  std::map<long, std::string> invalid_;  ///< why, by point index, for the invalid points only
   TuningOptions tune_options_;
   std::string results_dir_;
-  int joints_ = 0;
+  PointsCheck check_;
 };
 
 /// The fingerprint of a campaign: its text, its scenario files and the files they name (URDF).

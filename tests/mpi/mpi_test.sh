@@ -1,6 +1,8 @@
 #!/bin/sh
 # ofbtune-mpi on loopback (README "MPI"): 1 and 3 ranks give the same results.csv (sorted, without
-# wall_time_s, rank, thread, check), for the smoke campaign and a falsify campaign; a rank killed (SIGKILL) mid-campaign, then --resume with 3
+# wall_time_s, rank, thread, check), for the smoke campaign and a falsify campaign; a bad point is
+# exit 2 on every rank, said once (rank 0 alone checks the points), and invalid points are recorded
+# by the workers as by one rank; a rank killed (SIGKILL) mid-campaign, then --resume with 3
 # ranks, completes it with the same rows as an uninterrupted run. Usage: mpi_test.sh BUILD SOURCE
 set -eu
 build=$(cd "$1" && pwd)
@@ -38,6 +40,40 @@ done
 ranks=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "rank") r = i; next } { print $r }' "$work/three/results.csv" | sort -u | wc -l)
 [ "$ranks" -ge 2 ] || { echo "FAIL: the points of the 3-rank run all ran on one rank"; exit 1; }
 echo "ok: 1 and 3 ranks give the same 12 rows ($ranks ranks ran points)"
+
+# Rank 0 alone checks the points: a bad point (offset 1 ms, 1 ms sin: a negative delay) ends every
+# rank with exit 2, the message printed once, nothing written; with record_invalid_points the
+# workers (rank 0 only coordinating) record the invalid points rank 0 found, as one rank does.
+cat > "$work/invalid.toml" <<EOF
+[campaign]
+name = "invalid"
+scenarios = ["$source/scenarios/paper/table1-row2.toml"]
+[[axis]]
+name = "offset_ms"
+shortcut = "delay_offset_ms"
+values = [1, 10, 1, 10]
+[[axis]]
+name = "frequency"
+shortcut = "delay_frequency"
+values = [1, 2]
+[[axis]]
+name = "duration_s"
+key = "scenario.duration_s"
+values = [5]
+EOF
+status=0
+timeout 60 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$work/invalid.toml" -o "$work/refused" -q --no-plot > /dev/null 2> "$work/refused.err" || status=$?
+[ $status -eq 2 ] && [ "$(grep -c 'error: .*point 0 (offset_ms = 1' "$work/refused.err")" -eq 1 ] ||
+  { echo "FAIL: a bad point gave exit $status, not 2 with the message once"; cat "$work/refused.err"; exit 1; }
+[ ! -e "$work/refused" ] || { echo "FAIL: a bad point wrote $work/refused"; exit 1; }
+sed '/^\[campaign\]$/a record_invalid_points = true' "$work/invalid.toml" > "$work/kept.toml"
+timeout 120 $mpirun -n 1 "$bin/ofbtune-mpi" sweep "$work/kept.toml" -o "$work/kept1" --threads 1 -q --no-plot > /dev/null
+timeout 120 $mpirun -n 3 "$bin/ofbtune-mpi" sweep "$work/kept.toml" -o "$work/kept3" --threads 1 --rank0-threads 0 -q --no-plot > /dev/null
+comparable "$work/kept1" > "$work/kept1.txt"
+comparable "$work/kept3" > "$work/kept3.txt"
+[ "$(grep -c 'invalid point: ' "$work/kept3.txt")" -eq 4 ] && cmp -s "$work/kept1.txt" "$work/kept3.txt" ||
+  { echo "FAIL: invalid points on worker ranks differ from one rank"; diff "$work/kept1.txt" "$work/kept3.txt" | head; exit 1; }
+echo "ok: a bad point is exit 2 on every rank, said once; invalid points recorded by the workers as by one rank"
 
 # The falsify task through the ranks: the same rows (its seeds are the points') and worst cases.
 falsify=$source/scenarios/campaigns/falsify-smoke.toml

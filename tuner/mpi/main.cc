@@ -6,9 +6,9 @@
 #include <cstring>
 #include <iostream>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/error.h"
 #include "ofbtune/mpi/distributor.h"
 #include "ofbtune/version.h"
@@ -46,10 +46,11 @@ int main(int argc, char** argv) {
   ofbtune::SweepBackend backend;
   backend.rank = session.rank();
   backend.all_ok = [&](bool ok) { return session.AllOk(ok); };
+  backend.broadcast = [&](const std::string& message) { return session.Broadcast(message); };
   backend.distribute = [&](const std::vector<long>& todo, int threads, const ofbtune::EncodedTask& run,
                            const std::function<void(const std::string&)>& record, const std::function<bool()>& stop) {
     ofbtune::mpi::DistributorOptions o = options;
-    o.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    o.threads = ofbtune::WorkerCount(threads);
     if (!rank0_threads_given) o.rank0_threads = o.threads;
     ofbtune::mpi::Distribute(session, todo, run, record, stop, o);
   };

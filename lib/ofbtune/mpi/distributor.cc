@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -158,6 +159,18 @@ bool Session::AllOk(bool ok) const {
   int mine = ok ? 1 : 0, all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   return all == 1;
+}
+
+std::string Session::Broadcast(const std::string& message) const {
+  long long size = rank_ == 0 ? static_cast<long long>(message.size()) : 0;
+  MPI_Bcast(&size, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  std::string out = rank_ == 0 ? message : std::string(static_cast<size_t>(size), '\0');
+  // In pieces of at most INT_MAX bytes (MPI's count is an int).
+  for (long long start = 0; start < size; start += INT_MAX) {
+    const int count = static_cast<int>(std::min<long long>(INT_MAX, size - start));
+    MPI_Bcast(out.data() + start, count, MPI_CHAR, 0, MPI_COMM_WORLD);
+  }
+  return out;
 }
 
 void DistributorOptions::Validate() const {

@@ -21,6 +21,8 @@ class Session {
   int size() const { return size_; }
   /// Collective: true iff `ok` on every rank.
   bool AllOk(bool ok) const;
+  /// Collective: rank 0's `message` on every rank (the other ranks' argument is ignored).
+  std::string Broadcast(const std::string& message) const;
 
  private:
   int rank_ = 0, size_ = 1;
