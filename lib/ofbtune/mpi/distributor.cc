@@ -153,22 +153,42 @@ Session::Session(int* argc, char*** argv) {
   }
 }
 
-Session::~Session() { MPI_Finalize(); }
+namespace {
+// Waits for a non-blocking collective, sleeping between tests: Open MPI's blocking collectives
+// spin a core, and the workers wait in them while rank 0 alone checks the points (seconds at
+// 1e5 points) and summarises at the end. 1 ms of latency on a one-off collective costs nothing.
+void WaitIdle(MPI_Request* request) {
+  for (int done = 0; MPI_Test(request, &done, MPI_STATUS_IGNORE), !done;)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+}  // namespace
+
+Session::~Session() {
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);  // MPI_Finalize waits for every rank too, but spinning
+  WaitIdle(&request);
+  MPI_Finalize();
+}
 
 bool Session::AllOk(bool ok) const {
   int mine = ok ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Request request;
+  MPI_Iallreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD, &request);
+  WaitIdle(&request);
   return all == 1;
 }
 
 std::string Session::Broadcast(const std::string& message) const {
   long long size = rank_ == 0 ? static_cast<long long>(message.size()) : 0;
-  MPI_Bcast(&size, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  MPI_Request request;
+  MPI_Ibcast(&size, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD, &request);
+  WaitIdle(&request);
   std::string out = rank_ == 0 ? message : std::string(static_cast<size_t>(size), '\0');
   // In pieces of at most INT_MAX bytes (MPI's count is an int).
   for (long long start = 0; start < size; start += INT_MAX) {
     const int count = static_cast<int>(std::min<long long>(INT_MAX, size - start));
-    MPI_Bcast(out.data() + start, count, MPI_CHAR, 0, MPI_COMM_WORLD);
+    MPI_Ibcast(out.data() + start, count, MPI_CHAR, 0, MPI_COMM_WORLD, &request);
+    WaitIdle(&request);
   }
   return out;
 }
