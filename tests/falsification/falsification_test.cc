@@ -233,6 +233,28 @@ TEST_CASE("falsification: an impossible requirement (RMS tracking > 0 deg) is fa
   }
 }
 
+TEST_CASE("falsification: restart 0 starts from a draw of its own, not the baseline's first") {
+  // One simulation per search: the case each reports is its first point — the baseline's first
+  // draw, and restart 0's start point (GN_ISRES evaluates its start point first).
+  FalsificationOptions o = Small(1);
+  o.restarts = 1;
+  o.maximize = true;
+  const FalsificationProblem problem(ShortRow2(), o);
+  const SearchReport nlopt = Falsify(problem), random = RandomSearch(problem);
+  REQUIRE(nlopt.simulations == 1);
+  REQUIRE(random.simulations == 1);
+  REQUIRE(nlopt.worst.theta.size() == random.worst.theta.size());
+  CHECK(nlopt.worst.theta != random.worst.theta);
+  std::mt19937_64 own(RestartSeed(o.seed, 0));  // restart 0's start point is its own stream's first draw
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (double x : nlopt.worst.theta) CHECK(x == uniform(own));
+  // The restarts' seeds differ from each other and from the baseline's.
+  for (int r = 0; r < 8; ++r) {
+    CHECK(RestartSeed(o.seed, r) != o.seed);
+    for (int q = 0; q < r; ++q) CHECK(RestartSeed(o.seed, r) != RestartSeed(o.seed, q));
+  }
+}
+
 TEST_CASE("falsification: divergence robustness is graded (negative and finite for a completed run)") {
   const FalsificationProblem problem(ShortRow2(), Small(1));
   const FalsificationCase nominal = problem.Nominal();

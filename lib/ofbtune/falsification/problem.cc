@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include "ofbtune/detail/hash.h"
 #include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
@@ -220,6 +221,11 @@ FalsificationCase ReplayWorstCase(const FalsificationProblem& problem, const Fal
 
 double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario) {
   return r.valid ? -r.robustness : 1.0 - LowestRobustness(requirement, scenario);
+}
+
+std::uint64_t RestartSeed(std::uint64_t seed, int restart) {
+  constexpr std::uint64_t kRestartStream = 0x46616c73ull;  // the restarts' stream of the hash
+  return HashOf(seed, static_cast<std::uint64_t>(restart), kRestartStream);
 }
 
 SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {

@@ -166,6 +166,11 @@ FalsificationCase ReplayWorstCase(const FalsificationProblem& problem, const Fal
 /// so that a failure never attracts the search.
 double SearchObjective(const Robustness& r, const Requirement& requirement, const Scenario& scenario);
 
+/// The seed of restart `restart` of the NLopt search (its start point and NLopt's generator): a
+/// SplitMix64 hash of (seed, restart) in a stream of its own, so that no restart shares a draw
+/// with the baseline (which draws from `seed` itself) or with another restart.
+std::uint64_t RestartSeed(std::uint64_t seed, int restart);
+
 /// The baseline: theta uniform in [0, 1]^dimension from options.seed, the same budget, batches of
 /// simulations through SimulateBatch; stops at the first violation in draw order unless maximize
 /// (so the report does not depend on the thread count).

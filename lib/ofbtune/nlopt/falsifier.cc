@@ -186,7 +186,7 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
     const int r = static_cast<int>(i);
     if (shared.Superseded(r)) return;
     try {
-      restarts[r].Run(o.seed + r, o.global_fraction);
+      restarts[r].Run(RestartSeed(o.seed, r), o.global_fraction);
     } catch (...) {
       shared.Fail(r, std::current_exception());
     }

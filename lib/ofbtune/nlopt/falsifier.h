@@ -12,7 +12,7 @@ namespace ofbtune {
 
 /// Runs the search. The budget options.evaluations is split evenly over options.restarts; the
 /// restarts run options.threads at a time (each simulates on its own thread), restart r seeded
-/// with options.seed + r. Restarts are combined in index order, as if run one after the other:
+/// with RestartSeed(options.seed, r) (independent of the baseline's draws and of each other). Restarts are combined in index order, as if run one after the other:
 /// stopping at the first violation, the restart that violates first in that order is the answer
 /// and the simulations counted are those of the restarts up to it. So the report (not the wall
 /// time) is the same for any thread count.
