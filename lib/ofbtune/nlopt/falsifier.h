@@ -25,7 +25,8 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
 /// empty) are not searched: their report is empty (0 simulations). `progress(done, total)` is
 /// called about once a second from one thread at a time; callbacks.cancel ends every search
 /// (the reports of unfinished points are then marked interrupted). A search that throws (a run
-/// the simulator refuses) stops the others; its exception is rethrown after the join.
+/// the simulator refuses) stops the hand-out (running searches finish); the exception of the
+/// lowest such point is rethrown after the join, the same on any thread count (ParallelFor).
 std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Gains>& gains,
                                       const FalsificationOptions& options, const std::vector<char>& skip,
                                       const std::function<void(int done, int total)>& progress = {},
