@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
     if (!rank0_threads_given) o.rank0_threads = o.threads;
     ofbtune::mpi::Distribute(session, todo, run, record, stop, o);
   };
-  // Only rank 0 reports errors (every rank meets the same bad input).
+  // Only rank 0 reports errors: it meets every bad input (the command line and the campaign file
+  // on every rank alike; the points, which rank 0 alone checks, end the workers through AllOk).
   if (session.rank() != 0) std::cerr.setstate(std::ios::failbit);
   return ofbtune::RunGuarded("ofbtune-mpi sweep", [&] {
     return ofbtune::RunSweep(static_cast<int>(args.size()), args.data(), &backend);
