@@ -227,6 +227,60 @@ TEST_CASE("urdf plant: the right-hand side allocates nothing") {
   REQUIRE(g_allocations.load() == before);
 }
 
+TEST_CASE("urdf plant: a perturbed plant paired with its nominal model answers as the two apart, in any call order") {
+  const PlantSpec spec = UrdfSpec(SourcePath("robots/puma560.urdf"), "base_link", "tool0",
+                                  {{"gravity", {0.0, 0.0, -9.81}}, {"armature", {0.8, 2.3, 0.6, 0.2, 0.2, 0.2}}});
+  PlantPerturbation perturbation;
+  perturbation.payload_mass_kg = 1.5;
+  perturbation.payload_offset_m = {0.02, -0.01, 0.08};
+  perturbation.mass_scale = {1.1, 0.9, 1.05, 0.95, 1.2, 0.8};
+  perturbation.inertia_scale = {0.85};
+  perturbation.friction_scale = {1.3};
+  auto nominal = MakePlant(spec), truth = MakePerturbedPlant(spec, perturbation);
+  auto nominal_apart = MakePlant(spec), truth_apart = MakePerturbedPlant(spec, perturbation);
+  REQUIRE(truth->PairWith(*nominal));
+  // Each plant pairs once, never with itself, only with a URDF plant of the same geometry.
+  REQUIRE_FALSE(truth->PairWith(*nominal));
+  REQUIRE_FALSE(nominal_apart->PairWith(*truth));
+  REQUIRE_FALSE(nominal_apart->PairWith(*nominal_apart));
+  auto other_robot = MakePlant(UrdfSpec(SourcePath("robots/three_link_vertical.urdf"), "base_link", "link3"));
+  REQUIRE_FALSE(other_robot->PairWith(*nominal_apart));
+  PlantSpec builtin;
+  builtin.model = "two_link_arm";
+  REQUIRE_FALSE(MakePlant(builtin)->PairWith(*nominal_apart));
+  // Random calls on either plant at one of three positions, so that the shared caches are hit,
+  // missed and overwritten in every order: the same answers as the unpaired plants.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), value(-3.0, 3.0);
+  double qs[3][6], qd[6], tau[6];
+  for (auto& q : qs)
+    for (double& x : q) x = angle(rng);
+  for (int call = 0; call < 300; ++call) {
+    const bool true_plant = rng() % 2, fresh = rng() % 7 == 0;
+    const int kind = static_cast<int>(rng() % 3);
+    double* q = qs[rng() % 3];
+    if (fresh) q[rng() % 6] = angle(rng);  // a position no cache holds
+    for (int j = 0; j < 6; ++j) qd[j] = value(rng), tau[j] = 20.0 * value(rng);
+    const Plant& paired = true_plant ? *truth : *nominal;
+    const Plant& apart = true_plant ? *truth_apart : *nominal_apart;
+    double a[36], b[36];
+    const int count = kind == 0 ? 36 : 6;
+    if (kind == 0) paired.InertiaMatrix(q, a), apart.InertiaMatrix(q, b);
+    if (kind == 1) paired.SolveInertia(q, tau, a), apart.SolveInertia(q, tau, b);
+    if (kind == 2) paired.Acceleration(q, qd, tau, a), apart.Acceleration(q, qd, tau, b);
+    double scale = 0.0;
+    for (int i = 0; i < count; ++i) scale = std::max(scale, std::abs(b[i]));
+    CAPTURE(call, true_plant, kind);
+    RequireClose(a, b, count, 1e-14 * scale);
+  }
+  // When the twin goes, the other plant works alone.
+  nominal.reset();
+  double a[6], b[6];
+  truth->Acceleration(qs[0], qd, tau, a);
+  truth_apart->Acceleration(qs[0], qd, tau, b);
+  RequireClose(a, b, 6, 1e-14 * std::max(1.0, std::abs(b[0])));
+}
+
 TEST_CASE("urdf plant: a payload at the tip equals that mass in the tip link's inertial, fixed joints fold in") {
   const std::string text = ThreeLinkText();
   // link3's inertial: mass 2 at (0.15, 0, 0); a payload of 0.5 kg there makes it 2.5 kg.

@@ -34,6 +34,17 @@ class Plant {
   virtual void Disturbance(double t, double* tau_d) const = 0;
   /// Kinetic + potential energy (for conservation tests).
   virtual double Energy(const double* q, const double* qd) const = 0;
+  /// Optional speed-up for two plants that a simulation evaluates at the same q at every stage
+  /// (the true plant and its nominal model when the position is measured exactly): `other` is
+  /// the same model with other parameters. Returns true if from now on the two are evaluated
+  /// together whenever either is asked at a new q (e.g. one set of link poses and both inertia
+  /// matrices in one pass: the same values up to rounding); false, with nothing changed, if
+  /// they cannot be. The two must then be used from one thread, and each must outlive the
+  /// other's use. Default: false.
+  virtual bool PairWith(Plant& other) {
+    (void)other;
+    return false;
+  }
 };
 
 /// One parameter a plant model declares: a key of its [plant] table.

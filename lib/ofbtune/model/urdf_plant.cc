@@ -38,6 +38,12 @@ class UrdfPlant final : public Plant {
     for (int j = 0; j < n_; ++j) last_q_[j] = std::numeric_limits<double>::quiet_NaN();
   }
 
+  ~UrdfPlant() override {
+    if (!twin_) return;
+    twin_->twin_ = nullptr;
+    twin_->pair_.reset();
+  }
+
   int dof() const override { return n_; }
 
   void InertiaMatrix(const double* q, double* M) const override {
@@ -67,6 +73,16 @@ class UrdfPlant final : public Plant {
     CholeskySolve(L_, n_, qdd);
   }
 
+  bool PairWith(Plant& other) override {
+    auto* twin = dynamic_cast<UrdfPlant*>(&other);
+    if (!twin || twin == this || twin_ || twin->twin_ || !ChainDynamics::SameGeometry(dynamics_, twin->dynamics_))
+      return false;
+    twin_ = twin;
+    twin->twin_ = this;
+    pair_ = twin->pair_ = std::make_shared<ChainDynamicsPair>(dynamics_, twin->dynamics_);
+    return true;
+  }
+
   void Disturbance(double t, double* tau_d) const override {
     const double s = std::sin(frequency_ * t);
     for (int j = 0; j < n_; ++j) tau_d[j] = amplitude_[j] * s;
@@ -91,16 +107,31 @@ class UrdfPlant final : public Plant {
 
  private:
   // M(q) + diag(armature) at q (cached: the right-hand side asks for it several times at the
-  // same q); its Cholesky factor only when a solve needs it (the samples need M alone).
+  // same q); its Cholesky factor only when a solve needs it (the samples need M alone). With a
+  // twin (PairWith), both plants' M and both factors are computed in one pass each.
   void Factor() const {
     if (factored_) return;
-    CholeskyFactor(M_, n_, L_);
+    if (twin_ && !twin_->factored_ && std::memcmp(twin_->last_q_, last_q_, sizeof(double) * n_) == 0) {
+      CholeskyFactorPair(M_, twin_->M_, n_, L_, twin_->L_);  // the twin needs its factor at this q too
+      twin_->factored_ = true;
+    } else {
+      CholeskyFactor(M_, n_, L_);
+    }
     factored_ = true;
   }
   void Update(const double* q) const {
     if (std::memcmp(q, last_q_, sizeof(double) * n_) == 0) return;
+    if (twin_) {
+      pair_->SetPosition(q);
+      twin_->Take(q);
+    } else {
+      dynamics_.SetPosition(q);
+    }
+    Take(q);
+  }
+  // The cache after dynamics_ was set to q.
+  void Take(const double* q) const {
     std::memcpy(last_q_, q, sizeof(double) * n_);
-    dynamics_.SetPosition(q);
     std::memcpy(M_, dynamics_.MassMatrix(), sizeof(double) * n_ * n_);
     for (int j = 0; j < n_; ++j) M_[j * n_ + j] += armature_[j];
     factored_ = false;
@@ -114,6 +145,8 @@ class UrdfPlant final : public Plant {
   mutable double M_[kMaxDof * kMaxDof], L_[kMaxDof * kMaxDof];  ///< M + diag(armature), its Cholesky factor
   mutable double last_q_[kMaxDof];
   mutable bool factored_ = false;
+  UrdfPlant* twin_ = nullptr;  ///< PairWith: evaluated together with this one at each new q
+  std::shared_ptr<ChainDynamicsPair> pair_;  ///< with a twin: both plants' dynamics
   std::vector<double> viscous_, coulomb_;
   double eps_;
   std::vector<double> armature_, friction_scale_, amplitude_;

@@ -15,6 +15,8 @@
 #include <Eigen/Geometry>  // cross
 #include <kdl/chain.hpp>
 
+#include "ofbtune/model/detail/lanes.h"
+
 namespace ofbtune {
 
 class ChainDynamics {
@@ -32,26 +34,51 @@ class ChainDynamics {
   const double* MassMatrix() const { return M_.data(); }
   /// C(q, qd) qd + G(q) at the last SetPosition (the inverse dynamics at qdd = 0).
   void Bias(const double* qd, double* bias) const;
+  /// True if `a` and `b` have the same joints and link origins (they may differ in inertia and
+  /// gravity): then a ChainDynamicsPair can set both.
+  static bool SameGeometry(const ChainDynamics& a, const ChainDynamics& b);
+
+  /// A rigid-body inertia about a frame's origin, in that frame: mass, first moment h = m c and
+  /// the rotational inertia about the origin (Featherstone (2.63) in 3-vector form), symmetric,
+  /// stored as I = (xx, yy, zz, xy, xz, yz). S is double, or Double2 for two bodies at once.
+  template <class S>
+  struct Inertia {
+    S m{};
+    S h[3]{};
+    S I[6]{};
+  };
 
  private:
-  using Vec = Eigen::Vector3d;
-  using Mat = Eigen::Matrix3d;
-  // A rigid-body inertia about a frame's origin, in that frame: mass, first moment h = m c and
-  // the rotational inertia about the origin (Featherstone (2.63) in 3-vector form).
-  struct Inertia {
-    double m = 0.0;
-    Vec h = Vec::Zero();
-    Mat I = Mat::Zero();
-  };
+  friend class ChainDynamicsPair;
+  using Vec3 = std::array<double, 3>;
+  using Rotation = std::array<double, 9>;  ///< 3 x 3, row-major
+  void SetRotations(const double* q);
+
   int n_;
-  Vec gravity_;
+  Eigen::Vector3d gravity_;
   // In the z-axis frames (the root frame for link 0's parent):
-  std::array<Vec, kMaxJoints> origin_;   ///< link origin in the parent link's frame
-  std::array<Mat, kMaxJoints> origin_rotation_t_;  ///< (parent <- link at q = 0)^T
-  std::array<Inertia, kMaxJoints> body_;  ///< each link's own inertia about its origin
+  std::array<Vec3, kMaxJoints> origin_;                ///< link origin in the parent link's frame
+  std::array<Rotation, kMaxJoints> origin_rotation_t_;  ///< (parent <- link at q = 0)^T
+  std::array<Inertia<double>, kMaxJoints> body_;       ///< each link's own inertia about its origin
   // At the last SetPosition:
-  std::array<Mat, kMaxJoints> E_;  ///< rotation link <- parent
+  std::array<Rotation, kMaxJoints> E_;  ///< rotation link <- parent
   std::array<double, kMaxJoints * kMaxJoints> M_{};
+};
+
+/// Two chains of one geometry with other inertias (ChainDynamics::SameGeometry: a perturbed
+/// plant and its nominal model), set to one q together: one set of link poses, and both M(q) in
+/// the two lanes of one composite-rigid-body pass (Double2).
+class ChainDynamicsPair {
+ public:
+  /// Both must outlive the pair; SameGeometry(a, b) is required.
+  ChainDynamicsPair(ChainDynamics& a, ChainDynamics& b);
+  /// a.SetPosition(q) and b.SetPosition(q): the same values.
+  void SetPosition(const double* q);
+
+ private:
+  ChainDynamics &a_, &b_;
+  std::array<ChainDynamics::Inertia<Double2>, ChainDynamics::kMaxJoints> body_;  ///< (a's, b's)
+  std::array<std::array<Double2, 3>, ChainDynamics::kMaxJoints> origin_;        ///< the same in both lanes
 };
 
 }  // namespace ofbtune

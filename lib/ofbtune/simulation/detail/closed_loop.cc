@@ -27,6 +27,9 @@ ClosedLoop::ClosedLoop(const Scenario& s)
   position_upper_ = model->position_upper_rad;
   velocity_limit_ = model->velocity_limit_rad_s;
   joint_names_ = model->joint_names;
+  // The true plant and M_hat are evaluated at the same q at every stage unless the sensor
+  // changes the measured q: then they may share work (Plant::PairWith).
+  if (perturbed_ && !sensor_.active()) perturbed_->PairWith(*nominal_);
   initial_state_.assign(state_size_, 0.0);
   double* y = initial_state_.data();
   for (int j = 0; j < n_; ++j) {
