@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "ofbtune/model/detail/sincos.h"
+
 namespace ofbtune {
 namespace {
 
@@ -128,7 +130,8 @@ ChainDynamics::ChainDynamics(const KDL::Chain& chain, const Eigen::Vector3d& gra
 void ChainDynamics::SetRotations(const double* q) {
   for (int i = 0; i < n_; ++i) {
     // E = (P Rz(q))^T = Rz(q)^T P^T, Rz(q)^T = [c s 0; -s c 0; 0 0 1].
-    const double c = std::cos(q[i]), s = std::sin(q[i]);
+    double s, c;
+    SinCos(q[i], &s, &c);
     const double* B = origin_rotation_t_[i].data();
     double* E = E_[i].data();
     for (int k = 0; k < 3; ++k) {
