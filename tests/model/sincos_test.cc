@@ -79,11 +79,11 @@ TEST_CASE("CholeskyFactorPair: both factors equal CholeskyFactor's, and a non-po
       REQUIRE(Ax == Approx(b[i]).margin(1e-13));
     }
   }
-  const double A[4] = {1.0, 2.0, 2.0, 1.0}, B[4] = {2.0, 0.0, 0.0, 2.0};  // A is indefinite
+  const double A[4] = {1.0, 2.0, 2.0, 1.0}, B[4] = {2.0, 0.0, 0.0, 2.0};  // A is indefinite: D_1 = -3
   double La[4], Lb[4];
   CholeskyFactorPair(A, B, 2, La, Lb);
   REQUIRE(std::isnan(La[3]));
-  REQUIRE(Lb[3] == Approx(1.0 / std::sqrt(2.0)));
+  REQUIRE(Lb[3] == 0.5);  // 1 / D_1
 }
 
 }  // namespace
