@@ -1,7 +1,7 @@
 #pragma once
 // Two doubles computed as one (the GCC/Clang vector extension: SSE2 on x86-64, plain code on other
-// targets), for two plants of one robot evaluated together at one q (ChainDynamics::
-// ChainDynamicsPair, CholeskyFactorPair). Arithmetic with a double applies it to both lanes.
+// targets), for two plants of one robot evaluated together at one q (ChainDynamicsPair,
+// CholeskyFactorPair). Arithmetic with a double applies it to both lanes.
 #include <cmath>
 
 namespace ofbtune {
