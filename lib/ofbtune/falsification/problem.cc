@@ -6,8 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 
+#include "ofbtune/detail/hash.h"
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/enum_names.h"
 #include "ofbtune/error.h"
 #include "ofbtune/io/scenario_file.h"
@@ -222,6 +223,11 @@ double SearchObjective(const Robustness& r, const Requirement& requirement, cons
   return r.valid ? -r.robustness : 1.0 - LowestRobustness(requirement, scenario);
 }
 
+std::uint64_t RestartSeed(std::uint64_t seed, int restart) {
+  constexpr std::uint64_t kRestartStream = 0x46616c73ull;  // the restarts' stream of the hash
+  return HashOf(seed, static_cast<std::uint64_t>(restart), kRestartStream);
+}
+
 SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallbacks& callbacks) {
   const auto start = std::chrono::steady_clock::now();
   const FalsificationOptions& o = problem.options();
@@ -229,7 +235,7 @@ SearchReport RandomSearch(const FalsificationProblem& problem, const SearchCallb
   report.method = "uniform random";
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = WorkerCount(o.threads);
   // Draws in a fixed order; a batch only decides how many run at once, so the first violation
   // in draw order, and so the report, is the same on any thread count.
   const int batch = 4 * threads;

@@ -12,7 +12,7 @@ namespace ofbtune {
 
 /// Runs the search. The budget options.evaluations is split evenly over options.restarts; the
 /// restarts run options.threads at a time (each simulates on its own thread), restart r seeded
-/// with options.seed + r. Restarts are combined in index order, as if run one after the other:
+/// with RestartSeed(options.seed, r) (independent of the baseline's draws and of each other). Restarts are combined in index order, as if run one after the other:
 /// stopping at the first violation, the restart that violates first in that order is the answer
 /// and the simulations counted are those of the restarts up to it. So the report (not the wall
 /// time) is the same for any thread count.
@@ -25,7 +25,8 @@ SearchReport Falsify(const FalsificationProblem& problem, const SearchCallbacks&
 /// empty) are not searched: their report is empty (0 simulations). `progress(done, total)` is
 /// called about once a second from one thread at a time; callbacks.cancel ends every search
 /// (the reports of unfinished points are then marked interrupted). A search that throws (a run
-/// the simulator refuses) stops the others; its exception is rethrown after the join.
+/// the simulator refuses) stops the hand-out (running searches finish); the exception of the
+/// lowest such point is rethrown after the join, the same on any thread count (ParallelFor).
 std::vector<SearchReport> FalsifyEach(const Scenario& base, const std::vector<Gains>& gains,
                                       const FalsificationOptions& options, const std::vector<char>& skip,
                                       const std::function<void(int done, int total)>& progress = {},

@@ -5,12 +5,10 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <optional>
 #include <sstream>
-#include <thread>
 
+#include "ofbtune/detail/parallel_for.h"
 #include "ofbtune/simulation/detail/closed_loop.h"
 #include "ofbtune/simulation/detail/cvode_integrator.h"
 #include "ofbtune/error.h"
@@ -147,34 +145,6 @@ InputHistory HistoryFor(const ClosedLoop& loop, const Scenario& scenario, double
   return InputHistory(loop.n(), static_cast<long>(std::min(window_points, 1e7)) + 72, window);
 }
 
-// Calls work(i) for every i in [0, count) on up to `threads` threads (0 = hardware concurrency).
-// Each call must depend on i only, so the order of work changes nothing; the first exception in
-// index order is rethrown once every call has ended.
-void ParallelFor(size_t count, int threads, const std::function<void(size_t)>& work) {
-  if (threads <= 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<int>(std::min<size_t>(threads, count));
-  if (threads <= 1) {
-    for (size_t i = 0; i < count; ++i) work(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(count);
-  std::vector<std::thread> pool;
-  for (int w = 0; w < threads; ++w)
-    pool.emplace_back([&] {
-      for (size_t i; (i = next.fetch_add(1)) < count;) {
-        try {
-          work(i);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 // Input errors surface on the caller's thread, before any run.
 void CheckBatch(const std::vector<Scenario>& scenarios, const SimulationOptions& options) {
   for (const auto& s : scenarios) CheckedStep(s, options);
@@ -277,7 +247,8 @@ std::vector<SimulationSummary> SimulateBatch(const std::vector<Scenario>& scenar
                                              const SimulationOptions& options) {
   CheckBatch(scenarios, options);
   std::vector<SimulationSummary> results(scenarios.size());
-  ParallelFor(scenarios.size(), threads, [&](size_t i) { results[i] = Simulate(scenarios[i], options); });
+  // Each result depends only on its scenario, so the order of work does not change any figure.
+  ParallelFor(scenarios.size(), threads, [&](size_t i, int) { results[i] = Simulate(scenarios[i], options); });
   return results;
 }
 
@@ -286,7 +257,7 @@ ProbedBatch SimulateBatchWithProbe(const std::vector<Scenario>& scenarios, doubl
   assert(probe_fraction > 0.0 && probe_fraction <= 1.0);
   CheckBatch(scenarios, options);
   std::vector<std::optional<SimulationRun>> runs(scenarios.size());
-  ParallelFor(scenarios.size(), threads, [&](size_t i) {
+  ParallelFor(scenarios.size(), threads, [&](size_t i, int) {
     SimulationRun& run = runs[i].emplace(scenarios[i], options);
     assert(run.resumable() && "the probe needs RK4 runs");
     const double h = run.step_s();
@@ -295,7 +266,7 @@ ProbedBatch SimulateBatchWithProbe(const std::vector<Scenario>& scenarios, doubl
   ProbedBatch batch;
   for (const auto& run : runs) batch.stopped_in_probe = batch.stopped_in_probe || run->status() != SimulationStatus::kCompleted;
   if (!batch.stopped_in_probe)
-    ParallelFor(runs.size(), threads, [&](size_t i) { runs[i]->Advance(runs[i]->duration_s()); });
+    ParallelFor(runs.size(), threads, [&](size_t i, int) { runs[i]->Advance(runs[i]->duration_s()); });
   for (auto& run : runs) batch.runs.push_back(run->Finish());
   return batch;
 }
