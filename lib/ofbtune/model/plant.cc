@@ -162,13 +162,15 @@ void ValidatePlantParameters(const PlantSpec& spec, const std::string& where) {
 
 void RequirePlantValues(const PlantParameters& resolved, const std::string& key, size_t count, double lower, bool strict,
                         const std::string& where) {
+  // The messages are built only on a failure: this runs for every run of a tune.
   const std::vector<double>& v = resolved.at(key);
-  Require(count == 0 || v.size() == count, where + "plant." + key + " has " + std::to_string(v.size()) +
-                                               " entries; it must have " + std::to_string(count));
+  if (count != 0 && v.size() != count)
+    throw InputError(where + "plant." + key + " has " + std::to_string(v.size()) + " entries; it must have " +
+                     std::to_string(count));
   for (double x : v)
-    Require(strict ? x > lower : x >= lower, where + "plant." + key + " entry = " + FormatNumber(x) +
-                                                 " is not allowed; it must be " + (strict ? "> " : ">= ") +
-                                                 FormatNumber(lower));
+    if (!(strict ? x > lower : x >= lower))
+      throw InputError(where + "plant." + key + " entry = " + FormatNumber(x) + " is not allowed; it must be " +
+                       (strict ? "> " : ">= ") + FormatNumber(lower));
 }
 
 std::unique_ptr<Plant> MakePlant(const PlantSpec& spec) {

@@ -181,7 +181,7 @@ PlantParameters Perturbed(const PlantParameters& nominal, const PlantPerturbatio
     std::vector<double> v = PerJoint(r.at(key), n);
     for (size_t j = 0; j < n; ++j) {
       const double f = factors.size() == 1 ? factors[0] : factors[j];
-      Require(std::isfinite(f) && f > 0.0, where + key + " entry = " + FormatNumber(f) + " must be > 0");
+      if (!(std::isfinite(f) && f > 0.0)) throw InputError(where + key + " entry = " + FormatNumber(f) + " must be > 0");
       v[j] *= f;
     }
     r[key] = v;
