@@ -33,33 +33,10 @@ double Run(const Scenario& s, double* wall, long* steps = nullptr) {
 }
 std::string Source(const std::string& relative) { return std::string(OFBTUNE_SOURCE_DIR) + "/" + relative; }
 
-// Median microseconds of CPU per call of one plant function at a new q each call: Acceleration
-// (M, its factor and RNE) or InertiaMatrix (M alone).
-enum class PlantCall { kAcceleration, kInertiaMatrix };
-double PlantMicroseconds(const Plant& plant, PlantCall call, int calls) {
-  const int n = plant.dof();
-  double q[8] = {}, qd[8], tau[8], qdd[8], M[64];
-  for (int j = 0; j < n; ++j) qd[j] = 0.1 * (j + 1), tau[j] = 1.0;
-  std::vector<double> times;
-  for (int r = 0; r < 9; ++r) {
-    const double start = ThreadSeconds();
-    for (int i = 0; i < calls; ++i) {
-      q[i % n] += 1e-3;
-      if (call == PlantCall::kAcceleration)
-        plant.Acceleration(q, qd, tau, qdd);
-      else
-        plant.InertiaMatrix(q, M);
-    }
-    times.push_back((ThreadSeconds() - start) * 1e6 / calls);
-  }
-  return Median(times);
-}
-
-// Median microseconds of CPU of the plant work of one right-hand side with a sampled true plant,
-// at a new q each call: tau_u = M_hat(q) u (nominal M), the true plant's qdd, u_tau = M_hat^-1
-// tau (ClosedLoop::Derivative). With the plants paired (Plant::PairWith) or apart.
-double RhsPlantMicroseconds(const Plant& nominal, const Plant& truth, int calls) {
-  const int n = nominal.dof();
+// Median microseconds of CPU per call of call(q, qd, tau, out, M) over 9 rounds of `calls`, at a
+// new q each call (n joints; qd, tau fixed).
+template <class Call>
+double MicrosecondsPerCall(int n, int calls, Call call) {
   double q[8] = {}, qd[8], tau[8], out[8], M[64];
   for (int j = 0; j < n; ++j) qd[j] = 0.1 * (j + 1), tau[j] = 1.0;
   std::vector<double> times;
@@ -67,13 +44,35 @@ double RhsPlantMicroseconds(const Plant& nominal, const Plant& truth, int calls)
     const double start = ThreadSeconds();
     for (int i = 0; i < calls; ++i) {
       q[i % n] += 1e-3;
-      nominal.InertiaMatrix(q, M);
-      truth.Acceleration(q, qd, tau, out);
-      nominal.SolveInertia(q, tau, out);
+      call(q, qd, tau, out, M);
     }
     times.push_back((ThreadSeconds() - start) * 1e6 / calls);
   }
   return Median(times);
+}
+
+// One plant function: Acceleration (M, its factor and RNE) or InertiaMatrix (M alone).
+enum class PlantCall { kAcceleration, kInertiaMatrix };
+double PlantMicroseconds(const Plant& plant, PlantCall call, int calls) {
+  return MicrosecondsPerCall(plant.dof(), calls, [&](const double* q, const double* qd, const double* tau, double* out,
+                                                     double* M) {
+    if (call == PlantCall::kAcceleration)
+      plant.Acceleration(q, qd, tau, out);
+    else
+      plant.InertiaMatrix(q, M);
+  });
+}
+
+// The plant work of one right-hand side with a sampled true plant: tau_u = M_hat(q) u (nominal
+// M), the true plant's qdd, u_tau = M_hat^-1 tau (ClosedLoop::Derivative). Paired
+// (Plant::PairWith) or apart.
+double RhsPlantMicroseconds(const Plant& nominal, const Plant& truth, int calls) {
+  return MicrosecondsPerCall(nominal.dof(), calls, [&](const double* q, const double* qd, const double* tau,
+                                                       double* out, double* M) {
+    nominal.InertiaMatrix(q, M);
+    truth.Acceleration(q, qd, tau, out);
+    nominal.SolveInertia(q, tau, out);
+  });
 }
 }  // namespace
 
